@@ -1,0 +1,15 @@
+# lungstream::pv: the breathing model (no I/O; Eigen only).
+add_library(lungstream_pv
+  src/parameters.cpp
+  src/damping.cpp
+  src/particle.cpp
+  src/pressure.cpp
+  src/timeline.cpp
+  src/presets.cpp
+  src/nelder_mead.cpp
+  src/fit.cpp)
+add_library(lungstream::pv ALIAS lungstream_pv)
+target_include_directories(lungstream_pv PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(lungstream_pv PUBLIC lungstream::core PRIVATE Eigen3::Eigen lungstream::warnings)
+
+add_subdirectory(app)

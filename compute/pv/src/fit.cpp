@@ -1,0 +1,315 @@
+// Fitting patient constants to measurements. FRC and TV enter the model
+// linearly and are solved exactly for every candidate; the shape parameters
+// (weights, timing) are searched with Nelder-Mead, N over a grid.
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <cstdio>
+#include <numeric>
+
+#include "lungstream/pv/pv.h"
+#include "nelder_mead.h"
+
+namespace lungstream::pv {
+namespace {
+
+constexpr std::size_t kMinSamples = 20;
+constexpr std::size_t kMaxSamples = 10'000'000;
+constexpr double kReferenceFrc = 1000.0;  // the unit-tidal model runs from here
+
+Status check_columns(const std::vector<double>& a, const std::vector<double>& b,
+                     const char* what) {
+  if (a.size() != b.size())
+    return invalid_argument(std::string(what) + ": columns have different lengths");
+  if (a.size() < kMinSamples)
+    return invalid_argument(std::string(what) + ": need at least 20 samples, got " +
+                            std::to_string(a.size()));
+  if (a.size() > kMaxSamples)
+    return invalid_argument(std::string(what) + ": more than 10 million samples");
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (!std::isfinite(a[i]) || !std::isfinite(b[i]))
+      return invalid_argument(std::string(what) + ": sample " + std::to_string(i + 1) +
+                              " is not a finite number");
+  }
+  return Ok{};
+}
+
+// Least squares of y = offset + scale * u, closed form.
+struct LinearFit {
+  double offset = 0.0, scale = 0.0, sum_squares = std::numeric_limits<double>::infinity();
+};
+LinearFit fit_line(const std::vector<double>& u, const std::vector<double>& y) {
+  const double n = static_cast<double>(u.size());
+  double su = 0, sy = 0, suu = 0, suy = 0;
+  for (std::size_t i = 0; i < u.size(); ++i) {
+    su += u[i], sy += y[i], suu += u[i] * u[i], suy += u[i] * y[i];
+  }
+  const double det = n * suu - su * su;
+  LinearFit fit;
+  if (det <= 1e-12 * n * n) return fit;
+  fit.scale = (n * suy - su * sy) / det;
+  fit.offset = (sy - fit.scale * su) / n;
+  fit.sum_squares = 0.0;
+  for (std::size_t i = 0; i < u.size(); ++i) {
+    const double r = y[i] - fit.offset - fit.scale * u[i];
+    fit.sum_squares += r * r;
+  }
+  return fit;
+}
+
+std::vector<double> moving_average(const std::vector<double>& y, std::size_t half_window) {
+  std::vector<double> prefix(y.size() + 1, 0.0);
+  for (std::size_t i = 0; i < y.size(); ++i) prefix[i + 1] = prefix[i] + y[i];
+  std::vector<double> out(y.size());
+  for (std::size_t i = 0; i < y.size(); ++i) {
+    const std::size_t lo = i >= half_window ? i - half_window : 0;
+    const std::size_t hi = std::min(y.size(), i + half_window + 1);
+    out[i] = (prefix[hi] - prefix[lo]) / double(hi - lo);
+  }
+  return out;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t m = v.size() / 2;
+  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+}
+
+double percentile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(q * double(v.size() - 1))];
+}
+
+// First guesses of the timing, from where the trace rises through its middle.
+struct TimingGuess {
+  double period_s = 0, inspiratory_fraction = 0, start_s = 0;
+};
+Result<TimingGuess> guess_timing(const std::vector<double>& t, const std::vector<double>& v) {
+  const double low = percentile(v, 0.05), high = percentile(v, 0.95);
+  if (!(high - low > 0.0)) return invalid_argument("volume trace: the volume never changes");
+  // Two thresholds (a Schmitt trigger) so noise near the middle is not a breath.
+  const double mid = 0.5 * (low + high), band = 0.15 * (high - low);
+  std::vector<std::size_t> rises;
+  bool above = v[0] > mid;
+  for (std::size_t i = 1; i < v.size(); ++i) {
+    if (!above && v[i] > mid + band) above = true, rises.push_back(i);
+    if (above && v[i] < mid - band) above = false;
+  }
+  if (rises.size() < 3)
+    return invalid_argument("volume trace: found " + std::to_string(rises.size()) +
+                            " breaths; need at least two whole breaths (three rises)");
+  std::vector<double> periods;
+  for (std::size_t k = 1; k < rises.size(); ++k) periods.push_back(t[rises[k]] - t[rises[k - 1]]);
+  TimingGuess guess;
+  guess.period_s = median(periods);
+
+  const double samples_per_breath = double(rises.back() - rises.front()) / double(rises.size() - 1);
+  const auto smooth = moving_average(v, std::max<std::size_t>(1, std::size_t(samples_per_breath / 40)));
+  std::vector<double> inspirations;
+  for (std::size_t k = 1; k < rises.size(); ++k) {
+    // The trough before this rise starts the breath; the peak after it ends inspiration.
+    const auto trough = std::min_element(smooth.begin() + long(rises[k - 1]), smooth.begin() + long(rises[k]));
+    const auto peak_end = k + 1 < rises.size() ? smooth.begin() + long(rises[k + 1]) : smooth.end();
+    const auto peak = std::max_element(smooth.begin() + long(rises[k]), peak_end);
+    const double ti = t[std::size_t(peak - smooth.begin())] - t[std::size_t(trough - smooth.begin())];
+    if (ti > 0.0 && ti < guess.period_s) inspirations.push_back(ti);
+    if (k == 1) guess.start_s = t[std::size_t(trough - smooth.begin())];
+  }
+  const double ti = inspirations.empty() ? guess.period_s / 3.0 : median(inspirations);
+  guess.inspiratory_fraction = std::clamp(ti / guess.period_s, 0.1, 0.9);
+  return guess;
+}
+
+// The N values tried: the initial one and a spread around it.
+std::vector<int> candidate_steps(int initial) {
+  std::vector<int> steps{initial};
+  for (double factor : {0.3, 0.45, 0.65, 0.8, 1.25, 1.6, 2.2})
+    steps.push_back(std::clamp(int(std::lround(initial * factor)), 8, 2000));
+  std::sort(steps.begin(), steps.end());
+  steps.erase(std::unique(steps.begin(), steps.end()), steps.end());
+  return steps;
+}
+
+PvParameters unit_model(const PvParameters& initial, int steps, const double* weights) {
+  PvParameters pv = initial;
+  pv.frc_ml = kReferenceFrc;
+  pv.tidal_ml = 1.0;
+  pv.steps = steps;
+  for (std::size_t i = 0; i < pv.weights.size(); ++i) pv.weights[i] = weights[i];
+  return pv;
+}
+
+void finish(FitResult& result, double sum_squares, std::size_t samples) {
+  result.samples = static_cast<int>(samples);
+  result.rms_ml = std::sqrt(sum_squares / double(samples));
+  result.rms_percent_tv = 100.0 * result.rms_ml / result.patient.pv.tidal_ml;
+}
+
+}  // namespace
+
+Result<FitResult> fit_volume_trace(const std::vector<double>& time_s,
+                                   const std::vector<double>& volume_ml,
+                                   const PvParameters& initial) {
+  if (auto status = check_columns(time_s, volume_ml, "volume trace"); !status) return status.error();
+  for (std::size_t i = 1; i < time_s.size(); ++i) {
+    if (!(time_s[i] > time_s[i - 1]))
+      return invalid_argument("volume trace: time_s must increase, but row " +
+                              std::to_string(i + 1) + " does not");
+  }
+  if (auto status = validate(initial); !status) return status.error();
+  auto guess = guess_timing(time_s, volume_ml);
+  if (!guess) return guess.error();
+
+  const std::size_t levels = initial.weights.size();
+  std::vector<double> u(time_s.size());
+  FitResult best;
+  double best_cost = std::numeric_limits<double>::infinity();
+  std::vector<double> best_point;
+  int best_steps = initial.steps;
+  // point = [period, inspiratory fraction, start time, weights...]
+  auto cost_for = [&](int steps) {
+    return [&, steps](const std::vector<double>& point) -> double {
+      if (point[0] <= 0.0 || point[1] < 0.05 || point[1] > 0.95) return std::numeric_limits<double>::infinity();
+      Patient patient;
+      patient.pv = unit_model(initial, steps, point.data() + 3);
+      patient.pattern.breaths_per_min = 60.0 / point[0];
+      patient.pattern.inspiratory_ratio = point[1];
+      patient.pattern.expiratory_ratio = 1.0 - point[1];
+      auto timeline = BreathingTimeline::create(patient);
+      if (!timeline) return std::numeric_limits<double>::infinity();
+      for (std::size_t i = 0; i < time_s.size(); ++i)
+        u[i] = timeline->sample(time_s[i] - point[2]).volume_ml - kReferenceFrc;
+      const LinearFit line = fit_line(u, volume_ml);
+      return line.scale > 0.0 ? line.sum_squares : std::numeric_limits<double>::infinity();
+    };
+  };
+  std::vector<double> start{guess->period_s, guess->inspiratory_fraction, guess->start_s};
+  start.insert(start.end(), initial.weights.begin(), initial.weights.end());
+  std::vector<double> edges{0.03 * guess->period_s, 0.04, 0.03 * guess->period_s};
+  edges.insert(edges.end(), levels, 0.05);
+  for (int steps : candidate_steps(initial.steps)) {
+    const auto found = detail::nelder_mead(cost_for(steps), start, edges, 500);
+    if (found.value < best_cost) best_cost = found.value, best_point = found.point, best_steps = steps;
+  }
+  if (!std::isfinite(best_cost)) return invalid_argument("volume trace: no model fits this trace");
+  // Polish the best candidate once more from where it stopped.
+  const auto polished = detail::nelder_mead(cost_for(best_steps), best_point, edges, 800);
+  if (polished.value < best_cost) best_cost = polished.value, best_point = polished.point;
+
+  // Recover FRC and TV for the winner.
+  cost_for(best_steps)(best_point);
+  const LinearFit line = fit_line(u, volume_ml);
+  best.patient.pv = unit_model(initial, best_steps, best_point.data() + 3);
+  best.patient.pv.frc_ml = line.offset;
+  best.patient.pv.tidal_ml = line.scale;
+  best.patient.pattern.breaths_per_min = 60.0 / best_point[0];
+  best.patient.pattern.inspiratory_ratio = 1.0;
+  best.patient.pattern.expiratory_ratio = (1.0 - best_point[1]) / best_point[1];
+  best.has_timing = true;
+  finish(best, line.sum_squares, time_s.size());
+  if (auto status = validate(best.patient.pv); !status)
+    return invalid_argument("volume trace: the best fit is not a valid patient (" +
+                            status.error().message + ")");
+  return best;
+}
+
+namespace {
+
+// Position along a monotone phase path where its normalised volume equals y.
+struct PathPoint {
+  double velocity_per_step;
+};
+PathPoint locate(const PhasePath& path, double y) {
+  const auto& v = path.volume_ml;
+  const bool rising = v.back() > v.front();
+  std::size_t lo = 0, hi = v.size() - 1;
+  const double target = kReferenceFrc + y;
+  while (hi - lo > 1) {
+    const std::size_t mid = (lo + hi) / 2;
+    ((v[mid] < target) == rising ? lo : hi) = mid;
+  }
+  const double span = v[hi] - v[lo];
+  const double f = span != 0.0 ? std::clamp((target - v[lo]) / span, 0.0, 1.0) : 0.0;
+  return {path.velocity_ml[lo] + f * (path.velocity_ml[hi] - path.velocity_ml[lo])};
+}
+
+}  // namespace
+
+Result<FitResult> fit_pv_samples(const std::vector<double>& pressure_cmh2o,
+                                 const std::vector<double>& volume_ml,
+                                 const PvParameters& initial) {
+  if (auto status = check_columns(pressure_cmh2o, volume_ml, "PV samples"); !status)
+    return status.error();
+  if (auto status = validate(initial); !status) return status.error();
+  const double frc = *std::min_element(volume_ml.begin(), volume_ml.end());
+  const double tidal = *std::max_element(volume_ml.begin(), volume_ml.end()) - frc;
+  if (!(tidal > 0.0)) return invalid_argument("PV samples: the volume never changes");
+  const std::size_t n = volume_ml.size();
+  std::vector<bool> inflating(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t a = i > 0 ? i - 1 : 0, b = std::min(n - 1, i + 1);
+    inflating[i] = volume_ml[b] > volume_ml[a];
+  }
+  if (std::count(inflating.begin(), inflating.end(), true) < 3 ||
+      std::count(inflating.begin(), inflating.end(), false) < 3)
+    return invalid_argument("PV samples: need both an inflation and a deflation limb");
+
+  // For a shape, pressure = a (V - FRC) + b (model velocity at V) + c, linear in
+  // a = 1/C, b (resistance times the step rate) and c = PEEP.
+  struct Mechanics {
+    Eigen::Vector3d coefficients;
+    double sum_squares;
+  };
+  auto solve_mechanics = [&](const PvCurves& curves) -> Mechanics {
+    Eigen::MatrixXd design(n, 3);
+    Eigen::VectorXd target(static_cast<Eigen::Index>(n));
+    for (std::size_t i = 0; i < n; ++i) {
+      const double y = (volume_ml[i] - frc) / tidal;
+      const PhasePath& limb = inflating[i] ? curves.inhale : curves.exhale;
+      const auto row = static_cast<Eigen::Index>(i);
+      design(row, 0) = volume_ml[i] - frc;
+      design(row, 1) = locate(limb, y).velocity_per_step * tidal;
+      design(row, 2) = 1.0;
+      target(row) = pressure_cmh2o[i];
+    }
+    const Eigen::Vector3d x = design.colPivHouseholderQr().solve(target);
+    return {x, (design * x - target).squaredNorm()};
+  };
+  auto cost_for = [&](int steps) {
+    return [&, steps](const std::vector<double>& weights) -> double {
+      auto curves = generate_curves(unit_model(initial, steps, weights.data()));
+      if (!curves) return std::numeric_limits<double>::infinity();
+      const Mechanics m = solve_mechanics(*curves);
+      return m.coefficients[0] > 0.0 ? m.sum_squares : std::numeric_limits<double>::infinity();
+    };
+  };
+  double best_cost = std::numeric_limits<double>::infinity();
+  std::vector<double> best_weights = initial.weights;
+  int best_steps = initial.steps;
+  const std::vector<double> edges(initial.weights.size(), 0.05);
+  for (int steps : candidate_steps(initial.steps)) {
+    const auto found = detail::nelder_mead(cost_for(steps), initial.weights, edges, 400);
+    if (found.value < best_cost) best_cost = found.value, best_weights = found.point, best_steps = steps;
+  }
+  if (!std::isfinite(best_cost)) return invalid_argument("PV samples: no model fits these samples");
+
+  FitResult best;
+  best.patient.pv = unit_model(initial, best_steps, best_weights.data());
+  best.patient.pv.frc_ml = frc;
+  best.patient.pv.tidal_ml = tidal;
+  // The mechanics are solved on the unit model, where the limbs are searched.
+  const Mechanics m = solve_mechanics(*generate_curves(unit_model(initial, best_steps, best_weights.data())));
+  const double compliance = 1.0 / m.coefficients[0];
+  best.patient.mechanics.compliance_ml_per_cmh2o = compliance;
+  // b = R (L/ml) / step duration; the step duration assumes the initial pattern.
+  const double step_s = best.patient.pattern.inspiratory_s() / best_steps;
+  best.patient.mechanics.resistance_cmh2o_s_per_l = std::max(0.0, m.coefficients[1] * step_s * 1000.0);
+  best.patient.mechanics.peep_cmh2o = m.coefficients[2];
+  best.has_timing = false;
+  // The residual is in pressure; C turns it into the volume error it stands for.
+  finish(best, m.sum_squares * compliance * compliance, n);
+  return best;
+}
+
+}  // namespace lungstream::pv

@@ -1,0 +1,14 @@
+#!/usr/bin/env bash
+# Configures (once) and builds lungstream. Usage: deploy/build.sh [BUILD_DIR] [CMAKE_ARGS...]
+# Installs the Debian dependencies first when any is missing.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=${1:-$root/build}
+shift || true
+"$root/deploy/install-deps.sh"
+if [[ ! -f "$build/build.ninja" ]]; then
+  cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "$@"
+elif (($#)); then
+  cmake "$build" "$@"
+fi
+cmake --build "$build" --parallel "$(nproc)"

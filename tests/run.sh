@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# The whole test suite, from a fresh clone: installs dependencies, builds, runs
+# every ctest test, then rebuilds with ASan+UBSan and runs the tests of the code
+# that reads untrusted input (label `untrusted`) under the sanitizers.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+jobs=$(nproc)
+
+echo "== build (RelWithDebInfo) =="
+"$root/deploy/build.sh" "$root/build"
+echo "== tests =="
+ctest --test-dir "$root/build" --output-on-failure --parallel "$jobs" --timeout 600
+
+echo "== build (address + undefined sanitizers) =="
+"$root/deploy/build.sh" "$root/build-sanitize" -DLUNGSTREAM_SANITIZE=ON
+echo "== tests under the sanitizers (label untrusted) =="
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+  ctest --test-dir "$root/build-sanitize" --output-on-failure --parallel "$jobs" \
+  --timeout 900 -L untrusted
+echo "== all tests passed =="
