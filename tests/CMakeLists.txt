@@ -1,2 +1,3 @@
 include(GoogleTest)
 add_subdirectory(pv)
+add_subdirectory(bench)
