@@ -21,13 +21,14 @@ int run_curve(const CurveOptions& options) {
   auto timeline = BreathingTimeline::create(*patient);
   if (!timeline) return report(timeline.error());
   const PvCurves& curves = timeline->curves();
-  spdlog::info("N={} FRC={} ml TV={} ml: F/M inhale {:.4g} exhale {:.4g}, hysteresis area {:.0f} "
-               "ml.steps, {} crossings, monotone {}",
-               curves.steps(), patient->pv.frc_ml, patient->pv.tidal_ml,
-               curves.inhale.force_per_mass, curves.exhale.force_per_mass,
-               curves.hysteresis_area(), curves.crossings(),
-               curves.monotone(Phase::inhale) && curves.monotone(Phase::exhale) ? "yes" : "no");
-  if (auto status = write_csv(curve_table(curves), options.csv); !status) return report(status.error());
+  spdlog::info(
+      "N={} FRC={} ml TV={} ml: F/M inhale {:.4g} exhale {:.4g}, hysteresis area {:.0f} "
+      "ml.steps, {} crossings, monotone {}",
+      curves.steps(), patient->pv.frc_ml, patient->pv.tidal_ml, curves.inhale.force_per_mass,
+      curves.exhale.force_per_mass, curves.hysteresis_area(), curves.crossings(),
+      curves.monotone(Phase::inhale) && curves.monotone(Phase::exhale) ? "yes" : "no");
+  if (auto status = write_csv(curve_table(curves), options.csv); !status)
+    return report(status.error());
   if (options.csv != "-") spdlog::info("wrote {}", options.csv);
   if (!options.png.empty()) {
     Plot plot = volume_plot("PV relation (N = " + std::to_string(curves.steps()) + ")");

@@ -33,8 +33,8 @@ Plot volume_plot(const std::string& title) {
 }
 
 Plot pv_loop_plot(const BreathingTimeline& timeline) {
-  Plot plot{"Pressure-volume loop (single-compartment model)", "Pressure (cmH2O)",
-            "Volume (ml)", {}};
+  Plot plot{
+      "Pressure-volume loop (single-compartment model)", "Pressure (cmH2O)", "Volume (ml)", {}};
   Series inhale{"Inhalation", {}, {}, "lines lc 1"};
   Series exhale{"Exhalation", {}, {}, "lines lc 2"};
   const double period = timeline.patient().pattern.period_s();

@@ -2,8 +2,8 @@
 #include <spdlog/spdlog.h>
 
 #include <cmath>
-#include <limits>
 #include <filesystem>
+#include <limits>
 #include <memory>
 
 #include "commands.h"
@@ -49,7 +49,8 @@ Status write_family(const std::string& name, const std::string& title,
     std::vector<double> row{double(step)};
     for (const PvCurves& c : all) {
       const bool inside = step <= c.steps();
-      row.push_back(inside ? c.inhale.volume_ml[static_cast<std::size_t>(step)] : std::numeric_limits<double>::quiet_NaN());
+      row.push_back(inside ? c.inhale.volume_ml[static_cast<std::size_t>(step)]
+                           : std::numeric_limits<double>::quiet_NaN());
       row.push_back(inside ? c.exhale_plotted_ml(step) : std::numeric_limits<double>::quiet_NaN());
     }
     table.rows.push_back(std::move(row));
@@ -112,13 +113,17 @@ Status figure_3b(const PvParameters& pv, const std::string& out) {
   table.columns = {"breath_step", "inhale_damping", "exhale_damping"};
   Series in{"Inhalation", {}, {}, "lines lc 1"}, ex{"Exhalation", {}, {}, "lines lc 2"};
   for (int step = 0; step <= 2 * n; ++step) {
-    const double d_in = step <= n ? inhale[static_cast<std::size_t>(step)] : std::numeric_limits<double>::quiet_NaN();
-    const double d_ex = step >= n ? exhale[static_cast<std::size_t>(step - n)] : std::numeric_limits<double>::quiet_NaN();
+    const double d_in = step <= n ? inhale[static_cast<std::size_t>(step)]
+                                  : std::numeric_limits<double>::quiet_NaN();
+    const double d_ex = step >= n ? exhale[static_cast<std::size_t>(step - n)]
+                                  : std::numeric_limits<double>::quiet_NaN();
     table.rows.push_back({double(step), d_in, d_ex});
     if (step <= n) in.x.push_back(step), in.y.push_back(d_in);
     if (step >= n) ex.x.push_back(step), ex.y.push_back(d_ex);
   }
-  Plot plot{"Damping over one breath (D/M)", "Step of the breath (iterations)", "Damping D/M",
+  Plot plot{"Damping over one breath (D/M)",
+            "Step of the breath (iterations)",
+            "Damping D/M",
             {std::move(in), std::move(ex)}};
   const std::string base = out + "/figure-3b";
   if (auto status = write_csv(table, base + ".csv"); !status) return status;
@@ -134,8 +139,8 @@ int run_figure(const FigureOptions& options) {
   std::filesystem::create_directories(options.out, ec);
   if (ec) return report(io_error(options.out + ": cannot create folder: " + ec.message()));
   const bool all = options.which == "all";
-  for (const auto& [name, draw] :
-       std::initializer_list<std::pair<const char*, Status (*)(const PvParameters&, const std::string&)>>{
+  for (const auto& [name, draw] : std::initializer_list<
+           std::pair<const char*, Status (*)(const PvParameters&, const std::string&)>>{
            {"2a", figure_2a}, {"2b", figure_2b}, {"3a", figure_3a}, {"3b", figure_3b}}) {
     if (!all && options.which != name) continue;
     if (auto status = draw(patient->pv, options.out); !status) return report(status.error());

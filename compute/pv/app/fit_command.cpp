@@ -27,11 +27,17 @@ std::vector<double> column(const Table& table, int index) {
 
 nlohmann::json to_json(const FitResult& fit) {
   const PvParameters& pv = fit.patient.pv;
-  nlohmann::json j{{"frc_ml", pv.frc_ml}, {"tidal_ml", pv.tidal_ml}, {"weights", pv.weights},
-                   {"levels", pv.levels}, {"steps", pv.steps},      {"rms_ml", fit.rms_ml},
-                   {"rms_percent_tv", fit.rms_percent_tv},          {"samples", fit.samples}};
+  nlohmann::json j{{"frc_ml", pv.frc_ml},
+                   {"tidal_ml", pv.tidal_ml},
+                   {"weights", pv.weights},
+                   {"levels", pv.levels},
+                   {"steps", pv.steps},
+                   {"rms_ml", fit.rms_ml},
+                   {"rms_percent_tv", fit.rms_percent_tv},
+                   {"samples", fit.samples}};
   // I:E is reported as E over I (2 means 1:2); both are null for PV samples.
-  j["breaths_per_min"] = fit.has_timing ? nlohmann::json(fit.patient.pattern.breaths_per_min) : nullptr;
+  j["breaths_per_min"] =
+      fit.has_timing ? nlohmann::json(fit.patient.pattern.breaths_per_min) : nullptr;
   j["ie_ratio"] = fit.has_timing ? nlohmann::json(fit.patient.pattern.expiratory_ratio /
                                                   fit.patient.pattern.inspiratory_ratio)
                                  : nullptr;
@@ -43,9 +49,10 @@ void print_table(const FitResult& fit) {
   const PvParameters& pv = fit.patient.pv;
   std::string weights;
   for (double w : pv.weights) weights += (weights.empty() ? "" : ",") + fmt::format("{:.4g}", w);
-  std::cout << fmt::format("frc_ml          {:.1f}\ntidal_ml        {:.1f}\nweights         {}\n"
-                           "steps           {}\n",
-                           pv.frc_ml, pv.tidal_ml, weights, pv.steps);
+  std::cout << fmt::format(
+      "frc_ml          {:.1f}\ntidal_ml        {:.1f}\nweights         {}\n"
+      "steps           {}\n",
+      pv.frc_ml, pv.tidal_ml, weights, pv.steps);
   if (fit.has_timing)
     std::cout << fmt::format("breaths_per_min {:.2f}\nie_ratio        1:{:.2f}\n",
                              fit.patient.pattern.breaths_per_min,
@@ -66,9 +73,8 @@ int run_fit(const FitOptions& options) {
   const int time = column_index(*table, "time_s");
   const int pressure = column_index(*table, "pressure_cmh2o");
   if (volume < 0 || (time < 0 && pressure < 0))
-    return report(parse_error(options.csv +
-                              ": needs columns time_s,volume_ml (a trace) or "
-                              "pressure_cmh2o,volume_ml (PV samples)"));
+    return report(parse_error(options.csv + ": needs columns time_s,volume_ml (a trace) or "
+                                            "pressure_cmh2o,volume_ml (PV samples)"));
   const bool trace = time >= 0;
   spdlog::info("fitting {} {} from {}", table->rows.size(), trace ? "trace samples" : "PV samples",
                options.csv);

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
       "lungstream-pv: the pressure-volume breathing driver (seed paper, eqs. 1-8).\n"
       "Curves over the steps of a breath, the paper's figures, real-time timelines and fits."};
   program.require_subcommand(1);
+  program.fallthrough();  // -q works after the subcommand too
   bool quiet = false;
   program.add_flag("-q,--quiet", quiet, "Log only errors");
   const Command commands[] = {add_curve_command(program), add_figure_command(program),

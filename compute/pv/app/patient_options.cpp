@@ -13,8 +13,9 @@ void PatientOptions::add_to(CLI::App& command, bool with_timing) {
   frc_opt_ = command.add_option("--frc", frc_, "Functional residual capacity, ml (default 2400)");
   tidal_opt_ = command.add_option("--tidal", tidal_, "Tidal volume, ml (default 500)");
   steps_opt_ = command.add_option("--steps", steps_, "Steps N per phase (default 199)");
-  weights_opt_ = command.add_option("--weights", weights_, "Damping weights L1,L2,... (default 1,0.1)")
-                     ->delimiter(',');
+  weights_opt_ =
+      command.add_option("--weights", weights_, "Damping weights L1,L2,... (default 1,0.1)")
+          ->delimiter(',');
   levels_opt_ = command.add_option("--levels", levels_, "Level divisors d1,d2,... (default 1,2)")
                     ->delimiter(',');
   command.add_option("--integrator", integrator_, "Reading of eq. 4: damped or literal")
@@ -63,7 +64,9 @@ Result<Patient> PatientOptions::build() const {
 
 Result<std::pair<double, double>> parse_ie_ratio(const std::string& text) {
   const auto colon = text.find(':');
-  auto bad = [&] { return invalid_argument("--ie wants two numbers like 1:2, got '" + text + "'"); };
+  auto bad = [&] {
+    return invalid_argument("--ie wants two numbers like 1:2, got '" + text + "'");
+  };
   if (colon == std::string::npos) return bad();
   const std::string left = text.substr(0, colon), right = text.substr(colon + 1);
   char* end = nullptr;

@@ -10,7 +10,7 @@ namespace lungstream::pv::cli {
 
 struct Series {
   std::string title;
-  std::vector<double> x, y;  // NaN y values leave a gap
+  std::vector<double> x, y;     // NaN y values leave a gap
   std::string style = "lines";  // a gnuplot `with` clause, e.g. "lines dt 2"
 };
 

@@ -30,8 +30,7 @@ int run_timeline(const TimelineOptions& options) {
   if (!timeline) return report(timeline.error());
 
   Table table;
-  table.columns = {"time_s", "volume_ml", "flow_ml_s", "phase", "phase_fraction",
-                   "pressure_cmh2o"};
+  table.columns = {"time_s", "volume_ml", "flow_ml_s", "phase", "phase_fraction", "pressure_cmh2o"};
   Series volume{"Volume (ml)", {}, {}, "lines lc 1"};
   const auto rows = static_cast<long>(std::floor(options.seconds * options.hz + 1e-9)) + 1;
   for (long k = 0; k < rows; ++k) {
@@ -42,8 +41,8 @@ int run_timeline(const TimelineOptions& options) {
     volume.x.push_back(s.time_s);
     volume.y.push_back(s.volume_ml);
   }
-  spdlog::info("{} samples at {} Hz: {} breaths/min, I:E {}:{}, period {:.3f} s", rows,
-               options.hz, patient->pattern.breaths_per_min, patient->pattern.inspiratory_ratio,
+  spdlog::info("{} samples at {} Hz: {} breaths/min, I:E {}:{}, period {:.3f} s", rows, options.hz,
+               patient->pattern.breaths_per_min, patient->pattern.inspiratory_ratio,
                patient->pattern.expiratory_ratio, patient->pattern.period_s());
   if (auto status = write_csv(table, options.csv); !status) return report(status.error());
   if (options.csv != "-") spdlog::info("wrote {}", options.csv);
@@ -59,8 +58,8 @@ int run_timeline(const TimelineOptions& options) {
 
 Command add_timeline_command(CLI::App& program) {
   auto options = std::make_shared<TimelineOptions>();
-  CLI::App* app = program.add_subcommand(
-      "timeline", "Volume, flow, phase and pressure sampled at real times");
+  CLI::App* app =
+      program.add_subcommand("timeline", "Volume, flow, phase and pressure sampled at real times");
   options->patient.add_to(*app);
   app->add_option("--hz", options->hz, "Samples per second")->capture_default_str();
   app->add_option("--seconds", options->seconds, "Duration")->capture_default_str();

@@ -14,8 +14,8 @@ std::vector<double> damping_profile(const PvParameters& pv, Phase phase) {
     const int control_step = phase == Phase::inhale ? step : n - step;
     double relaxation = 0.0;
     for (std::size_t level = 0; level < pv.weights.size(); ++level) {
-      relaxation += pv.weights[level] *
-                    std::sin(control_step * std::numbers::pi / (pv.levels[level] * n));
+      relaxation +=
+          pv.weights[level] * std::sin(control_step * std::numbers::pi / (pv.levels[level] * n));
     }
     damping[static_cast<std::size_t>(step)] = 1.0 - relaxation;
   }

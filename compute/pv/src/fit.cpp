@@ -4,8 +4,9 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <cstdio>
+#include <functional>
+#include <limits>
 #include <numeric>
 
 #include "lungstream/pv/pv.h"
@@ -15,18 +16,20 @@ namespace lungstream::pv {
 namespace {
 
 constexpr std::size_t kMinSamples = 20;
-constexpr std::size_t kMaxSamples = 10'000'000;
+constexpr std::size_t kMaxSamples = 1'000'000;
+// The search runs on at most this many evenly spaced samples; the reported
+// residual always uses all of them.
+constexpr std::size_t kSearchSamples = 20'000;
 constexpr double kReferenceFrc = 1000.0;  // the unit-tidal model runs from here
 
-Status check_columns(const std::vector<double>& a, const std::vector<double>& b,
-                     const char* what) {
+Status check_columns(const std::vector<double>& a, const std::vector<double>& b, const char* what) {
   if (a.size() != b.size())
     return invalid_argument(std::string(what) + ": columns have different lengths");
   if (a.size() < kMinSamples)
     return invalid_argument(std::string(what) + ": need at least 20 samples, got " +
                             std::to_string(a.size()));
   if (a.size() > kMaxSamples)
-    return invalid_argument(std::string(what) + ": more than 10 million samples");
+    return invalid_argument(std::string(what) + ": more than a million samples");
   for (std::size_t i = 0; i < a.size(); ++i) {
     if (!std::isfinite(a[i]) || !std::isfinite(b[i]))
       return invalid_argument(std::string(what) + ": sample " + std::to_string(i + 1) +
@@ -70,6 +73,13 @@ std::vector<double> moving_average(const std::vector<double>& y, std::size_t hal
   return out;
 }
 
+std::vector<double> every_nth(const std::vector<double>& v) {
+  const std::size_t stride = (v.size() + kSearchSamples - 1) / kSearchSamples;
+  std::vector<double> out;
+  for (std::size_t i = 0; i < v.size(); i += stride) out.push_back(v[i]);
+  return out;
+}
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const std::size_t m = v.size() / 2;
@@ -105,14 +115,17 @@ Result<TimingGuess> guess_timing(const std::vector<double>& t, const std::vector
   guess.period_s = median(periods);
 
   const double samples_per_breath = double(rises.back() - rises.front()) / double(rises.size() - 1);
-  const auto smooth = moving_average(v, std::max<std::size_t>(1, std::size_t(samples_per_breath / 40)));
+  const auto smooth =
+      moving_average(v, std::max<std::size_t>(1, std::size_t(samples_per_breath / 40)));
   std::vector<double> inspirations;
   for (std::size_t k = 1; k < rises.size(); ++k) {
     // The trough before this rise starts the breath; the peak after it ends inspiration.
-    const auto trough = std::min_element(smooth.begin() + long(rises[k - 1]), smooth.begin() + long(rises[k]));
+    const auto trough =
+        std::min_element(smooth.begin() + long(rises[k - 1]), smooth.begin() + long(rises[k]));
     const auto peak_end = k + 1 < rises.size() ? smooth.begin() + long(rises[k + 1]) : smooth.end();
     const auto peak = std::max_element(smooth.begin() + long(rises[k]), peak_end);
-    const double ti = t[std::size_t(peak - smooth.begin())] - t[std::size_t(trough - smooth.begin())];
+    const double ti =
+        t[std::size_t(peak - smooth.begin())] - t[std::size_t(trough - smooth.begin())];
     if (ti > 0.0 && ti < guess.period_s) inspirations.push_back(ti);
     if (k == 1) guess.start_s = t[std::size_t(trough - smooth.begin())];
   }
@@ -129,6 +142,33 @@ std::vector<int> candidate_steps(int initial) {
   std::sort(steps.begin(), steps.end());
   steps.erase(std::unique(steps.begin(), steps.end()), steps.end());
   return steps;
+}
+
+// The best shape over N (a grid, then halving strides around the winner) and,
+// for each N tried, the continuous parameters by Nelder-Mead.
+using Cost = std::function<double(const std::vector<double>&)>;
+struct ShapeFit {
+  int steps = 0;
+  std::vector<double> point;
+  double cost = std::numeric_limits<double>::infinity();
+};
+ShapeFit search_shape(const std::function<Cost(int)>& cost_for, const std::vector<double>& start,
+                      const std::vector<double>& edges, int initial_steps) {
+  ShapeFit best{initial_steps, start};
+  auto consider = [&](int steps, const std::vector<double>& from, int evaluations) {
+    if (steps < 2) return;
+    const auto found = detail::nelder_mead(cost_for(steps), from, edges, evaluations);
+    if (found.value < best.cost) best = {steps, found.point, found.value};
+  };
+  for (int steps : candidate_steps(initial_steps)) consider(steps, start, 500);
+  if (!std::isfinite(best.cost)) return best;
+  for (int stride = std::max(1, best.steps / 8); stride >= 1; stride /= 2) {
+    const ShapeFit centre = best;
+    consider(centre.steps - stride, centre.point, 400);
+    consider(centre.steps + stride, centre.point, 400);
+  }
+  consider(best.steps, best.point, 800);
+  return best;
 }
 
 PvParameters unit_model(const PvParameters& initial, int steps, const double* weights) {
@@ -151,7 +191,8 @@ void finish(FitResult& result, double sum_squares, std::size_t samples) {
 Result<FitResult> fit_volume_trace(const std::vector<double>& time_s,
                                    const std::vector<double>& volume_ml,
                                    const PvParameters& initial) {
-  if (auto status = check_columns(time_s, volume_ml, "volume trace"); !status) return status.error();
+  if (auto status = check_columns(time_s, volume_ml, "volume trace"); !status)
+    return status.error();
   for (std::size_t i = 1; i < time_s.size(); ++i) {
     if (!(time_s[i] > time_s[i - 1]))
       return invalid_argument("volume trace: time_s must increase, but row " +
@@ -162,25 +203,29 @@ Result<FitResult> fit_volume_trace(const std::vector<double>& time_s,
   if (!guess) return guess.error();
 
   const std::size_t levels = initial.weights.size();
-  std::vector<double> u(time_s.size());
-  FitResult best;
-  double best_cost = std::numeric_limits<double>::infinity();
-  std::vector<double> best_point;
-  int best_steps = initial.steps;
-  // point = [period, inspiratory fraction, start time, weights...]
+  // point = [period, inspiratory fraction, start time, weights...]; the model
+  // shape u runs from 0 to 1 and the line v = FRC + TV u is solved exactly.
+  auto model_shape = [&](int steps, const std::vector<double>& point,
+                         const std::vector<double>& times, std::vector<double>& u) {
+    if (point[0] <= 0.0 || point[1] < 0.05 || point[1] > 0.95) return false;
+    Patient patient;
+    patient.pv = unit_model(initial, steps, point.data() + 3);
+    patient.pattern.breaths_per_min = 60.0 / point[0];
+    patient.pattern.inspiratory_ratio = point[1];
+    patient.pattern.expiratory_ratio = 1.0 - point[1];
+    auto timeline = BreathingTimeline::create(patient);
+    if (!timeline) return false;
+    u.resize(times.size());
+    for (std::size_t i = 0; i < times.size(); ++i)
+      u[i] = timeline->sample(times[i] - point[2]).volume_ml - kReferenceFrc;
+    return true;
+  };
+  const std::vector<double> search_t = every_nth(time_s), search_v = every_nth(volume_ml);
+  std::vector<double> u;
   auto cost_for = [&](int steps) {
     return [&, steps](const std::vector<double>& point) -> double {
-      if (point[0] <= 0.0 || point[1] < 0.05 || point[1] > 0.95) return std::numeric_limits<double>::infinity();
-      Patient patient;
-      patient.pv = unit_model(initial, steps, point.data() + 3);
-      patient.pattern.breaths_per_min = 60.0 / point[0];
-      patient.pattern.inspiratory_ratio = point[1];
-      patient.pattern.expiratory_ratio = 1.0 - point[1];
-      auto timeline = BreathingTimeline::create(patient);
-      if (!timeline) return std::numeric_limits<double>::infinity();
-      for (std::size_t i = 0; i < time_s.size(); ++i)
-        u[i] = timeline->sample(time_s[i] - point[2]).volume_ml - kReferenceFrc;
-      const LinearFit line = fit_line(u, volume_ml);
+      if (!model_shape(steps, point, search_t, u)) return std::numeric_limits<double>::infinity();
+      const LinearFit line = fit_line(u, search_v);
       return line.scale > 0.0 ? line.sum_squares : std::numeric_limits<double>::infinity();
     };
   };
@@ -188,18 +233,15 @@ Result<FitResult> fit_volume_trace(const std::vector<double>& time_s,
   start.insert(start.end(), initial.weights.begin(), initial.weights.end());
   std::vector<double> edges{0.03 * guess->period_s, 0.04, 0.03 * guess->period_s};
   edges.insert(edges.end(), levels, 0.05);
-  for (int steps : candidate_steps(initial.steps)) {
-    const auto found = detail::nelder_mead(cost_for(steps), start, edges, 500);
-    if (found.value < best_cost) best_cost = found.value, best_point = found.point, best_steps = steps;
-  }
-  if (!std::isfinite(best_cost)) return invalid_argument("volume trace: no model fits this trace");
-  // Polish the best candidate once more from where it stopped.
-  const auto polished = detail::nelder_mead(cost_for(best_steps), best_point, edges, 800);
-  if (polished.value < best_cost) best_cost = polished.value, best_point = polished.point;
+  const ShapeFit shape = search_shape(cost_for, start, edges, initial.steps);
+  if (!std::isfinite(shape.cost)) return invalid_argument("volume trace: no model fits this trace");
+  const int best_steps = shape.steps;
+  const std::vector<double>& best_point = shape.point;
 
-  // Recover FRC and TV for the winner.
-  cost_for(best_steps)(best_point);
+  // FRC, TV and the residual of the winner, over every sample.
+  model_shape(best_steps, best_point, time_s, u);
   const LinearFit line = fit_line(u, volume_ml);
+  FitResult best;
   best.patient.pv = unit_model(initial, best_steps, best_point.data() + 3);
   best.patient.pv.frc_ml = line.offset;
   best.patient.pv.tidal_ml = line.scale;
@@ -255,57 +297,60 @@ Result<FitResult> fit_pv_samples(const std::vector<double>& pressure_cmh2o,
       std::count(inflating.begin(), inflating.end(), false) < 3)
     return invalid_argument("PV samples: need both an inflation and a deflation limb");
 
-  // For a shape, pressure = a (V - FRC) + b (model velocity at V) + c, linear in
-  // a = 1/C, b (resistance times the step rate) and c = PEEP.
+  // For a shape, pressure = a (V - FRC) + b w + c, with w the model's velocity
+  // at V: linear in a = 1/C, b = R times the step rate and c = PEEP. Each limb
+  // has its own b because inhalation and exhalation last different times.
   struct Mechanics {
-    Eigen::Vector3d coefficients;
+    Eigen::Vector4d coefficients;
     double sum_squares;
   };
-  auto solve_mechanics = [&](const PvCurves& curves) -> Mechanics {
-    Eigen::MatrixXd design(n, 3);
-    Eigen::VectorXd target(static_cast<Eigen::Index>(n));
-    for (std::size_t i = 0; i < n; ++i) {
+  // The search solves on every stride-th sample; the final answer on all.
+  auto solve_mechanics = [&](const PvCurves& curves, std::size_t stride) -> Mechanics {
+    const std::size_t rows = (n + stride - 1) / stride;
+    Eigen::MatrixXd design = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(rows), 4);
+    Eigen::VectorXd target(static_cast<Eigen::Index>(rows));
+    for (std::size_t i = 0; i < n; i += stride) {
       const double y = (volume_ml[i] - frc) / tidal;
       const PhasePath& limb = inflating[i] ? curves.inhale : curves.exhale;
-      const auto row = static_cast<Eigen::Index>(i);
+      const auto row = static_cast<Eigen::Index>(i / stride);
       design(row, 0) = volume_ml[i] - frc;
-      design(row, 1) = locate(limb, y).velocity_per_step * tidal;
-      design(row, 2) = 1.0;
+      design(row, inflating[i] ? 1 : 2) = locate(limb, y).velocity_per_step * tidal;
+      design(row, 3) = 1.0;
       target(row) = pressure_cmh2o[i];
     }
-    const Eigen::Vector3d x = design.colPivHouseholderQr().solve(target);
+    const Eigen::Vector4d x = design.colPivHouseholderQr().solve(target);
     return {x, (design * x - target).squaredNorm()};
   };
+  const std::size_t search_stride = (n + kSearchSamples - 1) / kSearchSamples;
   auto cost_for = [&](int steps) {
     return [&, steps](const std::vector<double>& weights) -> double {
       auto curves = generate_curves(unit_model(initial, steps, weights.data()));
       if (!curves) return std::numeric_limits<double>::infinity();
-      const Mechanics m = solve_mechanics(*curves);
+      const Mechanics m = solve_mechanics(*curves, search_stride);
       return m.coefficients[0] > 0.0 ? m.sum_squares : std::numeric_limits<double>::infinity();
     };
   };
-  double best_cost = std::numeric_limits<double>::infinity();
-  std::vector<double> best_weights = initial.weights;
-  int best_steps = initial.steps;
   const std::vector<double> edges(initial.weights.size(), 0.05);
-  for (int steps : candidate_steps(initial.steps)) {
-    const auto found = detail::nelder_mead(cost_for(steps), initial.weights, edges, 400);
-    if (found.value < best_cost) best_cost = found.value, best_weights = found.point, best_steps = steps;
-  }
-  if (!std::isfinite(best_cost)) return invalid_argument("PV samples: no model fits these samples");
+  const ShapeFit shape = search_shape(cost_for, initial.weights, edges, initial.steps);
+  if (!std::isfinite(shape.cost))
+    return invalid_argument("PV samples: no model fits these samples");
+  const int best_steps = shape.steps;
+  const std::vector<double>& best_weights = shape.point;
 
   FitResult best;
   best.patient.pv = unit_model(initial, best_steps, best_weights.data());
   best.patient.pv.frc_ml = frc;
   best.patient.pv.tidal_ml = tidal;
   // The mechanics are solved on the unit model, where the limbs are searched.
-  const Mechanics m = solve_mechanics(*generate_curves(unit_model(initial, best_steps, best_weights.data())));
+  const Mechanics m =
+      solve_mechanics(*generate_curves(unit_model(initial, best_steps, best_weights.data())), 1);
   const double compliance = 1.0 / m.coefficients[0];
   best.patient.mechanics.compliance_ml_per_cmh2o = compliance;
   // b = R (L/ml) / step duration; the step duration assumes the initial pattern.
   const double step_s = best.patient.pattern.inspiratory_s() / best_steps;
-  best.patient.mechanics.resistance_cmh2o_s_per_l = std::max(0.0, m.coefficients[1] * step_s * 1000.0);
-  best.patient.mechanics.peep_cmh2o = m.coefficients[2];
+  best.patient.mechanics.resistance_cmh2o_s_per_l =
+      std::max(0.0, m.coefficients[1] * step_s * 1000.0);
+  best.patient.mechanics.peep_cmh2o = m.coefficients[3];
   best.has_timing = false;
   // The residual is in pressure; C turns it into the volume error it stands for.
   finish(best, m.sum_squares * compliance * compliance, n);

@@ -33,8 +33,7 @@ Minimum nelder_mead(const std::function<double(const std::vector<double>&)>& cos
     std::iota(order.begin(), order.end(), 0);
     std::sort(order.begin(), order.end(), [&](auto a, auto b) { return values[a] < values[b]; });
     const std::size_t best = order.front(), worst = order.back(), second = order[n - 1];
-    if (std::abs(values[worst] - values[best]) <=
-        tolerance * (std::abs(values[best]) + tolerance))
+    if (std::abs(values[worst] - values[best]) <= tolerance * (std::abs(values[best]) + tolerance))
       break;
     std::vector<double> centroid(n, 0.0);
     for (std::size_t i = 0; i < n; ++i)
@@ -68,8 +67,8 @@ Minimum nelder_mead(const std::function<double(const std::vector<double>&)>& cos
       values[order[i]] = evaluate(p);
     }
   }
-  const auto best = static_cast<std::size_t>(
-      std::min_element(values.begin(), values.end()) - values.begin());
+  const auto best =
+      static_cast<std::size_t>(std::min_element(values.begin(), values.end()) - values.begin());
   return {simplex[best], values[best]};
 }
 

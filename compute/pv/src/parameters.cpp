@@ -19,7 +19,6 @@ std::string number(double value) {
   return text;
 }
 
-
 }  // namespace
 
 double BreathingPattern::inspiratory_s() const {
@@ -46,7 +45,8 @@ Status validate(const PvParameters& pv) {
                             std::to_string(pv.weights.size()));
   if (pv.weights.size() != pv.levels.size())
     return invalid_argument("got " + std::to_string(pv.weights.size()) + " weights but " +
-                            std::to_string(pv.levels.size()) + " level divisors; give one per level");
+                            std::to_string(pv.levels.size()) +
+                            " level divisors; give one per level");
   for (std::size_t i = 0; i < pv.weights.size(); ++i) {
     const std::string which = "level " + std::to_string(i + 1);
     // Negative weights would lift D above M, the maximum of eq. 7.

@@ -39,8 +39,7 @@ const std::vector<Preset>& presets() {
       {"normal", "healthy adult at rest, the seed's FRC and TV", normal_patient()},
       {"obstructive", "emphysema: air trapping, high compliance and resistance, slow exhalation",
        obstructive_patient()},
-      {"restrictive", "fibrosis: small stiff lung, rapid shallow breathing",
-       restrictive_patient()},
+      {"restrictive", "fibrosis: small stiff lung, rapid shallow breathing", restrictive_patient()},
   };
   return all;
 }

@@ -26,8 +26,7 @@ BreathingSample BreathingTimeline::sample(double time_s) const {
   BreathingSample out;
   out.time_s = time_s;
   out.phase = in_cycle < inspiration ? Phase::inhale : Phase::exhale;
-  const double phase_duration =
-      out.phase == Phase::inhale ? inspiration : pattern.expiratory_s();
+  const double phase_duration = out.phase == Phase::inhale ? inspiration : pattern.expiratory_s();
   const double phase_time = out.phase == Phase::inhale ? in_cycle : in_cycle - inspiration;
   out.phase_fraction = std::clamp(phase_time / phase_duration, 0.0, 1.0);
 

@@ -25,15 +25,13 @@ inline Error invalid_argument(std::string message) {
   return {Error::Code::invalid_argument, std::move(message)};
 }
 inline Error io_error(std::string message) { return {Error::Code::io, std::move(message)}; }
-inline Error parse_error(std::string message) {
-  return {Error::Code::parse, std::move(message)};
-}
+inline Error parse_error(std::string message) { return {Error::Code::parse, std::move(message)}; }
 
 template <typename T>
 class [[nodiscard]] Result {
  public:
-  Result(T value) : state_(std::move(value)) {}        // NOLINT: implicit by design
-  Result(Error error) : state_(std::move(error)) {}    // NOLINT: implicit by design
+  Result(T value) : state_(std::move(value)) {}      // NOLINT: implicit by design
+  Result(Error error) : state_(std::move(error)) {}  // NOLINT: implicit by design
 
   bool ok() const { return std::holds_alternative<T>(state_); }
   explicit operator bool() const { return ok(); }

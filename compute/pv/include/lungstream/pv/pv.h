@@ -156,7 +156,6 @@ Result<FitResult> fit_volume_trace(const std::vector<double>& time_s,
                                    const PvParameters& initial);
 // PV samples in the order they were measured, around at least one loop.
 Result<FitResult> fit_pv_samples(const std::vector<double>& pressure_cmh2o,
-                                 const std::vector<double>& volume_ml,
-                                 const PvParameters& initial);
+                                 const std::vector<double>& volume_ml, const PvParameters& initial);
 
 }  // namespace lungstream::pv
