@@ -1,3 +1,18 @@
-add_executable(lungstream_pv_tests pv_model_test.cpp)
+add_executable(lungstream_pv_tests
+  curves_test.cpp
+  literal_reading_test.cpp
+  validation_test.cpp
+  timeline_test.cpp
+  fit_test.cpp)
 target_link_libraries(lungstream_pv_tests PRIVATE lungstream::pv GTest::gtest_main lungstream::warnings)
 gtest_discover_tests(lungstream_pv_tests PROPERTIES LABELS "pv")
+
+# The program as a user runs it. The fit and CSV tests read hostile files, so
+# they also run under the sanitizers (label `untrusted`).
+add_executable(lungstream_pv_cli_tests cli_test.cpp)
+target_link_libraries(lungstream_pv_cli_tests
+  PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json lungstream::warnings)
+target_compile_definitions(lungstream_pv_cli_tests
+  PRIVATE LUNGSTREAM_PV_BIN="$<TARGET_FILE:lungstream-pv>")
+add_dependencies(lungstream_pv_cli_tests lungstream-pv)
+gtest_discover_tests(lungstream_pv_cli_tests PROPERTIES LABELS "pv;untrusted")
