@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "lungstream/pv/pv.h"
 
@@ -130,6 +131,49 @@ TEST(PvCurves, AnyNumberOfLevels) {
               1 - 0.8 * std::sin(x) - 0.1 * std::sin(x / 2) - 0.05 * std::sin(x / 3) -
                   0.02 * std::sin(x / 4),
               1e-12);
+}
+
+// Largest step against the phase's direction, in ml (0 for a monotone path).
+double worst_backward_ml(const PvCurves& c) {
+  double worst = 0.0;
+  for (std::size_t i = 1; i < c.inhale.volume_ml.size(); ++i) {
+    worst = std::max(worst, c.inhale.volume_ml[i - 1] - c.inhale.volume_ml[i]);
+    worst = std::max(worst, c.exhale.volume_ml[i] - c.exhale.volume_ml[i - 1]);
+  }
+  return worst;
+}
+
+TEST(PvCurves, DampedPathsBarelyStepBackForRandomValidParameters) {
+  // Eq. 2's half-acceleration term can overshoot by a hair when the damping
+  // changes fast (few steps, steep weights); it stays below 0.1% of TV.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> weight(0.0, 1.5), divisor(1.0, 10.0);
+  const int step_choices[] = {2, 3, 5, 10, 50, 199, 1000};
+  int tried = 0, monotone = 0;
+  double worst = 0.0;
+  while (tried < 2000) {
+    PvParameters pv;
+    pv.steps = step_choices[rng() % 7];
+    const std::size_t levels = 1 + rng() % 4;
+    pv.weights.clear();
+    pv.levels.clear();
+    for (std::size_t i = 0; i < levels; ++i) {
+      pv.weights.push_back(weight(rng));
+      pv.levels.push_back(divisor(rng));
+    }
+    if (!validate(pv).ok()) continue;  // e.g. damping below -M: refused, not drawn
+    ++tried;
+    const PvCurves c = curves_for(pv);
+    const double back = worst_backward_ml(c);
+    monotone += back == 0.0;
+    worst = std::max(worst, back);
+    EXPECT_LT(back, 1e-3 * pv.tidal_ml)
+        << "N=" << pv.steps << " weights " << ::testing::PrintToString(pv.weights) << " levels "
+        << ::testing::PrintToString(pv.levels);
+  }
+  EXPECT_GT(monotone, 1900);
+  std::printf("%d of %d random settings monotone; worst backward step %.3g ml of 500\n", monotone,
+              tried, worst);
 }
 
 }  // namespace
