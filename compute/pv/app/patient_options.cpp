@@ -10,25 +10,25 @@ void PatientOptions::add_to(CLI::App& command, bool with_timing) {
   for (const Preset& p : presets()) names += (names.empty() ? "" : ", ") + std::string(p.name);
   command.add_option("--preset", preset_, "Condition preset (" + names + ")")
       ->capture_default_str();
-  frc_opt_ = command.add_option("--frc", frc_, "Functional residual capacity, ml (default 2400)");
-  tidal_opt_ = command.add_option("--tidal", tidal_, "Tidal volume, ml (default 500)");
-  steps_opt_ = command.add_option("--steps", steps_, "Steps N per phase (default 199)");
+  frc_opt_ = command.add_option("--frc", frc_, "Functional residual capacity, ml (preset value; normal 2400)");
+  tidal_opt_ = command.add_option("--tidal", tidal_, "Tidal volume, ml (preset value; normal 500)");
+  steps_opt_ = command.add_option("--steps", steps_, "Steps N per phase (preset value; normal 199)");
   weights_opt_ =
-      command.add_option("--weights", weights_, "Damping weights L1,L2,... (default 1,0.1)")
+      command.add_option("--weights", weights_, "Damping weights L1,L2,... (preset value; normal 1,0.1)")
           ->delimiter(',');
-  levels_opt_ = command.add_option("--levels", levels_, "Level divisors d1,d2,... (default 1,2)")
+  levels_opt_ = command.add_option("--levels", levels_, "Level divisors d1,d2,... (preset value; normal 1,2)")
                     ->delimiter(',');
   command.add_option("--integrator", integrator_, "Reading of eq. 4: damped or literal")
       ->check(CLI::IsMember({"damped", "literal"}))
       ->capture_default_str();
   compliance_opt_ =
-      command.add_option("--compliance", compliance_, "Compliance, ml/cmH2O (default 100)");
+      command.add_option("--compliance", compliance_, "Compliance, ml/cmH2O (preset value; normal 100)");
   resistance_opt_ =
-      command.add_option("--resistance", resistance_, "Airway resistance, cmH2O.s/L (default 2)");
-  peep_opt_ = command.add_option("--peep", peep_, "End-expiratory pressure, cmH2O (default 0)");
+      command.add_option("--resistance", resistance_, "Airway resistance, cmH2O.s/L (preset value; normal 2)");
+  peep_opt_ = command.add_option("--peep", peep_, "End-expiratory pressure, cmH2O (preset value; normal 0)");
   if (with_timing) {
-    rate_opt_ = command.add_option("--breaths-per-min", rate_, "Breathing rate (default 15)");
-    ie_opt_ = command.add_option("--ie", ie_, "Inspiration:expiration ratio (default 1:2)");
+    rate_opt_ = command.add_option("--breaths-per-min", rate_, "Breathing rate (preset value; normal 15)");
+    ie_opt_ = command.add_option("--ie", ie_, "Inspiration:expiration ratio (preset value; normal 1:2)");
   }
 }
 
