@@ -1,0 +1,13 @@
+# lungstream::mesh: the surface mesh type, loading (assimp), welding
+# (meshoptimizer), validation, the built-in lung, writing.
+add_library(lungstream_mesh
+  src/geometry.cpp
+  src/clean.cpp
+  src/load.cpp
+  src/builtin_lung.cpp
+  src/write.cpp)
+add_library(lungstream::mesh ALIAS lungstream_mesh)
+target_include_directories(lungstream_mesh PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(lungstream_mesh
+  PUBLIC lungstream::core
+  PRIVATE assimp::assimp meshoptimizer::meshoptimizer nlohmann_json::nlohmann_json lungstream::warnings)
