@@ -3,7 +3,9 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <cctype>
 #include <charconv>
+#include <cstring>
 #include <exception>
 #include <fstream>
 #include <system_error>
@@ -23,6 +25,31 @@ std::string one_line(std::string text) {
   return text.empty() ? "unknown format or malformed file" : text;
 }
 
+// assimp reports a binary STL whose facet count disagrees with its size only
+// as an unknown representation; say what is wrong instead.
+Status check_binary_stl(const fs::path& path, std::uintmax_t size) {
+  std::string ext = path.extension().string();
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  if (ext != ".stl") return Ok{};
+  std::ifstream in(path, std::ios::binary);
+  char head[84] = {};
+  in.read(head, sizeof head);
+  const auto got = std::size_t(in.gcount());
+  // ASCII (or a binary header that starts with "solid"): assimp tells them apart.
+  if (got >= 5 && std::string_view(head, 5) == "solid") return Ok{};
+  if (got < 84)
+    return parse_error(path.string() + ": truncated binary STL: " + std::to_string(size) +
+                       " bytes, shorter than the 84-byte header");
+  std::uint32_t count = 0;
+  std::memcpy(&count, head + 80, 4);
+  const std::uintmax_t expected = 84 + 50 * std::uintmax_t(count);
+  if (size < expected)
+    return parse_error(path.string() + ": truncated binary STL: the header announces " +
+                       std::to_string(count) + " triangles (" + std::to_string(expected) +
+                       " bytes), the file has " + std::to_string(size));
+  return Ok{};
+}
+
 Status check_file(const fs::path& path, const LoadOptions& options) {
   const std::string name = path.string();
   std::error_code ec;
@@ -37,7 +64,7 @@ Status check_file(const fs::path& path, const LoadOptions& options) {
     return parse_error(name + ": " + std::to_string(size) + " bytes, more than the limit of " +
                        std::to_string(options.max_file_bytes));
   if (!std::ifstream(path, std::ios::binary)) return io_error(name + ": cannot open for reading");
-  return Ok{};
+  return check_binary_stl(path, size);
 }
 
 }  // namespace
