@@ -37,6 +37,7 @@ if(NOT GNUPLOT_EXECUTABLE)
   message(WARNING "gnuplot not found: the --png options will report that plotting is unavailable")
 endif()
 
+add_subdirectory(shaders)
 add_subdirectory(compute)
 
 if(LUNGSTREAM_BUILD_TESTS)

@@ -1,0 +1,130 @@
+// The Vulkan compute path: a context (instance, device, compute queue) and the
+// GPU deformer that runs shaders/deform.comp, quantize.comp and normals.comp.
+//
+// Contract: nothing here throws. Every function that can fail returns an
+// Error whose message names the Vulkan call and what its result means
+// (Code::unsupported: no loader, no device, an allocation or a device that
+// failed; Code::invalid_argument: inputs that do not fit together). Vulkan is
+// loaded at run time, so a machine without it gets an Error, not a crash.
+// Vulkan headers are not needed to use this header.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "lungstream/result.h"
+
+namespace lungstream::vulkan {
+
+enum class DeviceKind { discrete, integrated, virtual_gpu, cpu, other };
+std::string_view kind_name(DeviceKind kind);
+
+struct DeviceInfo {
+  std::uint32_t index = 0;  // position in the driver's list, what --gpu INDEX means
+  std::string name;
+  DeviceKind kind = DeviceKind::other;
+  std::uint32_t api_version = 0;
+  std::uint64_t max_storage_buffer_range = 0;  // bytes one shader binding can see
+  std::uint32_t max_workgroups_x = 0;          // groups in one dispatch along x
+  std::uint32_t storage_offset_alignment = 0;  // bytes
+  std::string describe() const;                // "llvmpipe (cpu, Vulkan 1.3)"
+};
+
+// Every Vulkan device of the machine. Errors: no loader, no driver, no device.
+Result<std::vector<DeviceInfo>> list_devices();
+
+// The device to use: `request` empty picks discrete, then integrated, then
+// virtual, then CPU implementations (lavapipe); a number is an index; anything
+// else the first device whose name contains it (ignoring case).
+// Error (invalid_argument): nothing matches the request.
+Result<std::size_t> choose_device(const std::vector<DeviceInfo>& devices, std::string_view request);
+
+// An instance and a logical device with one compute queue.
+class Context {
+ public:
+  // `gpu_request` as for choose_device.
+  static Result<std::shared_ptr<Context>> create(std::string_view gpu_request = {});
+  ~Context();
+  Context(const Context&) = delete;
+  Context& operator=(const Context&) = delete;
+
+  const DeviceInfo& device() const;
+
+  struct Impl;
+  Impl& impl() const { return *impl_; }
+
+ private:
+  explicit Context(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+// The quantization grid of the codec: q = floor((p - origin) / step + 0.5).
+struct QuantizationGrid {
+  std::array<float, 3> origin{0.0f, 0.0f, 0.0f};  // mm
+  float step_mm = 0.1f;
+};
+
+// Limits below the device's own, so tests can reach the splitting paths with
+// small meshes. 0 keeps the device limit.
+struct SplitLimits {
+  std::uint64_t max_chunk_vertices = 0;       // vertices one storage binding covers
+  std::uint32_t max_groups_per_dispatch = 0;  // workgroups (256 vertices) per dispatch
+};
+
+// Positions = base + sum_k scalar_k * field_k on the GPU, quantized to the grid,
+// and optionally normals. Buffers are made once, at create. Two frames can be in
+// flight: frame k+1 computes while frame k is read back and encoded.
+class GpuDeformer {
+ public:
+  static constexpr std::size_t kMaxFields = 4;
+
+  struct Inputs {
+    std::span<const float> base;                 // xyz per vertex, mm
+    std::vector<std::span<const float>> fields;  // 1..kMaxFields, each like base
+    std::span<const std::uint32_t> indices;      // triangles; only needed for normals
+  };
+
+  // Uploads the inputs (they are copied; the spans need not outlive the call).
+  // Errors: empty or mismatched inputs, no fields or too many, an index out of
+  // range, a mesh larger than one allocation, or a failed allocation.
+  static Result<std::unique_ptr<GpuDeformer>> create(std::shared_ptr<Context> context,
+                                                     const Inputs& inputs,
+                                                     const QuantizationGrid& grid,
+                                                     SplitLimits limits = {});
+  ~GpuDeformer();
+
+  std::size_t vertex_count() const;
+  std::size_t field_count() const;
+  std::size_t chunk_count() const;           // storage-binding pieces the mesh is split into
+  std::size_t dispatches_per_frame() const;  // deform dispatches (quantize has as many)
+
+  // Starts a frame for `scalars` (one per field) and returns its ticket. When
+  // two frames are in flight, waits for the older first (its views expire).
+  Result<std::uint64_t> submit(std::span<const float> scalars);
+
+  struct Frame {
+    std::span<const float> positions;         // xyz per vertex
+    std::span<const std::int32_t> quantized;  // xyz per vertex, grid units
+  };
+  // Waits for frame `ticket`. The views stay valid until frame ticket + 2 is
+  // submitted. Errors: an unknown or expired ticket, a lost device.
+  Result<Frame> wait(std::uint64_t ticket);
+
+  // Normals of frame `ticket`'s positions (after wait) into `out`, 3 floats per
+  // vertex. Errors: no indices were given, a wrong-sized `out`, an expired ticket.
+  Status normals(std::uint64_t ticket, std::span<float> out);
+
+  struct Impl;
+
+ private:
+  explicit GpuDeformer(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace lungstream::vulkan

@@ -1,0 +1,543 @@
+// The GPU deformer: buffers made once per mesh, two frame slots in flight, the
+// mesh split into storage-binding chunks and each chunk into dispatches that
+// fit the device's limits.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <string>
+
+#include "buffers.h"
+#include "check.h"
+#include "lungstream/shaders/shaders.h"
+#include "pipeline.h"
+
+namespace lungstream::vulkan {
+namespace {
+
+using namespace detail;
+
+constexpr std::uint32_t kGroupSize = 256;       // local_size_x of every shader
+constexpr std::uint32_t kPoison = 0x7fffffffu;  // a NaN float, INT_MAX int: no frame writes it
+constexpr std::uint64_t kFrameTimeoutNs = 120'000'000'000ull;
+constexpr VkDeviceSize kVertexBytes = 3 * sizeof(float);
+
+struct DeformPush {
+  std::uint32_t vertex_count, first_vertex, field_count, pad;
+  float scalars[4];
+};
+struct QuantizePush {
+  std::uint32_t vertex_count, first_vertex;
+  float inverse_step, pad;
+  float origin[4];
+};
+struct NormalsPush {
+  std::uint32_t vertex_count, first_vertex;
+};
+
+struct Chunk {
+  std::uint64_t first = 0, count = 0;  // vertices
+};
+
+void poison(const Buffer& buffer) {
+  auto* words = static_cast<std::uint32_t*>(buffer.mapped);
+  std::fill(words, words + buffer.bytes / 4, kPoison);
+}
+
+}  // namespace
+
+struct GpuDeformer::Impl {
+  std::shared_ptr<Context> owner;  // first member: the device outlives everything below
+  const Context::Impl& vk;
+  std::size_t vertices = 0, fields = 0, triangles = 0;
+  bool normals_fit = false;  // the mesh fits one storage binding, as the normals gather needs
+  QuantizationGrid grid;
+  bool staged = false;  // device-local buffers and copies (discrete GPUs)
+  std::uint32_t groups_per_dispatch = 0;
+  std::vector<Chunk> chunks;
+
+  ComputePipeline deform, quantize, normals;
+  Buffer base;
+  std::vector<Buffer> field_buffers;
+  Buffer indices, triangle_offsets, vertex_triangles;  // normals only
+  DeviceObject<VkDescriptorPool> descriptors;
+  DeviceObject<VkCommandPool> commands;
+
+  struct Slot {
+    Buffer positions, quantized;                    // written by the shaders
+    Buffer positions_readback, quantized_readback;  // staged only
+    DeviceObject<VkFence> fence;
+    VkCommandBuffer command = VK_NULL_HANDLE;
+    std::vector<VkDescriptorSet> deform_sets, quantize_sets;
+    VkDescriptorSet normals_set = VK_NULL_HANDLE;
+    std::uint64_t ticket = 0;  // the frame it holds, 0 for none
+    bool in_flight = false;
+  };
+  Slot slots[2];
+  Buffer normals_out, normals_readback;
+  DeviceObject<VkFence> normals_fence;
+  VkCommandBuffer normals_command = VK_NULL_HANDLE;
+  std::uint64_t next_ticket = 1;
+
+  explicit Impl(std::shared_ptr<Context> context) : owner(std::move(context)), vk(owner->impl()) {}
+  ~Impl() {
+    if (vk.device.get() != VK_NULL_HANDLE) vk.api->vkDeviceWaitIdle(vk.device.get());
+  }
+
+  Placement inputs_placement() const { return staged ? Placement::device : Placement::shared; }
+  Placement outputs_placement() const { return staged ? Placement::device : Placement::shared; }
+
+  void setup(const Inputs& inputs, SplitLimits limits);
+  void plan_chunks(SplitLimits limits);
+  void upload(const Buffer& target, const void* data, VkDeviceSize bytes, const std::string& what);
+  void make_slot(Slot& slot, int index);
+  void write_descriptors(Slot& slot);
+  void record_frame(Slot& slot, std::span<const float> scalars);
+  void wait_slot(Slot& slot);
+  VkFence make_fence();
+  VkCommandBuffer make_command_buffer();
+  void submit_and_wait(VkCommandBuffer command, VkFence fence);
+
+  template <typename Push>
+  void dispatch_chunk(VkCommandBuffer command, const ComputePipeline& pipeline, VkDescriptorSet set,
+                      Push push, std::uint64_t count);
+};
+
+void GpuDeformer::Impl::plan_chunks(SplitLimits limits) {
+  const DeviceInfo& device = vk.info;
+  const std::uint64_t alignment = std::max<std::uint64_t>(1, device.storage_offset_alignment);
+  std::uint64_t chunk_vertices = device.max_storage_buffer_range / kVertexBytes;
+  if (limits.max_chunk_vertices > 0)
+    chunk_vertices = std::min<std::uint64_t>(chunk_vertices, limits.max_chunk_vertices);
+  // Chunk offsets in bytes must respect the binding alignment.
+  chunk_vertices = std::max(alignment, chunk_vertices / alignment * alignment);
+  groups_per_dispatch = device.max_workgroups_x;
+  if (limits.max_groups_per_dispatch > 0)
+    groups_per_dispatch = std::min(groups_per_dispatch, limits.max_groups_per_dispatch);
+  for (std::uint64_t first = 0; first < vertices; first += chunk_vertices)
+    chunks.push_back({first, std::min<std::uint64_t>(chunk_vertices, vertices - first)});
+}
+
+VkFence GpuDeformer::Impl::make_fence() {
+  VkFenceCreateInfo info{};
+  info.sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO;
+  VkFence fence = VK_NULL_HANDLE;
+  check(vk.api->vkCreateFence(vk.device.get(), &info, nullptr, &fence), "vkCreateFence");
+  return fence;
+}
+
+VkCommandBuffer GpuDeformer::Impl::make_command_buffer() {
+  VkCommandBufferAllocateInfo info{};
+  info.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO;
+  info.commandPool = commands.get();
+  info.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+  info.commandBufferCount = 1;
+  VkCommandBuffer command = VK_NULL_HANDLE;
+  check(vk.api->vkAllocateCommandBuffers(vk.device.get(), &info, &command),
+        "vkAllocateCommandBuffers");
+  return command;
+}
+
+void GpuDeformer::Impl::submit_and_wait(VkCommandBuffer command, VkFence fence) {
+  const VulkanApi& api = *vk.api;
+  check(api.vkResetFences(vk.device.get(), 1, &fence), "vkResetFences");
+  VkSubmitInfo submit{};
+  submit.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO;
+  submit.commandBufferCount = 1;
+  submit.pCommandBuffers = &command;
+  check(api.vkQueueSubmit(vk.queue, 1, &submit, fence), "vkQueueSubmit");
+  check(api.vkWaitForFences(vk.device.get(), 1, &fence, VK_TRUE, kFrameTimeoutNs),
+        "waiting for the GPU (vkWaitForFences)");
+}
+
+void GpuDeformer::Impl::upload(const Buffer& target, const void* data, VkDeviceSize bytes,
+                               const std::string& what) {
+  if (target.mapped != nullptr) {
+    std::memcpy(target.mapped, data, bytes);
+    flush(vk, target);
+    return;
+  }
+  const Buffer staging = make_buffer(vk, bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, Placement::upload,
+                                     "staging for " + what);
+  std::memcpy(staging.mapped, data, bytes);
+  const VkCommandBuffer command = make_command_buffer();
+  const DeviceObject<VkFence> fence(vk.device.get(), make_fence(), vk.api->vkDestroyFence);
+  VkCommandBufferBeginInfo begin{};
+  begin.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO;
+  begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+  check(vk.api->vkBeginCommandBuffer(command, &begin), "vkBeginCommandBuffer");
+  const VkBufferCopy region{0, 0, bytes};
+  vk.api->vkCmdCopyBuffer(command, staging.get(), target.get(), 1, &region);
+  check(vk.api->vkEndCommandBuffer(command), "vkEndCommandBuffer");
+  submit_and_wait(command, fence.get());
+}
+
+void GpuDeformer::Impl::make_slot(Slot& slot, int index) {
+  const VkDeviceSize bytes = vertices * kVertexBytes;
+  const std::string name = "frame slot " + std::to_string(index);
+  const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT |
+                                     VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
+                                     VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+  slot.positions = make_buffer(vk, bytes, storage, outputs_placement(), name + " positions");
+  slot.quantized = make_buffer(vk, bytes, storage, outputs_placement(), name + " quantized");
+  if (staged) {
+    slot.positions_readback = make_buffer(vk, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                          Placement::readback, name + " positions readback");
+    slot.quantized_readback = make_buffer(vk, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                          Placement::readback, name + " quantized readback");
+  }
+  // Poison every output, so a vertex no dispatch covers cannot pass for a result.
+  for (const Buffer* b :
+       {&slot.positions, &slot.quantized, &slot.positions_readback, &slot.quantized_readback}) {
+    if (b->mapped != nullptr) poison(*b);
+  }
+  slot.fence = DeviceObject<VkFence>(vk.device.get(), make_fence(), vk.api->vkDestroyFence);
+  slot.command = make_command_buffer();
+}
+
+void GpuDeformer::Impl::write_descriptors(Slot& slot) {
+  const VulkanApi& api = *vk.api;
+  std::vector<VkDescriptorSetLayout> layouts;
+  for (std::size_t c = 0; c < chunks.size(); ++c) layouts.push_back(deform.set_layout.get());
+  for (std::size_t c = 0; c < chunks.size(); ++c) layouts.push_back(quantize.set_layout.get());
+  if (normals_fit) layouts.push_back(normals.set_layout.get());
+  std::vector<VkDescriptorSet> sets(layouts.size());
+  VkDescriptorSetAllocateInfo info{};
+  info.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO;
+  info.descriptorPool = descriptors.get();
+  info.descriptorSetCount = static_cast<std::uint32_t>(layouts.size());
+  info.pSetLayouts = layouts.data();
+  check(api.vkAllocateDescriptorSets(vk.device.get(), &info, sets.data()),
+        "vkAllocateDescriptorSets");
+  slot.deform_sets.assign(sets.begin(), sets.begin() + long(chunks.size()));
+  slot.quantize_sets.assign(sets.begin() + long(chunks.size()),
+                            sets.begin() + long(2 * chunks.size()));
+  if (normals_fit) slot.normals_set = sets.back();
+
+  std::vector<VkDescriptorBufferInfo> buffers;
+  buffers.reserve(chunks.size() * 8 + 5);  // no reallocation: the writes point into it
+  std::vector<VkWriteDescriptorSet> writes;
+  auto bind = [&](VkDescriptorSet set, std::uint32_t binding, const Buffer& buffer,
+                  VkDeviceSize offset, VkDeviceSize range) {
+    buffers.push_back({buffer.get(), offset, range});
+    VkWriteDescriptorSet write{};
+    write.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
+    write.dstSet = set;
+    write.dstBinding = binding;
+    write.descriptorCount = 1;
+    write.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    write.pBufferInfo = &buffers.back();
+    writes.push_back(write);
+  };
+  for (std::size_t c = 0; c < chunks.size(); ++c) {
+    const VkDeviceSize offset = chunks[c].first * kVertexBytes,
+                       range = chunks[c].count * kVertexBytes;
+    bind(slot.deform_sets[c], 0, base, offset, range);
+    for (std::uint32_t k = 0; k < kMaxFields; ++k)  // unused fields alias the first
+      bind(slot.deform_sets[c], 1 + k, field_buffers[k < fields ? k : 0], offset, range);
+    bind(slot.deform_sets[c], 5, slot.positions, offset, range);
+    bind(slot.quantize_sets[c], 0, slot.positions, offset, range);
+    bind(slot.quantize_sets[c], 1, slot.quantized, offset, range);
+  }
+  if (normals_fit) {
+    bind(slot.normals_set, 0, slot.positions, 0, VK_WHOLE_SIZE);
+    bind(slot.normals_set, 1, indices, 0, VK_WHOLE_SIZE);
+    bind(slot.normals_set, 2, triangle_offsets, 0, VK_WHOLE_SIZE);
+    bind(slot.normals_set, 3, vertex_triangles, 0, VK_WHOLE_SIZE);
+    bind(slot.normals_set, 4, normals_out, 0, VK_WHOLE_SIZE);
+  }
+  api.vkUpdateDescriptorSets(vk.device.get(), static_cast<std::uint32_t>(writes.size()),
+                             writes.data(), 0, nullptr);
+}
+
+template <typename Push>
+void GpuDeformer::Impl::dispatch_chunk(VkCommandBuffer command, const ComputePipeline& pipeline,
+                                       VkDescriptorSet set, Push push, std::uint64_t count) {
+  const VulkanApi& api = *vk.api;
+  api.vkCmdBindPipeline(command, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.pipeline.get());
+  api.vkCmdBindDescriptorSets(command, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.layout.get(), 0, 1,
+                              &set, 0, nullptr);
+  const std::uint64_t per_dispatch = std::uint64_t{groups_per_dispatch} * kGroupSize;
+  for (std::uint64_t first = 0; first < count; first += per_dispatch) {
+    push.vertex_count = static_cast<std::uint32_t>(count);
+    push.first_vertex = static_cast<std::uint32_t>(first);
+    api.vkCmdPushConstants(command, pipeline.layout.get(), VK_SHADER_STAGE_COMPUTE_BIT, 0,
+                           sizeof(Push), &push);
+    const std::uint64_t left = std::min(per_dispatch, count - first);
+    api.vkCmdDispatch(command, static_cast<std::uint32_t>((left + kGroupSize - 1) / kGroupSize), 1,
+                      1);
+  }
+}
+
+namespace {
+
+void barrier(const VulkanApi& api, VkCommandBuffer command, VkPipelineStageFlags from,
+             VkAccessFlags written, VkPipelineStageFlags to, VkAccessFlags read) {
+  VkMemoryBarrier memory{};
+  memory.sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER;
+  memory.srcAccessMask = written;
+  memory.dstAccessMask = read;
+  api.vkCmdPipelineBarrier(command, from, to, 0, 1, &memory, 0, nullptr, 0, nullptr);
+}
+
+}  // namespace
+
+void GpuDeformer::Impl::record_frame(Slot& slot, std::span<const float> scalars) {
+  const VulkanApi& api = *vk.api;
+  const VkCommandBuffer command = slot.command;
+  check(api.vkResetCommandBuffer(command, 0), "vkResetCommandBuffer");
+  VkCommandBufferBeginInfo begin{};
+  begin.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO;
+  begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+  check(api.vkBeginCommandBuffer(command, &begin), "vkBeginCommandBuffer");
+
+  DeformPush deform_push{0, 0, static_cast<std::uint32_t>(fields), 0, {0, 0, 0, 0}};
+  std::copy(scalars.begin(), scalars.end(), deform_push.scalars);
+  for (std::size_t c = 0; c < chunks.size(); ++c)
+    dispatch_chunk(command, deform, slot.deform_sets[c], deform_push, chunks[c].count);
+  barrier(api, command, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+          VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
+  const QuantizePush quantize_push{
+      0, 0, 1.0f / grid.step_mm, 0.0f, {grid.origin[0], grid.origin[1], grid.origin[2], 0.0f}};
+  for (std::size_t c = 0; c < chunks.size(); ++c)
+    dispatch_chunk(command, quantize, slot.quantize_sets[c], quantize_push, chunks[c].count);
+  if (staged) {
+    barrier(api, command, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+            VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+    const VkBufferCopy all{0, 0, slot.positions.bytes};
+    api.vkCmdCopyBuffer(command, slot.positions.get(), slot.positions_readback.get(), 1, &all);
+    api.vkCmdCopyBuffer(command, slot.quantized.get(), slot.quantized_readback.get(), 1, &all);
+    barrier(api, command, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+            VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
+  } else {
+    barrier(api, command, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+            VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
+  }
+  check(api.vkEndCommandBuffer(command), "vkEndCommandBuffer");
+}
+
+void GpuDeformer::Impl::wait_slot(Slot& slot) {
+  if (!slot.in_flight) return;
+  const VkFence fence = slot.fence.get();
+  check(vk.api->vkWaitForFences(vk.device.get(), 1, &fence, VK_TRUE, kFrameTimeoutNs),
+        ("waiting for frame " + std::to_string(slot.ticket) + " (vkWaitForFences)").c_str());
+  slot.in_flight = false;
+  invalidate(vk, staged ? slot.positions_readback : slot.positions);
+  invalidate(vk, staged ? slot.quantized_readback : slot.quantized);
+}
+
+void GpuDeformer::Impl::setup(const Inputs& inputs, SplitLimits limits) {
+  // A discrete GPU reads its own memory far faster than the host's.
+  staged = vk.info.kind == DeviceKind::discrete;
+  plan_chunks(limits);
+  const std::uint64_t range = vk.info.max_storage_buffer_range;
+  normals_fit = triangles > 0 && vertices * kVertexBytes <= range && triangles * 12 <= range;
+  deform = make_compute_pipeline(vk, shaders::deform_spirv(), 6, sizeof(DeformPush));
+  quantize = make_compute_pipeline(vk, shaders::quantize_spirv(), 2, sizeof(QuantizePush));
+  normals = make_compute_pipeline(vk, shaders::normals_spirv(), 5, sizeof(NormalsPush));
+
+  VkCommandPoolCreateInfo pool{};
+
+  pool.sType = VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO;
+  pool.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+  pool.queueFamilyIndex = vk.queue_family;
+  VkCommandPool command_pool = VK_NULL_HANDLE;
+  check(vk.api->vkCreateCommandPool(vk.device.get(), &pool, nullptr, &command_pool),
+        "vkCreateCommandPool");
+  commands =
+      DeviceObject<VkCommandPool>(vk.device.get(), command_pool, vk.api->vkDestroyCommandPool);
+
+  const VkDeviceSize bytes = vertices * kVertexBytes;
+  const VkBufferUsageFlags input_usage =
+      VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+  base = make_buffer(vk, bytes, input_usage, inputs_placement(), "base positions");
+  upload(base, inputs.base.data(), bytes, "base positions");
+  for (std::size_t k = 0; k < fields; ++k) {
+    const std::string name = "displacement field " + std::to_string(k);
+    field_buffers.push_back(make_buffer(vk, bytes, input_usage, inputs_placement(), name));
+    upload(field_buffers.back(), inputs.fields[k].data(), bytes, name);
+  }
+  if (normals_fit) {
+    // Vertex -> triangles in compressed rows, for the normals gather.
+    std::vector<std::uint32_t> offsets(vertices + 1, 0), around(inputs.indices.size());
+    for (std::uint32_t v : inputs.indices) ++offsets[v + 1];
+    for (std::size_t v = 0; v < vertices; ++v) offsets[v + 1] += offsets[v];
+    std::vector<std::uint32_t> cursor(offsets.begin(), offsets.end() - 1);
+    for (std::size_t i = 0; i < inputs.indices.size(); ++i)
+      around[cursor[inputs.indices[i]]++] = static_cast<std::uint32_t>(i / 3);
+    const VkDeviceSize index_bytes = inputs.indices.size_bytes();
+    indices = make_buffer(vk, index_bytes, input_usage, inputs_placement(), "triangle indices");
+    upload(indices, inputs.indices.data(), index_bytes, "triangle indices");
+    triangle_offsets = make_buffer(vk, offsets.size() * 4, input_usage, inputs_placement(),
+                                   "vertex triangle offsets");
+    upload(triangle_offsets, offsets.data(), offsets.size() * 4, "vertex triangle offsets");
+    vertex_triangles =
+        make_buffer(vk, around.size() * 4, input_usage, inputs_placement(), "vertex triangles");
+    upload(vertex_triangles, around.data(), around.size() * 4, "vertex triangles");
+    const VkBufferUsageFlags out =
+        VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT;
+    normals_out = make_buffer(vk, bytes, out, outputs_placement(), "normals");
+    if (staged)
+      normals_readback = make_buffer(vk, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                     Placement::readback, "normals readback");
+    normals_fence = DeviceObject<VkFence>(vk.device.get(), make_fence(), vk.api->vkDestroyFence);
+    normals_command = make_command_buffer();
+  }
+
+  const auto sets_per_slot = static_cast<std::uint32_t>(2 * chunks.size() + (normals_fit ? 1 : 0));
+  const auto buffers_per_slot = static_cast<std::uint32_t>(8 * chunks.size() + 5);
+  const VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2 * buffers_per_slot};
+  VkDescriptorPoolCreateInfo descriptor_pool{};
+  descriptor_pool.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO;
+  descriptor_pool.maxSets = 2 * sets_per_slot;
+  descriptor_pool.poolSizeCount = 1;
+  descriptor_pool.pPoolSizes = &size;
+  VkDescriptorPool handle = VK_NULL_HANDLE;
+  check(vk.api->vkCreateDescriptorPool(vk.device.get(), &descriptor_pool, nullptr, &handle),
+        "vkCreateDescriptorPool");
+  descriptors =
+      DeviceObject<VkDescriptorPool>(vk.device.get(), handle, vk.api->vkDestroyDescriptorPool);
+  for (int i = 0; i < 2; ++i) {
+    make_slot(slots[i], i);
+    write_descriptors(slots[i]);
+  }
+}
+
+Result<std::unique_ptr<GpuDeformer>> GpuDeformer::create(std::shared_ptr<Context> context,
+                                                         const Inputs& inputs,
+                                                         const QuantizationGrid& grid,
+                                                         SplitLimits limits) {
+  if (!context) return invalid_argument("GPU deformer: no Vulkan context");
+  if (inputs.base.empty() || inputs.base.size() % 3 != 0)
+    return invalid_argument("GPU deformer: base positions must be a non-empty list of xyz triples");
+  if (inputs.fields.empty() || inputs.fields.size() > kMaxFields)
+    return invalid_argument("GPU deformer: needs 1 to 4 displacement fields, got " +
+                            std::to_string(inputs.fields.size()));
+  for (std::size_t k = 0; k < inputs.fields.size(); ++k)
+    if (inputs.fields[k].size() != inputs.base.size())
+      return invalid_argument("GPU deformer: field " + std::to_string(k) +
+                              " has a different length from the base positions");
+  if (!(grid.step_mm > 0.0f) || !std::isfinite(grid.step_mm))
+    return invalid_argument("GPU deformer: the quantization step must be positive");
+  const std::size_t vertices = inputs.base.size() / 3;
+  if (vertices > std::size_t{1} << 31)
+    return invalid_argument("GPU deformer: more than 2^31 vertices");
+  if (inputs.indices.size() % 3 != 0)
+    return invalid_argument("GPU deformer: triangle indices must come in threes");
+  for (std::uint32_t i : inputs.indices)
+    if (i >= vertices) return invalid_argument("GPU deformer: a triangle index is out of range");
+
+  auto impl = std::make_unique<Impl>(std::move(context));
+  impl->vertices = vertices;
+  impl->fields = inputs.fields.size();
+  impl->triangles = inputs.indices.size() / 3;
+  impl->grid = grid;
+  try {
+    impl->setup(inputs, limits);
+  } catch (const VulkanError& e) {
+    return to_error(e);
+  }
+  return std::unique_ptr<GpuDeformer>(new GpuDeformer(std::move(impl)));
+}
+
+GpuDeformer::GpuDeformer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+GpuDeformer::~GpuDeformer() = default;
+std::size_t GpuDeformer::vertex_count() const { return impl_->vertices; }
+std::size_t GpuDeformer::field_count() const { return impl_->fields; }
+std::size_t GpuDeformer::chunk_count() const { return impl_->chunks.size(); }
+std::size_t GpuDeformer::dispatches_per_frame() const {
+  const std::uint64_t per_dispatch = std::uint64_t{impl_->groups_per_dispatch} * kGroupSize;
+  std::size_t total = 0;
+  for (const Chunk& c : impl_->chunks) total += (c.count + per_dispatch - 1) / per_dispatch;
+  return total;
+}
+
+Result<std::uint64_t> GpuDeformer::submit(std::span<const float> scalars) {
+  if (scalars.size() != impl_->fields)
+    return invalid_argument("GPU deformer: expected " + std::to_string(impl_->fields) +
+                            " scalars, got " + std::to_string(scalars.size()));
+  for (float s : scalars)
+    if (!std::isfinite(s)) return invalid_argument("GPU deformer: a scalar is not finite");
+  const std::uint64_t ticket = impl_->next_ticket;
+  Impl::Slot& slot = impl_->slots[ticket % 2];
+  try {
+    impl_->wait_slot(slot);  // the frame two before this one
+    impl_->record_frame(slot, scalars);
+    const VkFence fence = slot.fence.get();
+    check(impl_->vk.api->vkResetFences(impl_->vk.device.get(), 1, &fence), "vkResetFences");
+    VkSubmitInfo submit{};
+    submit.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO;
+    submit.commandBufferCount = 1;
+    submit.pCommandBuffers = &slot.command;
+    check(impl_->vk.api->vkQueueSubmit(impl_->vk.queue, 1, &submit, fence), "vkQueueSubmit");
+  } catch (const VulkanError& e) {
+    return to_error(e);
+  }
+  slot.ticket = ticket;
+  slot.in_flight = true;
+  ++impl_->next_ticket;
+  return ticket;
+}
+
+Result<GpuDeformer::Frame> GpuDeformer::wait(std::uint64_t ticket) {
+  Impl::Slot& slot = impl_->slots[ticket % 2];
+  if (ticket == 0 || slot.ticket != ticket)
+    return invalid_argument("GPU deformer: frame " + std::to_string(ticket) +
+                            (ticket >= impl_->next_ticket
+                                 ? " was never submitted"
+                                 : " has expired: its buffers hold a newer frame"));
+  try {
+    impl_->wait_slot(slot);
+  } catch (const VulkanError& e) {
+    return to_error(e);
+  }
+  const Buffer& positions = impl_->staged ? slot.positions_readback : slot.positions;
+  const Buffer& quantized = impl_->staged ? slot.quantized_readback : slot.quantized;
+  const std::size_t values = impl_->vertices * 3;
+  return Frame{{static_cast<const float*>(positions.mapped), values},
+               {static_cast<const std::int32_t*>(quantized.mapped), values}};
+}
+
+Status GpuDeformer::normals(std::uint64_t ticket, std::span<float> out) {
+  Impl& impl = *impl_;
+  if (impl.triangles == 0)
+    return invalid_argument("GPU deformer: normals need the triangles, and none were given");
+  if (out.size() != impl.vertices * 3)
+    return invalid_argument("GPU deformer: the normals buffer must hold 3 floats per vertex");
+  const std::uint64_t range = impl.vk.info.max_storage_buffer_range;
+  if (!impl.normals_fit)
+    return Error{Error::Code::unsupported,
+                 "GPU deformer: normals need the whole mesh in one storage binding (" +
+                     std::to_string(range >> 20) + " MiB on " + impl.vk.info.name +
+                     "); compute them on the CPU"};
+  auto frame = wait(ticket);
+  if (!frame) return frame.error();
+  Impl::Slot& slot = impl.slots[ticket % 2];
+  const VulkanApi& api = *impl.vk.api;
+  try {
+    const VkCommandBuffer command = impl.normals_command;
+    check(api.vkResetCommandBuffer(command, 0), "vkResetCommandBuffer");
+    VkCommandBufferBeginInfo begin{};
+    begin.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO;
+    begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+    check(api.vkBeginCommandBuffer(command, &begin), "vkBeginCommandBuffer");
+    impl.dispatch_chunk(command, impl.normals, slot.normals_set, NormalsPush{0, 0}, impl.vertices);
+    if (impl.staged) {
+      barrier(api, command, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+              VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+      const VkBufferCopy all{0, 0, impl.normals_out.bytes};
+      api.vkCmdCopyBuffer(command, impl.normals_out.get(), impl.normals_readback.get(), 1, &all);
+    }
+    barrier(api, command, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_ACCESS_MEMORY_WRITE_BIT,
+            VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
+    check(api.vkEndCommandBuffer(command), "vkEndCommandBuffer");
+    impl.submit_and_wait(command, impl.normals_fence.get());
+    const Buffer& result = impl.staged ? impl.normals_readback : impl.normals_out;
+    invalidate(impl.vk, result);
+    std::memcpy(out.data(), result.mapped, out.size_bytes());
+  } catch (const VulkanError& e) {
+    return to_error(e);
+  }
+  return Ok{};
+}
+
+}  // namespace lungstream::vulkan

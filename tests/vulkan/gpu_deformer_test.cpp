@@ -1,0 +1,249 @@
+// The Vulkan deformer against the CPU arithmetic it must reproduce, on
+// lavapipe in CI (label `vulkan`). Random inputs, never zeros.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include "lungstream/vulkan/vulkan.h"
+
+namespace lungstream::vulkan {
+namespace {
+
+struct Mesh {
+  std::vector<float> base;
+  std::vector<std::vector<float>> fields;
+};
+
+Mesh random_mesh(std::size_t vertices, std::size_t fields, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> position(-180.0f, 180.0f), displacement(-2.0f, 2.0f);
+  Mesh m;
+  m.base.resize(3 * vertices);
+  for (float& v : m.base) v = position(rng);
+  m.fields.resize(fields, std::vector<float>(3 * vertices));
+  for (auto& field : m.fields)
+    for (float& v : field) v = displacement(rng);
+  return m;
+}
+
+// The CPU arithmetic, operation for operation.
+void cpu_reference(const Mesh& m, std::span<const float> scalars, const QuantizationGrid& grid,
+                   std::vector<float>& positions, std::vector<std::int32_t>& quantized) {
+  positions.resize(m.base.size());
+  quantized.resize(m.base.size());
+  const float inverse_step = 1.0f / grid.step_mm;
+  for (std::size_t i = 0; i < m.base.size(); ++i) {
+    float p = m.base[i] + scalars[0] * m.fields[0][i];
+    for (std::size_t k = 1; k < m.fields.size(); ++k) p = p + scalars[k] * m.fields[k][i];
+    positions[i] = p;
+    quantized[i] =
+        static_cast<std::int32_t>(std::floor((p - grid.origin[i % 3]) * inverse_step + 0.5f));
+  }
+}
+
+std::shared_ptr<Context> context() {
+  static auto made = Context::create();
+  if (!made) return nullptr;
+  return *made;
+}
+
+GpuDeformer::Inputs inputs_of(const Mesh& m) {
+  GpuDeformer::Inputs in;
+  in.base = m.base;
+  for (const auto& f : m.fields) in.fields.emplace_back(f);
+  return in;
+}
+
+void expect_matches_cpu(std::size_t vertices, std::size_t fields, SplitLimits limits = {},
+                        int frames = 3) {
+  auto ctx = context();
+  ASSERT_TRUE(ctx) << "no Vulkan device";
+  const Mesh m = random_mesh(vertices, fields, unsigned(vertices * 31 + fields));
+  const QuantizationGrid grid{{-200.5f, -190.25f, -210.125f}, 0.1f};
+  auto gpu = GpuDeformer::create(ctx, inputs_of(m), grid, limits);
+  ASSERT_TRUE(gpu.ok()) << gpu.error().message;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> scalar(0.2f, 1.7f);
+  std::vector<float> cpu_positions;
+  std::vector<std::int32_t> cpu_quantized;
+  for (int frame = 0; frame < frames; ++frame) {
+    std::vector<float> scalars(fields);
+    for (float& s : scalars) s = scalar(rng);
+    auto ticket = (*gpu)->submit(scalars);
+    ASSERT_TRUE(ticket.ok()) << ticket.error().message;
+    auto out = (*gpu)->wait(*ticket);
+    ASSERT_TRUE(out.ok()) << out.error().message;
+    cpu_reference(m, scalars, grid, cpu_positions, cpu_quantized);
+    ASSERT_EQ(out->positions.size(), cpu_positions.size());
+    std::size_t bad_positions = 0, bad_quantized = 0;
+    for (std::size_t i = 0; i < cpu_positions.size(); ++i) {
+      // NaN (the poison) fails this comparison too.
+      if (!(std::abs(out->positions[i] - cpu_positions[i]) <= 1e-6f * std::abs(cpu_positions[i])))
+        ++bad_positions;
+      if (out->quantized[i] != cpu_quantized[i]) ++bad_quantized;
+    }
+    EXPECT_EQ(bad_positions, 0u) << vertices << " vertices, frame " << frame;
+    EXPECT_EQ(bad_quantized, 0u) << vertices << " vertices, frame " << frame;
+  }
+}
+
+TEST(GpuDeformer, MatchesTheCpuAtSizesAroundTheWorkgroup) {
+  for (std::size_t n : {1u, 63u, 64u, 65u, 255u, 256u, 257u}) expect_matches_cpu(n, 1);
+}
+
+TEST(GpuDeformer, MatchesTheCpuAtOneHundredThousandVerticesWithSeveralFields) {
+  for (std::size_t fields = 1; fields <= GpuDeformer::kMaxFields; ++fields)
+    expect_matches_cpu(100'000, fields);
+}
+
+TEST(GpuDeformer, SplitsIntoDispatchesAndChunksAndStillWritesEveryVertex) {
+  // One past what a single dispatch covers (2 groups of 256), and one past a
+  // chunk: every output must still be written (outputs start poisoned).
+  auto ctx = context();
+  ASSERT_TRUE(ctx);
+  const SplitLimits dispatch_limit{0, 2};
+  {
+    const Mesh m = random_mesh(513, 1, 1);
+    auto gpu = GpuDeformer::create(ctx, inputs_of(m), {}, dispatch_limit);
+    ASSERT_TRUE(gpu.ok());
+    EXPECT_EQ((*gpu)->dispatches_per_frame(), 2u);
+  }
+  expect_matches_cpu(513, 2, dispatch_limit);
+  const std::uint64_t chunk = 4096;
+  const SplitLimits chunk_limit{chunk, 0};
+  {
+    const Mesh m = random_mesh(chunk + 1, 1, 2);
+    auto gpu = GpuDeformer::create(ctx, inputs_of(m), {}, chunk_limit);
+    ASSERT_TRUE(gpu.ok());
+    EXPECT_EQ((*gpu)->chunk_count(), 2u);
+  }
+  expect_matches_cpu(chunk + 1, 3, chunk_limit);
+  expect_matches_cpu(3 * chunk + 700, 2, SplitLimits{chunk, 3});
+}
+
+TEST(GpuDeformer, OnePastTheDevicesOwnDispatchLimit) {
+  auto ctx = context();
+  ASSERT_TRUE(ctx);
+  const std::uint64_t per_dispatch = std::uint64_t{ctx->device().max_workgroups_x} * 256;
+  if (per_dispatch > 20'000'000) GTEST_SKIP() << "device dispatch limit too large for CI memory";
+  expect_matches_cpu(per_dispatch + 1, 1, {}, 1);
+}
+
+TEST(GpuDeformer, TwoFramesInFlightKeepTheirOwnResults) {
+  auto ctx = context();
+  ASSERT_TRUE(ctx);
+  const Mesh m = random_mesh(10'000, 1, 9);
+  auto gpu = GpuDeformer::create(ctx, inputs_of(m), {});
+  ASSERT_TRUE(gpu.ok());
+  const float a[] = {0.5f}, b[] = {1.5f};
+  const auto first = (*gpu)->submit(a), second = (*gpu)->submit(b);
+  ASSERT_TRUE(first.ok() && second.ok());
+  auto frame_b = (*gpu)->wait(*second);
+  auto frame_a = (*gpu)->wait(*first);
+  ASSERT_TRUE(frame_a.ok() && frame_b.ok());
+  std::vector<float> expect_a, expect_b;
+  std::vector<std::int32_t> qa, qb;
+  cpu_reference(m, a, {}, expect_a, qa);
+  cpu_reference(m, b, {}, expect_b, qb);
+  EXPECT_TRUE(std::equal(expect_a.begin(), expect_a.end(), frame_a->positions.begin()));
+  EXPECT_TRUE(std::equal(expect_b.begin(), expect_b.end(), frame_b->positions.begin()));
+  // A third frame reuses the first one's slot: its ticket expires.
+  ASSERT_TRUE((*gpu)->submit(a).ok());
+  auto expired = (*gpu)->wait(*first);
+  ASSERT_FALSE(expired.ok());
+  EXPECT_NE(expired.error().message.find("expired"), std::string::npos);
+  EXPECT_FALSE((*gpu)->wait(99).ok());
+}
+
+TEST(GpuDeformer, NormalsPointOutOfATetrahedron) {
+  auto ctx = context();
+  ASSERT_TRUE(ctx);
+  const std::vector<float> base{0, 0, 0, 10, 0, 0, 0, 10, 0, 0, 0, 10};
+  const std::vector<float> field(12, 0.25f);
+  const std::vector<std::uint32_t> indices{0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3};
+  GpuDeformer::Inputs in{base, {field}, indices};
+  auto gpu = GpuDeformer::create(ctx, in, {});
+  ASSERT_TRUE(gpu.ok()) << gpu.error().message;
+  const float s[] = {1.0f};
+  auto ticket = (*gpu)->submit(s);
+  ASSERT_TRUE(ticket.ok());
+  std::vector<float> normals(12);
+  ASSERT_TRUE((*gpu)->normals(*ticket, normals).ok());
+  // Vertex 0 sits at the corner: its normal points away from the others.
+  EXPECT_LT(normals[0], 0.0f);
+  EXPECT_LT(normals[1], 0.0f);
+  EXPECT_LT(normals[2], 0.0f);
+  for (int v = 0; v < 4; ++v) {
+    const float* n = &normals[std::size_t(3 * v)];
+    EXPECT_NEAR(std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]), 1.0f, 1e-5f) << v;
+  }
+  std::vector<float> wrong(5);
+  EXPECT_FALSE((*gpu)->normals(*ticket, wrong).ok());
+}
+
+TEST(GpuDeformer, RefusesBadInputsAndAnImpossibleAllocation) {
+  auto ctx = context();
+  ASSERT_TRUE(ctx);
+  const std::vector<float> base(30, 1.0f), field(30, 1.0f), short_field(27, 1.0f);
+  EXPECT_FALSE(GpuDeformer::create(ctx, {base, {}, {}}, {}).ok());
+  EXPECT_FALSE(GpuDeformer::create(ctx, {base, {short_field}, {}}, {}).ok());
+  EXPECT_FALSE(
+      GpuDeformer::create(ctx, {base, {field}, std::vector<std::uint32_t>{0, 1, 99}}, {}).ok());
+  EXPECT_FALSE(GpuDeformer::create(ctx, {base, {field}, {}}, {{0, 0, 0}, -1.0f}).ok());
+  auto gpu = GpuDeformer::create(ctx, {base, {field}, {}}, {});
+  ASSERT_TRUE(gpu.ok());
+  const float two[] = {1.0f, 2.0f}, nan[] = {std::nanf("")};
+  EXPECT_FALSE((*gpu)->submit(two).ok());
+  EXPECT_FALSE((*gpu)->submit(nan).ok());
+}
+
+TEST(GpuDeformer, AnAllocationTheDeviceCannotMakeIsAClearError) {
+  auto ctx = context();
+  ASSERT_TRUE(ctx);
+  // Spans over a small buffer claiming 1.5 G vertices (18 GiB per array): the
+  // check happens at allocation, before anything is read from them.
+  static const float tiny[3] = {1, 2, 3};
+  const std::size_t huge = std::size_t{1'500'000'000} * 3;
+  const std::span<const float> claimed(tiny, huge);
+  auto gpu = GpuDeformer::create(ctx, {claimed, {claimed}, {}}, {});
+  ASSERT_FALSE(gpu.ok());
+  EXPECT_NE(gpu.error().message.find("base positions"), std::string::npos) << gpu.error().message;
+  EXPECT_NE(gpu.error().message.find("MiB"), std::string::npos) << gpu.error().message;
+  EXPECT_EQ(gpu.error().message.find('\n'), std::string::npos);
+  std::printf("%s\n", gpu.error().message.c_str());
+}
+
+TEST(VulkanDevices, SelectionPrefersRealGpusAndHonoursTheOverride) {
+  std::vector<DeviceInfo> devices(3);
+  devices[0].name = "llvmpipe (LLVM 15)";
+  devices[0].kind = DeviceKind::cpu;
+  devices[1].name = "Intel UHD";
+  devices[1].kind = DeviceKind::integrated;
+  devices[2].name = "NVIDIA H100";
+  devices[2].kind = DeviceKind::discrete;
+  EXPECT_EQ(*choose_device(devices, ""), 2u);
+  EXPECT_EQ(*choose_device(devices, "0"), 0u);
+  EXPECT_EQ(*choose_device(devices, "intel"), 1u);
+  EXPECT_FALSE(choose_device(devices, "7").ok());
+  auto missing = choose_device(devices, "radeon");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.error().message.find("llvmpipe"), std::string::npos);
+  devices.pop_back();
+  EXPECT_EQ(*choose_device(devices, ""), 1u);
+}
+
+TEST(VulkanDevices, TheContextSaysWhichDeviceItChose) {
+  auto ctx = context();
+  ASSERT_TRUE(ctx);
+  EXPECT_FALSE(ctx->device().name.empty());
+  EXPECT_NE(ctx->device().describe().find("Vulkan 1."), std::string::npos);
+  auto devices = list_devices();
+  ASSERT_TRUE(devices.ok());
+  EXPECT_FALSE(devices->empty());
+  EXPECT_FALSE(Context::create("no-such-gpu").ok());
+}
+
+}  // namespace
+}  // namespace lungstream::vulkan
