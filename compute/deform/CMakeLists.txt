@@ -1,0 +1,14 @@
+# lungstream::deform: the displacement field (force sharing, regional
+# compliance), the volume polynomial, the Deformer contract and the CPU
+# reference deformer.
+add_library(lungstream_deform
+  src/parameters.cpp
+  src/field.cpp
+  src/volume.cpp
+  src/thread_pool.cpp
+  src/cpu_deformer.cpp)
+add_library(lungstream::deform ALIAS lungstream_deform)
+target_include_directories(lungstream_deform PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(lungstream_deform
+  PUBLIC lungstream::mesh lungstream::core
+  PRIVATE spdlog::spdlog Threads::Threads lungstream::warnings)
