@@ -17,6 +17,7 @@ option(LUNGSTREAM_WERROR "Treat compiler warnings as errors" OFF)
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(LungstreamWarnings)
 include(LungstreamSanitizers)
+include(LungstreamTesting)
 
 # Every dependency of the project is found here, once, so a module only links
 # what it needs. deploy/install-deps.sh installs all of them on Debian 12.

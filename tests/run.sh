@@ -9,12 +9,12 @@ jobs=$(nproc)
 echo "== build (RelWithDebInfo) =="
 "$root/deploy/build.sh" "$root/build"
 echo "== tests =="
-ctest --test-dir "$root/build" --output-on-failure --parallel "$jobs" --timeout 600
+ctest --test-dir "$root/build" --output-on-failure --parallel "$jobs" --timeout 600 --no-tests=error
 
 echo "== build (address + undefined sanitizers) =="
 "$root/deploy/build.sh" "$root/build-sanitize" -DLUNGSTREAM_SANITIZE=ON
 echo "== tests under the sanitizers (label untrusted) =="
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
-  ctest --test-dir "$root/build-sanitize" --output-on-failure --parallel "$jobs" \
+  ctest --test-dir "$root/build-sanitize" --output-on-failure --parallel "$jobs" --no-tests=error \
   --timeout 900 -L untrusted
 echo "== all tests passed =="

@@ -5,7 +5,7 @@ add_executable(lungstream_pv_tests
   timeline_test.cpp
   fit_test.cpp)
 target_link_libraries(lungstream_pv_tests PRIVATE lungstream::pv GTest::gtest_main lungstream::warnings)
-gtest_discover_tests(lungstream_pv_tests PROPERTIES LABELS "pv")
+lungstream_discover_tests(lungstream_pv_tests LABELS pv)
 
 # The program as a user runs it. The fit and CSV tests read hostile files, so
 # they also run under the sanitizers (label `untrusted`).
@@ -15,4 +15,4 @@ target_link_libraries(lungstream_pv_cli_tests
 target_compile_definitions(lungstream_pv_cli_tests
   PRIVATE LUNGSTREAM_PV_BIN="$<TARGET_FILE:lungstream-pv>")
 add_dependencies(lungstream_pv_cli_tests lungstream-pv)
-gtest_discover_tests(lungstream_pv_cli_tests PROPERTIES LABELS "pv;untrusted")
+lungstream_discover_tests(lungstream_pv_cli_tests LABELS pv untrusted)
