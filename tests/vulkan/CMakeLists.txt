@@ -1,4 +1,4 @@
 # The Vulkan path on whatever device the machine has (lavapipe in CI).
 add_executable(lungstream_vulkan_tests gpu_deformer_test.cpp)
 target_link_libraries(lungstream_vulkan_tests PRIVATE lungstream::vulkan GTest::gtest_main lungstream::warnings)
-gtest_discover_tests(lungstream_vulkan_tests PROPERTIES LABELS "vulkan" DISCOVERY_TIMEOUT 60)
+lungstream_discover_tests(lungstream_vulkan_tests LABELS vulkan)

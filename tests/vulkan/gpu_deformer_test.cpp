@@ -28,18 +28,18 @@ Mesh random_mesh(std::size_t vertices, std::size_t fields, unsigned seed) {
   return m;
 }
 
-// The CPU arithmetic, operation for operation.
+// The CPU arithmetic, operation for operation: the deformer's float
+// multiply-add and the codec's double-precision quantizer.
 void cpu_reference(const Mesh& m, std::span<const float> scalars, const QuantizationGrid& grid,
                    std::vector<float>& positions, std::vector<std::int32_t>& quantized) {
   positions.resize(m.base.size());
   quantized.resize(m.base.size());
-  const float inverse_step = 1.0f / grid.step_mm;
   for (std::size_t i = 0; i < m.base.size(); ++i) {
     float p = m.base[i] + scalars[0] * m.fields[0][i];
     for (std::size_t k = 1; k < m.fields.size(); ++k) p = p + scalars[k] * m.fields[k][i];
     positions[i] = p;
-    quantized[i] =
-        static_cast<std::int32_t>(std::floor((p - grid.origin[i % 3]) * inverse_step + 0.5f));
+    quantized[i] = static_cast<std::int32_t>(
+        std::round((static_cast<double>(p) - grid.origin[i % 3]) / grid.step_mm));
   }
 }
 
@@ -61,7 +61,7 @@ void expect_matches_cpu(std::size_t vertices, std::size_t fields, SplitLimits li
   auto ctx = context();
   ASSERT_TRUE(ctx) << "no Vulkan device";
   const Mesh m = random_mesh(vertices, fields, unsigned(vertices * 31 + fields));
-  const QuantizationGrid grid{{-200.5f, -190.25f, -210.125f}, 0.1f};
+  const QuantizationGrid grid{{-200.5, -190.25, -210.1}, 0.1};
   auto gpu = GpuDeformer::create(ctx, inputs_of(m), grid, limits);
   ASSERT_TRUE(gpu.ok()) << gpu.error().message;
   std::mt19937 rng(5);
@@ -191,7 +191,7 @@ TEST(GpuDeformer, RefusesBadInputsAndAnImpossibleAllocation) {
   EXPECT_FALSE(GpuDeformer::create(ctx, {base, {short_field}, {}}, {}).ok());
   EXPECT_FALSE(
       GpuDeformer::create(ctx, {base, {field}, std::vector<std::uint32_t>{0, 1, 99}}, {}).ok());
-  EXPECT_FALSE(GpuDeformer::create(ctx, {base, {field}, {}}, {{0, 0, 0}, -1.0f}).ok());
+  EXPECT_FALSE(GpuDeformer::create(ctx, {base, {field}, {}}, {{0, 0, 0}, -1.0}).ok());
   auto gpu = GpuDeformer::create(ctx, {base, {field}, {}}, {});
   ASSERT_TRUE(gpu.ok());
   const float two[] = {1.0f, 2.0f}, nan[] = {std::nanf("")};
@@ -213,6 +213,21 @@ TEST(GpuDeformer, AnAllocationTheDeviceCannotMakeIsAClearError) {
   EXPECT_NE(gpu.error().message.find("MiB"), std::string::npos) << gpu.error().message;
   EXPECT_EQ(gpu.error().message.find('\n'), std::string::npos);
   std::printf("%s\n", gpu.error().message.c_str());
+}
+
+TEST(GpuDeformer, APositionOffTheInt32GridIsAnErrorNotAWrongInteger) {
+  auto ctx = context();
+  ASSERT_TRUE(ctx);
+  const std::vector<float> base{1.0f, 2.0f, 3.0f, 4.0f, 5.0f, 6.0f}, field(6, 1.0f);
+  auto gpu = GpuDeformer::create(ctx, {base, {field}, {}}, {{0, 0, 0}, 1e-6});
+  ASSERT_TRUE(gpu.ok());
+  const float small[] = {0.5f}, huge[] = {1e6f};
+  auto fine = (*gpu)->submit(small);
+  ASSERT_TRUE((*gpu)->wait(*fine).ok());
+  auto off = (*gpu)->submit(huge);  // 1e6 mm in micrometre steps: past 2^31
+  auto frame = (*gpu)->wait(*off);
+  ASSERT_FALSE(frame.ok());
+  EXPECT_NE(frame.error().message.find("outside the int32"), std::string::npos);
 }
 
 TEST(VulkanDevices, SelectionPrefersRealGpusAndHonoursTheOverride) {

@@ -94,6 +94,9 @@ Result<Instance> open_instance() {
     info.max_workgroups_x = p.limits.maxComputeWorkGroupCount[0];
     info.storage_offset_alignment =
         static_cast<std::uint32_t>(p.limits.minStorageBufferOffsetAlignment);
+    VkPhysicalDeviceFeatures features{};
+    instance.api->vkGetPhysicalDeviceFeatures(instance.physical[i], &features);
+    info.float64 = features.shaderFloat64 == VK_TRUE;
     instance.devices.push_back(std::move(info));
   }
   return instance;
@@ -208,6 +211,9 @@ Result<std::shared_ptr<Context>> Context::create(std::string_view gpu_request) {
   create.sType = VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO;
   create.queueCreateInfoCount = 1;
   create.pQueueCreateInfos = &queue;
+  VkPhysicalDeviceFeatures enabled{};
+  enabled.shaderFloat64 = impl->info.float64 ? VK_TRUE : VK_FALSE;
+  create.pEnabledFeatures = &enabled;
   VkDevice device = VK_NULL_HANDLE;
   const VkResult made = vk.vkCreateDevice(impl->physical_device, &create, nullptr, &device);
   if (made != VK_SUCCESS)

@@ -26,9 +26,8 @@ struct DeformPush {
   float scalars[4];
 };
 struct QuantizePush {
+  double origin_x, origin_y, origin_z, step;
   std::uint32_t vertex_count, first_vertex;
-  float inverse_step, pad;
-  float origin[4];
 };
 struct NormalsPush {
   std::uint32_t vertex_count, first_vertex;
@@ -63,8 +62,9 @@ struct GpuDeformer::Impl {
   DeviceObject<VkCommandPool> commands;
 
   struct Slot {
-    Buffer positions, quantized;                    // written by the shaders
-    Buffer positions_readback, quantized_readback;  // staged only
+    Buffer positions, quantized;                                    // written by the shaders
+    Buffer flags;                                                   // quantize.comp's overflow flag
+    Buffer positions_readback, quantized_readback, flags_readback;  // staged only
     DeviceObject<VkFence> fence;
     VkCommandBuffer command = VK_NULL_HANDLE;
     std::vector<VkDescriptorSet> deform_sets, quantize_sets;
@@ -179,7 +179,10 @@ void GpuDeformer::Impl::make_slot(Slot& slot, int index) {
                                      VK_BUFFER_USAGE_TRANSFER_DST_BIT;
   slot.positions = make_buffer(vk, bytes, storage, outputs_placement(), name + " positions");
   slot.quantized = make_buffer(vk, bytes, storage, outputs_placement(), name + " quantized");
+  slot.flags = make_buffer(vk, 16, storage, outputs_placement(), name + " flags");
   if (staged) {
+    slot.flags_readback = make_buffer(vk, 16, VK_BUFFER_USAGE_TRANSFER_DST_BIT, Placement::readback,
+                                      name + " flags readback");
     slot.positions_readback = make_buffer(vk, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                                           Placement::readback, name + " positions readback");
     slot.quantized_readback = make_buffer(vk, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
@@ -214,7 +217,7 @@ void GpuDeformer::Impl::write_descriptors(Slot& slot) {
   if (normals_fit) slot.normals_set = sets.back();
 
   std::vector<VkDescriptorBufferInfo> buffers;
-  buffers.reserve(chunks.size() * 8 + 5);  // no reallocation: the writes point into it
+  buffers.reserve(chunks.size() * 9 + 5);  // no reallocation: the writes point into it
   std::vector<VkWriteDescriptorSet> writes;
   auto bind = [&](VkDescriptorSet set, std::uint32_t binding, const Buffer& buffer,
                   VkDeviceSize offset, VkDeviceSize range) {
@@ -237,6 +240,7 @@ void GpuDeformer::Impl::write_descriptors(Slot& slot) {
     bind(slot.deform_sets[c], 5, slot.positions, offset, range);
     bind(slot.quantize_sets[c], 0, slot.positions, offset, range);
     bind(slot.quantize_sets[c], 1, slot.quantized, offset, range);
+    bind(slot.quantize_sets[c], 2, slot.flags, 0, VK_WHOLE_SIZE);
   }
   if (normals_fit) {
     bind(slot.normals_set, 0, slot.positions, 0, VK_WHOLE_SIZE);
@@ -290,6 +294,11 @@ void GpuDeformer::Impl::record_frame(Slot& slot, std::span<const float> scalars)
   begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
   check(api.vkBeginCommandBuffer(command, &begin), "vkBeginCommandBuffer");
 
+  // Clear the overflow flag before anything can raise it.
+  api.vkCmdFillBuffer(command, slot.flags.get(), 0, VK_WHOLE_SIZE, 0);
+  barrier(api, command, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+          VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+          VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
   DeformPush deform_push{0, 0, static_cast<std::uint32_t>(fields), 0, {0, 0, 0, 0}};
   std::copy(scalars.begin(), scalars.end(), deform_push.scalars);
   for (std::size_t c = 0; c < chunks.size(); ++c)
@@ -297,7 +306,7 @@ void GpuDeformer::Impl::record_frame(Slot& slot, std::span<const float> scalars)
   barrier(api, command, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
           VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
   const QuantizePush quantize_push{
-      0, 0, 1.0f / grid.step_mm, 0.0f, {grid.origin[0], grid.origin[1], grid.origin[2], 0.0f}};
+      grid.origin[0], grid.origin[1], grid.origin[2], grid.step_mm, 0, 0};
   for (std::size_t c = 0; c < chunks.size(); ++c)
     dispatch_chunk(command, quantize, slot.quantize_sets[c], quantize_push, chunks[c].count);
   if (staged) {
@@ -306,6 +315,8 @@ void GpuDeformer::Impl::record_frame(Slot& slot, std::span<const float> scalars)
     const VkBufferCopy all{0, 0, slot.positions.bytes};
     api.vkCmdCopyBuffer(command, slot.positions.get(), slot.positions_readback.get(), 1, &all);
     api.vkCmdCopyBuffer(command, slot.quantized.get(), slot.quantized_readback.get(), 1, &all);
+    const VkBufferCopy flag{0, 0, slot.flags.bytes};
+    api.vkCmdCopyBuffer(command, slot.flags.get(), slot.flags_readback.get(), 1, &flag);
     barrier(api, command, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
             VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
   } else {
@@ -323,6 +334,7 @@ void GpuDeformer::Impl::wait_slot(Slot& slot) {
   slot.in_flight = false;
   invalidate(vk, staged ? slot.positions_readback : slot.positions);
   invalidate(vk, staged ? slot.quantized_readback : slot.quantized);
+  invalidate(vk, staged ? slot.flags_readback : slot.flags);
 }
 
 void GpuDeformer::Impl::setup(const Inputs& inputs, SplitLimits limits) {
@@ -332,11 +344,10 @@ void GpuDeformer::Impl::setup(const Inputs& inputs, SplitLimits limits) {
   const std::uint64_t range = vk.info.max_storage_buffer_range;
   normals_fit = triangles > 0 && vertices * kVertexBytes <= range && triangles * 12 <= range;
   deform = make_compute_pipeline(vk, shaders::deform_spirv(), 6, sizeof(DeformPush));
-  quantize = make_compute_pipeline(vk, shaders::quantize_spirv(), 2, sizeof(QuantizePush));
+  quantize = make_compute_pipeline(vk, shaders::quantize_spirv(), 3, sizeof(QuantizePush));
   normals = make_compute_pipeline(vk, shaders::normals_spirv(), 5, sizeof(NormalsPush));
 
   VkCommandPoolCreateInfo pool{};
-
   pool.sType = VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO;
   pool.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
   pool.queueFamilyIndex = vk.queue_family;
@@ -384,7 +395,7 @@ void GpuDeformer::Impl::setup(const Inputs& inputs, SplitLimits limits) {
   }
 
   const auto sets_per_slot = static_cast<std::uint32_t>(2 * chunks.size() + (normals_fit ? 1 : 0));
-  const auto buffers_per_slot = static_cast<std::uint32_t>(8 * chunks.size() + 5);
+  const auto buffers_per_slot = static_cast<std::uint32_t>(9 * chunks.size() + 5);
   const VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2 * buffers_per_slot};
   VkDescriptorPoolCreateInfo descriptor_pool{};
   descriptor_pool.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO;
@@ -416,8 +427,14 @@ Result<std::unique_ptr<GpuDeformer>> GpuDeformer::create(std::shared_ptr<Context
     if (inputs.fields[k].size() != inputs.base.size())
       return invalid_argument("GPU deformer: field " + std::to_string(k) +
                               " has a different length from the base positions");
-  if (!(grid.step_mm > 0.0f) || !std::isfinite(grid.step_mm))
-    return invalid_argument("GPU deformer: the quantization step must be positive");
+  const bool finite_origin = std::all_of(grid.origin.begin(), grid.origin.end(),
+                                         [](double o) { return std::isfinite(o); });
+  if (!(grid.step_mm > 0.0) || !std::isfinite(grid.step_mm) || !finite_origin)
+    return invalid_argument("GPU deformer: the grid needs a finite origin and a positive step");
+  if (!context->device().float64)
+    return Error{Error::Code::unsupported,
+                 "GPU deformer: " + context->device().name +
+                     " lacks shaderFloat64, which exact quantization needs"};
   const std::size_t vertices = inputs.base.size() / 3;
   if (vertices > std::size_t{1} << 31)
     return invalid_argument("GPU deformer: more than 2^31 vertices");
@@ -492,6 +509,10 @@ Result<GpuDeformer::Frame> GpuDeformer::wait(std::uint64_t ticket) {
   }
   const Buffer& positions = impl_->staged ? slot.positions_readback : slot.positions;
   const Buffer& quantized = impl_->staged ? slot.quantized_readback : slot.quantized;
+  const Buffer& flags = impl_->staged ? slot.flags_readback : slot.flags;
+  if (*static_cast<const std::uint32_t*>(flags.mapped) != 0)
+    return invalid_argument("GPU deformer: frame " + std::to_string(ticket) +
+                            " has a position outside the int32 quantization grid");
   const std::size_t values = impl_->vertices * 3;
   return Frame{{static_cast<const float*>(positions.mapped), values},
                {static_cast<const std::int32_t*>(quantized.mapped), values}};

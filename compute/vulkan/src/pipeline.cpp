@@ -41,7 +41,6 @@ ComputePipeline make_compute_pipeline(const Context::Impl& context,
   result.layout = DeviceObject<VkPipelineLayout>(device, layout, vk.vkDestroyPipelineLayout);
 
   VkShaderModuleCreateInfo module_info{};
-
   module_info.sType = VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO;
   module_info.codeSize = spirv.size_bytes();
   module_info.pCode = spirv.data();
@@ -50,7 +49,6 @@ ComputePipeline make_compute_pipeline(const Context::Impl& context,
   const DeviceObject<VkShaderModule> shader(device, module, vk.vkDestroyShaderModule);
 
   VkComputePipelineCreateInfo pipeline_info{};
-
   pipeline_info.sType = VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO;
   pipeline_info.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO,
                          nullptr,

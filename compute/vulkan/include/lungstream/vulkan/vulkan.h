@@ -33,6 +33,7 @@ struct DeviceInfo {
   std::uint64_t max_storage_buffer_range = 0;  // bytes one shader binding can see
   std::uint32_t max_workgroups_x = 0;          // groups in one dispatch along x
   std::uint32_t storage_offset_alignment = 0;  // bytes
+  bool float64 = false;                        // shaderFloat64: exact quantization on the GPU
   std::string describe() const;                // "llvmpipe (cpu, Vulkan 1.3)"
 };
 
@@ -64,10 +65,11 @@ class Context {
   std::unique_ptr<Impl> impl_;
 };
 
-// The quantization grid of the codec: q = floor((p - origin) / step + 0.5).
+// The quantization grid of the codec (lungstream::codec::Grid):
+// q = round((double(p) - origin) / step), halves away from zero.
 struct QuantizationGrid {
-  std::array<float, 3> origin{0.0f, 0.0f, 0.0f};  // mm
-  float step_mm = 0.1f;
+  std::array<double, 3> origin{0.0, 0.0, 0.0};  // mm
+  double step_mm = 0.1;
 };
 
 // Limits below the device's own, so tests can reach the splitting paths with
@@ -92,7 +94,8 @@ class GpuDeformer {
 
   // Uploads the inputs (they are copied; the spans need not outlive the call).
   // Errors: empty or mismatched inputs, no fields or too many, an index out of
-  // range, a mesh larger than one allocation, or a failed allocation.
+  // range, a device without shaderFloat64 (the exact quantizer needs it), or a
+  // failed allocation.
   static Result<std::unique_ptr<GpuDeformer>> create(std::shared_ptr<Context> context,
                                                      const Inputs& inputs,
                                                      const QuantizationGrid& grid,
@@ -113,7 +116,8 @@ class GpuDeformer {
     std::span<const std::int32_t> quantized;  // xyz per vertex, grid units
   };
   // Waits for frame `ticket`. The views stay valid until frame ticket + 2 is
-  // submitted. Errors: an unknown or expired ticket, a lost device.
+  // submitted. Errors: an unknown or expired ticket, a lost device, a position
+  // outside the int32 quantization grid.
   Result<Frame> wait(std::uint64_t ticket);
 
   // Normals of frame `ticket`'s positions (after wait) into `out`, 3 floats per
