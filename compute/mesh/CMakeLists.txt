@@ -11,3 +11,5 @@ target_include_directories(lungstream_mesh PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/in
 target_link_libraries(lungstream_mesh
   PUBLIC lungstream::core
   PRIVATE assimp::assimp meshoptimizer::meshoptimizer nlohmann_json::nlohmann_json lungstream::warnings)
+
+add_subdirectory(app)

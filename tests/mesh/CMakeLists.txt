@@ -6,3 +6,12 @@ gtest_discover_tests(lungstream_mesh_tests PROPERTIES LABELS "mesh")
 add_executable(lungstream_mesh_load_tests load_test.cpp)
 target_link_libraries(lungstream_mesh_load_tests PRIVATE lungstream::mesh GTest::gtest_main lungstream::warnings)
 gtest_discover_tests(lungstream_mesh_load_tests PROPERTIES LABELS "mesh;untrusted")
+
+# The program as a user runs it, on broken files too: also under the sanitizers.
+add_executable(lungstream_mesh_cli_tests cli_test.cpp)
+target_link_libraries(lungstream_mesh_cli_tests PRIVATE
+  lungstream::mesh nlohmann_json::nlohmann_json GTest::gtest_main lungstream::warnings)
+target_compile_definitions(lungstream_mesh_cli_tests PRIVATE
+  LUNGSTREAM_MESH_PROGRAM="$<TARGET_FILE:lungstream-mesh>")
+add_dependencies(lungstream_mesh_cli_tests lungstream-mesh)
+gtest_discover_tests(lungstream_mesh_cli_tests PROPERTIES LABELS "mesh;untrusted")
