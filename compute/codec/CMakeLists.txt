@@ -1,0 +1,18 @@
+# lungstream::codec: quantization grid, topology, deformation basis, keyframe
+# and predicted-frame coding, and the codec on the protocol messages.
+add_library(lungstream_codec
+  src/grid.cpp
+  src/checksum.cpp
+  src/section.cpp
+  src/positions.cpp
+  src/residual.cpp
+  src/prediction.cpp
+  src/topology.cpp
+  src/basis.cpp
+  src/frame.cpp
+  src/stream.cpp)
+add_library(lungstream::codec ALIAS lungstream_codec)
+target_include_directories(lungstream_codec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(lungstream_codec
+  PUBLIC lungstream::core lungstream::proto
+  PRIVATE meshoptimizer::meshoptimizer zstd::libzstd_shared lungstream::warnings)

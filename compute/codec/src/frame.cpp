@@ -1,0 +1,236 @@
+// Frame payloads: version u8 | prediction u8 | vertex_count u32 | body.
+//   none:     positions section
+//   basis:    field_count u8 | field_count x coefficient i32 | residual block
+//   previous: residual block (against the reference frame)
+#include <cstring>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include "lungstream/codec/codec.h"
+#include "positions.h"
+#include "prediction.h"
+#include "residual.h"
+
+namespace lungstream::codec {
+
+using detail::ByteReader;
+using detail::ByteWriter;
+
+namespace {
+constexpr std::size_t kFrameHeaderBytes = 6;
+
+void check_setup(std::uint32_t vertex_count, const Basis* basis) {
+  if (vertex_count == 0 || vertex_count > kMaxVertexCount)
+    throw std::invalid_argument("frame codec: vertex count " + std::to_string(vertex_count) +
+                                " is outside [1, " + std::to_string(kMaxVertexCount) + "]");
+  if (basis && basis->vertex_count() != vertex_count)
+    throw std::invalid_argument("frame codec: the basis has " +
+                                std::to_string(basis->vertex_count()) + " vertices, the stream " +
+                                std::to_string(vertex_count));
+}
+
+void put_header(ByteWriter& w, Prediction prediction, std::uint32_t vertex_count) {
+  w.put_u8(kFormatVersion);
+  w.put_u8(static_cast<std::uint8_t>(prediction));
+  w.put_u32(vertex_count);
+}
+}  // namespace
+
+std::size_t frame_bound(std::uint32_t vertex_count, std::uint32_t field_count) {
+  const std::size_t intra = detail::positions_section_bound(vertex_count);
+  const std::size_t predicted = 1 + 4 * std::size_t{field_count} +
+                                detail::residual_block_bound(std::size_t{vertex_count} * 3);
+  return kFrameHeaderBytes + std::max(intra, predicted);
+}
+
+Result<FrameInfo> read_frame_info(std::span<const std::uint8_t> payload) {
+  ByteReader r(payload);
+  std::uint8_t version = 0, prediction = 0;
+  FrameInfo info;
+  if (!r.get_u8(version) || !r.get_u8(prediction) || !r.get_u32(info.vertex_count))
+    return parse_error("frame: truncated header (" + std::to_string(payload.size()) + " bytes)");
+  if (version != kFormatVersion)
+    return parse_error("frame: format version " + std::to_string(version) +
+                       " is not the supported " + std::to_string(kFormatVersion));
+  if (prediction > static_cast<std::uint8_t>(Prediction::previous))
+    return parse_error("frame: unknown prediction " + std::to_string(prediction));
+  if (info.vertex_count == 0 || info.vertex_count > kMaxVertexCount)
+    return parse_error("frame: vertex count " + std::to_string(info.vertex_count) +
+                       " is outside [1, " + std::to_string(kMaxVertexCount) + "]");
+  info.prediction = static_cast<Prediction>(prediction);
+  return info;
+}
+
+// ---------------------------------------------------------------------------
+
+struct FrameEncoder::State {
+  std::uint32_t vertex_count;
+  const Basis* basis;
+  std::optional<detail::CoefficientFit> fit;
+  detail::CCtxPtr cctx = detail::make_cctx();
+  std::vector<std::int32_t> prediction;
+  std::vector<std::uint8_t> scratch;
+  std::vector<std::uint8_t> alternative;  // a second candidate payload
+};
+
+FrameEncoder::FrameEncoder(std::uint32_t vertex_count, const Basis* basis) {
+  check_setup(vertex_count, basis);
+  state_ = std::make_unique<State>();
+  state_->vertex_count = vertex_count;
+  state_->basis = basis;
+  if (basis) state_->fit.emplace(*basis);
+}
+FrameEncoder::~FrameEncoder() = default;
+FrameEncoder::FrameEncoder(FrameEncoder&&) noexcept = default;
+FrameEncoder& FrameEncoder::operator=(FrameEncoder&&) noexcept = default;
+
+namespace {
+
+std::size_t write_basis_frame(const Basis& basis, const detail::CoefficientFit& fit,
+                              std::span<const std::int32_t> q,
+                              std::vector<std::int32_t>& prediction,
+                              std::vector<std::uint8_t>& scratch, ZSTD_CCtx* cctx,
+                              std::span<std::uint8_t> out) {
+  const std::vector<std::int32_t> c = fit.fit(q);
+  prediction.resize(q.size());
+  detail::predict_from_basis(basis, c, prediction);
+  ByteWriter w(out);
+  put_header(w, Prediction::basis, basis.vertex_count());
+  w.put_u8(static_cast<std::uint8_t>(c.size()));
+  for (std::int32_t v : c) w.put_i32(v);
+  if (!detail::write_residual(w, q, prediction, scratch, cctx))
+    throw std::logic_error("frame encoder: frame_bound() too small");
+  return w.size();
+}
+
+}  // namespace
+
+Result<std::size_t> FrameEncoder::encode_keyframe(std::span<const std::int32_t> q,
+                                                  std::span<std::uint8_t> out) {
+  State& s = *state_;
+  const std::size_t k_count = s.basis ? s.basis->field_count() : 0;
+  if (q.size() != std::size_t{s.vertex_count} * 3)
+    return invalid_argument("encode_keyframe: " + std::to_string(q.size()) +
+                            " coordinates, the stream has " + std::to_string(s.vertex_count) +
+                            " vertices");
+  if (out.size() < frame_bound(s.vertex_count, static_cast<std::uint32_t>(k_count)))
+    return invalid_argument("encode_keyframe: output smaller than frame_bound()");
+  ByteWriter w(out);
+  put_header(w, Prediction::none, s.vertex_count);
+  if (!detail::write_positions(w, q, s.scratch, s.cctx.get()))
+    throw std::logic_error("frame encoder: frame_bound() too small");
+  if (!s.basis) return w.size();
+  // From the basis, a keyframe is usually far smaller; keep the smaller one.
+  s.alternative.resize(out.size());
+  const std::size_t b =
+      write_basis_frame(*s.basis, *s.fit, q, s.prediction, s.scratch, s.cctx.get(), s.alternative);
+  if (b >= w.size()) return w.size();
+  std::memcpy(out.data(), s.alternative.data(), b);
+  return b;
+}
+
+Result<std::size_t> FrameEncoder::encode_predicted(std::span<const std::int32_t> q,
+                                                   std::span<const std::int32_t> reference,
+                                                   std::span<std::uint8_t> out) {
+  State& s = *state_;
+  const std::size_t n = std::size_t{s.vertex_count} * 3;
+  const std::size_t k_count = s.basis ? s.basis->field_count() : 0;
+  if (q.size() != n || reference.size() != n)
+    return invalid_argument("encode_predicted: frame or reference size is not 3 x " +
+                            std::to_string(s.vertex_count));
+  if (out.size() < frame_bound(s.vertex_count, static_cast<std::uint32_t>(k_count)))
+    return invalid_argument("encode_predicted: output smaller than frame_bound()");
+  if (s.basis) {
+    // Estimate both predictions; code the one that promises fewer bits.
+    const std::vector<std::int32_t> c = s.fit->fit(q);
+    s.prediction.resize(n);
+    detail::predict_from_basis(*s.basis, c, s.prediction);
+    const double basis_bits =
+        detail::estimate_residual_bits(q, s.prediction) + 32.0 * double(k_count);
+    const double previous_bits = detail::estimate_residual_bits(q, reference);
+    if (basis_bits <= previous_bits) {
+      ByteWriter w(out);
+      put_header(w, Prediction::basis, s.vertex_count);
+      w.put_u8(static_cast<std::uint8_t>(c.size()));
+      for (std::int32_t v : c) w.put_i32(v);
+      if (!detail::write_residual(w, q, s.prediction, s.scratch, s.cctx.get()))
+        throw std::logic_error("frame encoder: frame_bound() too small");
+      return w.size();
+    }
+  }
+  ByteWriter w(out);
+  put_header(w, Prediction::previous, s.vertex_count);
+  if (!detail::write_residual(w, q, reference, s.scratch, s.cctx.get()))
+    throw std::logic_error("frame encoder: frame_bound() too small");
+  return w.size();
+}
+
+// ---------------------------------------------------------------------------
+
+struct FrameDecoder::State {
+  std::uint32_t vertex_count;
+  const Basis* basis;
+  detail::DCtxPtr dctx = detail::make_dctx();
+  std::vector<std::uint8_t> scratch;
+};
+
+FrameDecoder::FrameDecoder(std::uint32_t vertex_count, const Basis* basis) {
+  check_setup(vertex_count, basis);
+  state_ = std::make_unique<State>();
+  state_->vertex_count = vertex_count;
+  state_->basis = basis;
+}
+FrameDecoder::~FrameDecoder() = default;
+FrameDecoder::FrameDecoder(FrameDecoder&&) noexcept = default;
+FrameDecoder& FrameDecoder::operator=(FrameDecoder&&) noexcept = default;
+
+Status FrameDecoder::decode(std::span<const std::uint8_t> payload,
+                            std::span<const std::int32_t> reference, std::span<std::int32_t> out) {
+  State& s = *state_;
+  const std::size_t n = std::size_t{s.vertex_count} * 3;
+  if (out.size() != n)
+    return invalid_argument("frame decoder: output holds " + std::to_string(out.size()) +
+                            " values, the stream needs " + std::to_string(n));
+  const Result<FrameInfo> info = read_frame_info(payload);
+  if (!info) return info.error();
+  if (info->vertex_count != s.vertex_count)
+    return parse_error("frame: vertex count " + std::to_string(info->vertex_count) +
+                       " is not the stream's " + std::to_string(s.vertex_count));
+  ByteReader r(payload.subspan(kFrameHeaderBytes));
+  switch (info->prediction) {
+    case Prediction::none:
+      if (Status st = detail::read_positions(r, out, s.scratch, s.dctx.get(), "frame positions");
+          !st)
+        return st;
+      break;
+    case Prediction::basis: {
+      if (!s.basis) return parse_error("frame: predicted from a basis, but the stream has none");
+      std::uint8_t k_count = 0;
+      if (!r.get_u8(k_count)) return parse_error("frame: truncated coefficients");
+      if (k_count != s.basis->field_count())
+        return parse_error("frame: " + std::to_string(k_count) + " coefficients for a basis of " +
+                           std::to_string(s.basis->field_count()) + " fields");
+      std::int32_t c[kMaxBasisFields] = {};
+      for (std::size_t k = 0; k < k_count; ++k)
+        if (!r.get_i32(c[k])) return parse_error("frame: truncated coefficients");
+      detail::predict_from_basis(*s.basis, std::span<const std::int32_t>(c, k_count), out);
+      if (Status st = detail::apply_residual(r, out, s.scratch, s.dctx.get()); !st) return st;
+      break;
+    }
+    case Prediction::previous:
+      if (reference.size() != n)
+        return invalid_argument("frame decoder: the frame needs a reference frame of " +
+                                std::to_string(n) + " values, got " +
+                                std::to_string(reference.size()));
+      if (reference.data() != out.data())
+        std::memmove(out.data(), reference.data(), n * sizeof(std::int32_t));
+      if (Status st = detail::apply_residual(r, out, s.scratch, s.dctx.get()); !st) return st;
+      break;
+  }
+  if (r.remaining() != 0)
+    return parse_error("frame: " + std::to_string(r.remaining()) + " trailing bytes");
+  return Ok{};
+}
+
+}  // namespace lungstream::codec

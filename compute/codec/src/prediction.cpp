@@ -1,0 +1,149 @@
+#include "prediction.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace lungstream::codec::detail {
+
+namespace {
+
+std::int32_t clamp_int32(std::int64_t v) {
+  return static_cast<std::int32_t>(std::clamp<std::int64_t>(
+      v, std::numeric_limits<std::int32_t>::min(), std::numeric_limits<std::int32_t>::max()));
+}
+
+// Field counts are small; specializing the common single-field case lets the
+// compiler keep the loop tight.
+template <std::size_t K>
+void predict_fixed(const std::int32_t* a, const std::int32_t* const* f, const std::int64_t* c,
+                   unsigned shift, std::size_t n, std::int32_t* out) {
+  const std::int64_t half = std::int64_t{1} << (shift - 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::int64_t acc =
+        static_cast<std::int64_t>(a[i]) * (std::int64_t{1} << kCoefficientBits) + half;
+    for (std::size_t k = 0; k < K; ++k) acc += c[k] * f[k][i];
+    out[i] = clamp_int32(acc >> shift);
+  }
+}
+
+void predict_any(const std::int32_t* a, const std::int32_t* const* f, const std::int64_t* c,
+                 std::size_t field_count, unsigned shift, std::size_t n, std::int32_t* out) {
+  const std::int64_t half = std::int64_t{1} << (shift - 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::int64_t acc =
+        static_cast<std::int64_t>(a[i]) * (std::int64_t{1} << kCoefficientBits) + half;
+    for (std::size_t k = 0; k < field_count; ++k) acc += c[k] * f[k][i];
+    out[i] = clamp_int32(acc >> shift);
+  }
+}
+
+}  // namespace
+
+void predict_from_basis(const Basis& basis, std::span<const std::int32_t> coefficients,
+                        std::span<std::int32_t> out) {
+  const std::size_t k_count = basis.field_count();
+  const std::int32_t* fields[kMaxBasisFields] = {};
+  std::int64_t c[kMaxBasisFields] = {};
+  for (std::size_t k = 0; k < k_count; ++k) {
+    fields[k] = basis.field(k).data();
+    c[k] = coefficients[k];
+  }
+  const unsigned shift = basis.fraction_bits() + kCoefficientBits;
+  const std::size_t n = basis.anchor().size();
+  const std::int32_t* a = basis.anchor().data();
+  switch (k_count) {
+    case 1:
+      predict_fixed<1>(a, fields, c, shift, n, out.data());
+      break;
+    case 2:
+      predict_fixed<2>(a, fields, c, shift, n, out.data());
+      break;
+    case 3:
+      predict_fixed<3>(a, fields, c, shift, n, out.data());
+      break;
+    default:
+      predict_any(a, fields, c, k_count, shift, n, out.data());
+      break;
+  }
+}
+
+CoefficientFit::CoefficientFit(const Basis& basis) : basis_(&basis) {
+  const std::size_t k_count = basis.field_count();
+  std::vector<double> gram(k_count * k_count, 0.0);
+  for (std::size_t k = 0; k < k_count; ++k)
+    for (std::size_t l = k; l < k_count; ++l) {
+      const auto fk = basis.field(k);
+      const auto fl = basis.field(l);
+      double s = 0.0;
+      for (std::size_t i = 0; i < fk.size(); ++i)
+        s += static_cast<double>(fk[i]) * static_cast<double>(fl[i]);
+      gram[k * k_count + l] = gram[l * k_count + k] = s;
+    }
+  // Gauss-Jordan with partial pivoting; a (numerically) dependent field gets
+  // a zero row, so its coefficient is 0.
+  std::vector<double> inv(k_count * k_count, 0.0);
+  for (std::size_t k = 0; k < k_count; ++k) inv[k * k_count + k] = 1.0;
+  double scale = 0.0;
+  for (double g : gram) scale = std::max(scale, std::abs(g));
+  std::vector<bool> dead(k_count, false);
+  for (std::size_t col = 0; col < k_count; ++col) {
+    std::size_t pivot = col;
+    for (std::size_t r = col + 1; r < k_count; ++r)
+      if (std::abs(gram[r * k_count + col]) > std::abs(gram[pivot * k_count + col])) pivot = r;
+    if (std::abs(gram[pivot * k_count + col]) <= 1e-12 * scale) {
+      dead[col] = true;
+      continue;
+    }
+    for (std::size_t j = 0; j < k_count; ++j) {
+      std::swap(gram[col * k_count + j], gram[pivot * k_count + j]);
+      std::swap(inv[col * k_count + j], inv[pivot * k_count + j]);
+    }
+    const double d = gram[col * k_count + col];
+    for (std::size_t j = 0; j < k_count; ++j) {
+      gram[col * k_count + j] /= d;
+      inv[col * k_count + j] /= d;
+    }
+    for (std::size_t r = 0; r < k_count; ++r) {
+      if (r == col) continue;
+      const double m = gram[r * k_count + col];
+      if (m == 0.0) continue;
+      for (std::size_t j = 0; j < k_count; ++j) {
+        gram[r * k_count + j] -= m * gram[col * k_count + j];
+        inv[r * k_count + j] -= m * inv[col * k_count + j];
+      }
+    }
+  }
+  for (std::size_t k = 0; k < k_count; ++k)
+    if (dead[k])
+      for (std::size_t j = 0; j < k_count; ++j) inv[k * k_count + j] = inv[j * k_count + k] = 0.0;
+  gram_inverse_ = std::move(inv);
+}
+
+std::vector<std::int32_t> CoefficientFit::fit(std::span<const std::int32_t> q) const {
+  const Basis& basis = *basis_;
+  const std::size_t k_count = basis.field_count();
+  const double q_scale =
+      std::ldexp(1.0, static_cast<int>(basis.fraction_bits() + kCoefficientBits));
+  const double a_scale = std::ldexp(1.0, static_cast<int>(kCoefficientBits));
+  const auto a = basis.anchor();
+  std::vector<double> rhs(k_count, 0.0);
+  for (std::size_t k = 0; k < k_count; ++k) {
+    const auto f = basis.field(k);
+    double s = 0.0;
+    for (std::size_t i = 0; i < q.size(); ++i)
+      s += static_cast<double>(f[i]) *
+           (static_cast<double>(q[i]) * q_scale - static_cast<double>(a[i]) * a_scale);
+    rhs[k] = s;
+  }
+  std::vector<std::int32_t> c(k_count, 0);
+  constexpr double lim = static_cast<double>(std::numeric_limits<std::int32_t>::max());
+  for (std::size_t k = 0; k < k_count; ++k) {
+    double v = 0.0;
+    for (std::size_t j = 0; j < k_count; ++j) v += gram_inverse_[k * k_count + j] * rhs[j];
+    c[k] = static_cast<std::int32_t>(std::isfinite(v) ? std::clamp(std::round(v), -lim, lim) : 0.0);
+  }
+  return c;
+}
+
+}  // namespace lungstream::codec::detail

@@ -1,0 +1,36 @@
+// Residual blocks: the exact difference between a frame and its prediction.
+//
+// Layout: nonzero_count u32 | section whose content is nonzero_count pairs
+// (zero run varint, zigzag value varint), in order over the 3 * vertex_count
+// values; values after the last pair are zero.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "section.h"
+
+namespace lungstream::codec::detail {
+
+// A value's residual beyond this is refused (no valid frame needs more).
+inline constexpr std::int64_t kMaxResidual = std::int64_t{1} << 33;
+// Bytes of one pair at most as the encoder writes it.
+inline constexpr std::size_t kMaxPairBytes = 9;
+
+std::size_t residual_block_bound(std::size_t value_count);
+
+// A cheap estimate, in bits, of the residual q - prediction once coded.
+double estimate_residual_bits(std::span<const std::int32_t> q,
+                              std::span<const std::int32_t> prediction);
+
+// Writes the block for q - prediction. scratch holds the pair stream.
+bool write_residual(ByteWriter& out, std::span<const std::int32_t> q,
+                    std::span<const std::int32_t> prediction, std::vector<std::uint8_t>& scratch,
+                    ZSTD_CCtx* cctx);
+
+// Adds a residual block to values (which hold the prediction on entry).
+Status apply_residual(ByteReader& in, std::span<std::int32_t> values,
+                      std::vector<std::uint8_t>& scratch, ZSTD_DCtx* dctx);
+
+}  // namespace lungstream::codec::detail

@@ -1,0 +1,75 @@
+// lungstream::proto: the wire shared by server and clients.
+//
+// The payload types are the protobuf messages of proto/lungstream/v1/*.proto
+// (namespace lungstream::v1); the DDS sample type is the IDL Envelope of
+// proto/lungstream/v1/envelope.idl (C type lungstream_v1_Envelope, descriptor
+// lungstream_v1_Envelope_desc, from "lungstream/v1/envelope.h"). This header
+// adds what both ends must agree on beyond the schemas: the protocol version,
+// the topic names and their QoS, and parsers that refuse messages of another
+// version or of absurd size. The parsers are safe to use for untrusted input.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string_view>
+
+#include "lungstream/result.h"
+#include "lungstream/v1/control.pb.h"
+#include "lungstream/v1/frame.pb.h"
+#include "lungstream/v1/stream.pb.h"
+
+namespace lungstream::proto {
+
+// The protocol version of this schema. Every message carries it in
+// protocol_version and the Envelope repeats it; a reader refuses any other.
+inline constexpr std::uint32_t kProtocolVersion = 1;
+
+// The largest serialized message a parser accepts. A StreamInfo of a
+// 16M-vertex mesh with a basis stays well below it.
+inline constexpr std::size_t kMaxMessageBytes = std::size_t{512} << 20;
+
+enum class Reliability { best_effort, reliable };
+enum class Durability { volatile_, transient_local };
+
+// A topic of the protocol: its DDS name (part of the contract) and the QoS
+// both ends create it with. history_depth is per instance (per stream id).
+struct TopicSpec {
+  std::string_view name;
+  Reliability reliability;
+  Durability durability;
+  std::int32_t history_depth;
+};
+
+// StreamInfo: a late joiner gets it at once.
+inline constexpr TopicSpec kStreamTopic{"lungstream/v1/stream", Reliability::reliable,
+                                        Durability::transient_local, 1};
+// Frames of kind KEYFRAME: a late joiner decodes from the newest one.
+inline constexpr TopicSpec kKeyframeTopic{"lungstream/v1/keyframe", Reliability::reliable,
+                                          Durability::transient_local, 1};
+// Frames of kind PREDICTED: each names the frame it is predicted from.
+inline constexpr TopicSpec kFrameTopic{"lungstream/v1/frame", Reliability::reliable,
+                                       Durability::volatile_, 4};
+// Control, client to server: keyframe requests, breathing changes.
+inline constexpr TopicSpec kControlTopic{"lungstream/v1/control", Reliability::reliable,
+                                         Durability::volatile_, 16};
+// ClientStatus, client to server, for observability only.
+inline constexpr TopicSpec kStatusTopic{"lungstream/v1/status", Reliability::best_effort,
+                                        Durability::volatile_, 1};
+
+// Parse one serialized message. Each returns a parse error when the bytes are
+// not a valid message, are larger than kMaxMessageBytes, or carry a
+// protocol_version other than kProtocolVersion, and an invalid_argument error
+// when expected_stream_id is not empty and differs from the message's. They
+// allocate only the message (at most about the size of the input); they do
+// not look inside the codec payloads (see lungstream::codec for those).
+Result<v1::StreamInfo> parse_stream_info(std::span<const std::uint8_t> bytes,
+                                         std::string_view expected_stream_id = {});
+Result<v1::Frame> parse_frame(std::span<const std::uint8_t> bytes,
+                              std::string_view expected_stream_id = {});
+Result<v1::Control> parse_control(std::span<const std::uint8_t> bytes,
+                                  std::string_view expected_stream_id = {});
+Result<v1::ClientStatus> parse_client_status(std::span<const std::uint8_t> bytes,
+                                             std::string_view expected_stream_id = {});
+
+}  // namespace lungstream::proto

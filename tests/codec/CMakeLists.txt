@@ -1,0 +1,11 @@
+# The codec's tests. Round trips carry the label "codec"; every decoder test
+# (golden bytes, truncation, hostile input) carries "untrusted", which CI runs
+# again under ASan and UBSan.
+add_executable(lungstream_codec_tests codec_test.cpp)
+target_link_libraries(lungstream_codec_tests PRIVATE lungstream::codec GTest::gtest_main lungstream::warnings)
+gtest_discover_tests(lungstream_codec_tests PROPERTIES LABELS "codec")
+
+add_executable(lungstream_codec_untrusted_tests untrusted_test.cpp)
+target_link_libraries(lungstream_codec_untrusted_tests
+  PRIVATE lungstream::codec GTest::gtest_main lungstream::warnings)
+gtest_discover_tests(lungstream_codec_untrusted_tests PROPERTIES LABELS "codec;untrusted")

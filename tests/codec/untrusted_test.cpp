@@ -1,0 +1,403 @@
+// The decoders on untrusted input: golden bytes of the current version,
+// every prefix of valid payloads, and hostile messages. Run under ASan and
+// UBSan in CI (label "untrusted"), so everything here stays small.
+#include <gtest/gtest.h>
+
+#include <random>
+#include <string>
+
+#include "lungstream/codec/codec.h"
+#include "synthetic.h"
+
+namespace lungstream::codec {
+namespace {
+
+std::span<const std::uint8_t> bytes_of(const std::string& s) {
+  return {reinterpret_cast<const std::uint8_t*>(s.data()), s.size()};
+}
+
+using Bytes = std::vector<std::uint8_t>;
+
+// A tiny stream whose payloads are short enough to spell out.
+constexpr std::uint32_t kGoldenVertices = 4;
+const std::vector<std::int32_t> kGoldenQ = {10, -20, 30, 11, -19, 29, 9, -21, 31, 1000, 0, -1000};
+
+Basis golden_basis() {
+  // Anchor on the grid points above, one field moving x by 1 mm per unit.
+  Grid grid;  // origin 0, step 0.1
+  std::vector<float> anchor;
+  for (std::int32_t v : kGoldenQ) anchor.push_back(static_cast<float>(v) * 0.1f);
+  const std::vector<float> field = {1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0};
+  const std::span<const float> fields[] = {field};
+  return *make_basis(grid, anchor, fields);
+}
+
+// Golden payloads of format version 1. A change here is a wire change: bump
+// kFormatVersion and keep decoding the old one, or agree the break.
+const Bytes kGoldenBasisFrame = {
+    0x01, 0x01, 0x04, 0x00, 0x00, 0x00,  // version 1, prediction basis, 4 vertices
+    0x01,                                // 1 coefficient
+    0x00, 0x28, 0x00, 0x00,              // c = 10240: x moves 10 grid steps
+    0x02, 0x00, 0x00, 0x00,              // 2 nonzero residuals
+    0x00, 0x04, 0x00, 0x00, 0x00,        // raw section of 4 bytes
+    0x01, 0x01,                          // run 1 (skip x0), value -1 at y0
+    0x09, 0x04,                          // run 9, value +2 at z3
+};
+const Bytes kGoldenPreviousFrame = {
+    0x01, 0x02, 0x04, 0x00, 0x00, 0x00,  // version 1, prediction previous, 4 vertices
+    0x01, 0x00, 0x00, 0x00,              // 1 nonzero residual
+    0x00, 0x02, 0x00, 0x00, 0x00,        // raw section of 2 bytes
+    0x0B, 0x03,                          // run 11, value -2 at z3
+};
+
+TEST(Golden, BasisFrameDecodes) {
+  const Basis basis = golden_basis();
+  ASSERT_EQ(basis.fraction_bits(), 12u);
+  FrameDecoder decoder(kGoldenVertices, &basis);
+  std::vector<std::int32_t> out(12);
+  const Status s = decoder.decode(kGoldenBasisFrame, {}, out);
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  // The field is scaled to 2^18 in units of step/2^12; c = 10240 moves x by
+  // 10240 * 2^18 / 2^28 = 10 grid steps; then the residuals.
+  const std::vector<std::int32_t> expected = {20, -21, 30, 21, -19, 29, 19, -21, 31, 1010, 0, -998};
+  EXPECT_EQ(out, expected);
+}
+
+TEST(Golden, PreviousFrameDecodes) {
+  FrameDecoder decoder(kGoldenVertices, nullptr);
+  std::vector<std::int32_t> out(12);
+  ASSERT_TRUE(decoder.decode(kGoldenPreviousFrame, kGoldenQ, out).ok());
+  std::vector<std::int32_t> expected = kGoldenQ;
+  expected[11] -= 2;
+  EXPECT_EQ(out, expected);
+}
+
+TEST(Golden, EncoderWritesTheGoldenBytes) {
+  Bytes out(frame_bound(kGoldenVertices, 0));
+  std::vector<std::int32_t> reference = kGoldenQ;
+  std::vector<std::int32_t> q = kGoldenQ;
+  q[11] -= 2;
+  FrameEncoder plain(kGoldenVertices, nullptr);
+  const Result<std::size_t> n = plain.encode_predicted(q, reference, out);
+  ASSERT_TRUE(n.ok());
+  EXPECT_EQ(Bytes(out.begin(), out.begin() + static_cast<std::ptrdiff_t>(*n)),
+            kGoldenPreviousFrame);
+}
+
+// An intra keyframe of kGoldenQ: a zstd section holding the meshoptimizer
+// vertex stream. Only decoding is pinned here: zstd's encoder output may
+// change between library versions, its format may not.
+const Bytes kGoldenIntraFrame = {
+    0x01, 0x00, 0x04, 0x00, 0x00, 0x00,  // version 1, prediction none, 4 vertices
+    0x01, 0x5D, 0x00, 0x00, 0x00,        // zstd section of 93 bytes
+    0x46, 0x00, 0x00, 0x00,              // stored in 70
+    0x28, 0xB5, 0x2F, 0xFD, 0x20, 0x5D, 0xED, 0x01, 0x00, 0xB4, 0x02, 0xA0, 0x01, 0x2F,
+    0x00, 0x00, 0x00, 0x03, 0x41, 0x01, 0x03, 0x00, 0x00, 0x00, 0x06, 0x00, 0x00, 0x2A,
+    0x01, 0x02, 0x00, 0x00, 0x00, 0x1F, 0x00, 0x00, 0x00, 0x04, 0x0D, 0x07, 0x01, 0x01,
+    0x0A, 0x00, 0x00, 0x00, 0xEC, 0xFF, 0xFF, 0xFF, 0x1E, 0x00, 0x00, 0x00, 0x06, 0x00,
+    0x39, 0x02, 0x14, 0x06, 0x3A, 0xD7, 0x40, 0x4A, 0x14, 0x14, 0x53, 0xC8, 0x30, 0x97,
+};
+
+TEST(Golden, IntraKeyframeDecodes) {
+  FrameDecoder decoder(kGoldenVertices, nullptr);
+  std::vector<std::int32_t> out(12);
+  const Status s = decoder.decode(kGoldenIntraFrame, {}, out);
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  EXPECT_EQ(out, kGoldenQ);
+  FrameEncoder encoder(kGoldenVertices, nullptr);
+  Bytes fresh(frame_bound(kGoldenVertices, 0));
+  fresh.resize(*encoder.encode_keyframe(kGoldenQ, fresh));
+  EXPECT_EQ(Bytes(fresh.begin(), fresh.begin() + 6),
+            Bytes(kGoldenIntraFrame.begin(), kGoldenIntraFrame.begin() + 6));
+  std::vector<std::int32_t> back(12);
+  ASSERT_TRUE(decoder.decode(fresh, {}, back).ok());
+  EXPECT_EQ(back, kGoldenQ);
+}
+
+// --- every prefix -----------------------------------------------------------
+
+struct Payloads {
+  test::Surface surface = test::sphere(6, 10);
+  Grid grid;
+  Basis basis;
+  std::vector<std::int32_t> q0, qa, qb;  // qb is coded from qa
+  Bytes intra, from_basis, from_previous, topology, basis_bytes;
+};
+
+Payloads make_payloads() {
+  Payloads p;
+  p.grid = *grid_around(p.surface.rest, 0.1);
+  const std::span<const float> fields[] = {p.surface.field};
+  p.basis = *make_basis(p.grid, p.surface.rest, fields);
+  const auto quant = [&](const std::vector<float>& x) {
+    std::vector<std::int32_t> q(x.size());
+    EXPECT_TRUE(quantize(p.grid, x, q).ok());
+    return q;
+  };
+  p.q0 = quant(test::frame_at(p.surface, 0.5));
+  // Motion outside the basis makes the previous frame the better prediction.
+  p.qa = quant(test::frame_at(p.surface, 0.5, false, 0.7));
+  p.qb = quant(test::frame_at(p.surface, 0.5 + 1.0 / 60, false, 0.7));
+  const std::uint32_t n = p.surface.vertex_count();
+  FrameEncoder plain(n, nullptr), with_basis(n, &p.basis);
+  Bytes buf(frame_bound(n, 1));
+  p.intra.assign(buf.begin(),
+                 buf.begin() + static_cast<std::ptrdiff_t>(*plain.encode_keyframe(p.q0, buf)));
+  p.from_basis.assign(buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(
+                                                     *with_basis.encode_keyframe(p.q0, buf)));
+  p.from_previous.assign(buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(
+                                                        *plain.encode_predicted(p.qb, p.qa, buf)));
+  p.topology.resize(topology_bound(p.surface.indices.size(), n));
+  p.topology.resize(*encode_topology(p.surface.indices, n, p.topology));
+  p.basis_bytes.resize(basis_bound(n, 1));
+  p.basis_bytes.resize(*encode_basis(p.basis, p.basis_bytes));
+  return p;
+}
+
+TEST(Truncation, EveryPrefixOfEveryFramePayloadIsRefused) {
+  const Payloads p = make_payloads();
+  const std::uint32_t n = p.surface.vertex_count();
+  ASSERT_EQ(read_frame_info(p.from_basis)->prediction, Prediction::basis);
+  ASSERT_EQ(read_frame_info(p.from_previous)->prediction, Prediction::previous);
+  FrameDecoder decoder(n, &p.basis);
+  std::vector<std::int32_t> out(p.q0.size());
+  for (const Bytes* payload : {&p.intra, &p.from_basis, &p.from_previous}) {
+    ASSERT_TRUE(decoder.decode(*payload, p.qa, out).ok());
+    for (std::size_t len = 0; len < payload->size(); ++len)
+      EXPECT_FALSE(decoder.decode(std::span(payload->data(), len), p.qa, out).ok())
+          << "prefix of " << len << " of " << payload->size() << " bytes";
+  }
+}
+
+TEST(Truncation, EveryPrefixOfTopologyAndBasisIsRefused) {
+  const Payloads p = make_payloads();
+  const std::uint32_t n = p.surface.vertex_count();
+  std::vector<std::uint32_t> indices(p.surface.indices.size());
+  ASSERT_TRUE(decode_topology(p.topology, indices).ok());
+  for (std::size_t len = 0; len < p.topology.size(); ++len)
+    EXPECT_FALSE(decode_topology(std::span(p.topology.data(), len), indices).ok()) << len;
+  ASSERT_TRUE(decode_basis(p.basis_bytes, n).ok());
+  for (std::size_t len = 0; len < p.basis_bytes.size(); ++len)
+    EXPECT_FALSE(decode_basis(std::span(p.basis_bytes.data(), len), n).ok()) << len;
+}
+
+StreamSetup setup_for(const Payloads& p) {
+  StreamSetup setup;
+  setup.stream_id = "s1";
+  setup.grid = p.grid;
+  setup.vertex_count = p.surface.vertex_count();
+  setup.indices = p.surface.indices;
+  setup.basis = &p.basis;
+  return setup;
+}
+
+TEST(Truncation, EveryPrefixOfStreamInfoAndFrameMessages) {
+  const Payloads p = make_payloads();
+  const std::string info = describe_stream(setup_for(p))->SerializeAsString();
+  for (std::size_t len = 0; len < info.size(); ++len) {
+    // A protobuf prefix may be a valid, shorter message; then the stream
+    // checks must refuse it (the topology and basis come last but one).
+    const auto parsed = proto::parse_stream_info(bytes_of(info.substr(0, len)));
+    if (!parsed.ok()) continue;
+    EXPECT_FALSE(StreamDecoder::create(*parsed).ok()) << len;
+  }
+  Result<StreamDecoder> decoder = StreamDecoder::create(*proto::parse_stream_info(bytes_of(info)));
+  ASSERT_TRUE(decoder.ok());
+  StreamEncoder encoder("s1", p.surface.vertex_count(), &p.basis);
+  const std::string frame = encoder.encode(9, p.qb, p.qa, 8)->SerializeAsString();
+  std::vector<std::int32_t> out(p.q0.size());
+  ASSERT_TRUE(decoder->decode(*proto::parse_frame(bytes_of(frame)), p.qa, out).ok());
+  for (std::size_t len = 0; len < frame.size(); ++len) {
+    const auto parsed = proto::parse_frame(bytes_of(frame.substr(0, len)));
+    if (!parsed.ok()) continue;
+    const auto decoded = decoder->decode(*parsed, p.qa, out);
+    EXPECT_TRUE(!decoded.ok() || !decoded->checksum_matches) << len;
+  }
+}
+
+// --- hostile input ------------------------------------------------------------
+
+Bytes with_u32_at(Bytes b, std::size_t at, std::uint32_t v) {
+  for (std::size_t i = 0; i < 4; ++i) b[at + i] = static_cast<std::uint8_t>(v >> (8 * i));
+  return b;
+}
+
+TEST(Hostile, FramePayloads) {
+  const Basis basis = golden_basis();
+  FrameDecoder decoder(kGoldenVertices, &basis);
+  FrameDecoder no_basis(kGoldenVertices, nullptr);
+  std::vector<std::int32_t> out(12);
+  const auto refused = [&](const Bytes& b, std::span<const std::int32_t> ref = kGoldenQ) {
+    return !decoder.decode(b, ref, out).ok();
+  };
+  Bytes b = kGoldenBasisFrame;
+  b[0] = 2;
+  EXPECT_TRUE(refused(b)) << "unknown version";
+  b = kGoldenBasisFrame;
+  b[1] = 7;
+  EXPECT_TRUE(refused(b)) << "unknown prediction";
+  EXPECT_TRUE(refused(with_u32_at(kGoldenBasisFrame, 2, 0xFFFFFFFFu))) << "absurd vertex count";
+  EXPECT_TRUE(refused(with_u32_at(kGoldenBasisFrame, 2, 5))) << "another vertex count";
+  b = kGoldenBasisFrame;
+  b.push_back(0);
+  EXPECT_TRUE(refused(b)) << "trailing byte";
+  b = kGoldenBasisFrame;
+  b[6] = 2;
+  EXPECT_TRUE(refused(b)) << "coefficient count differs from the basis";
+  EXPECT_TRUE(refused(with_u32_at(kGoldenBasisFrame, 11, 13))) << "more nonzeros than values";
+  EXPECT_TRUE(refused(with_u32_at(kGoldenBasisFrame, 16, 0xFFFFFFF0u))) << "absurd section size";
+  b = kGoldenBasisFrame;
+  b[15] = 9;
+  EXPECT_TRUE(refused(b)) << "unknown section method";
+  b = kGoldenBasisFrame;
+  b[22] = 0x7F;
+  EXPECT_TRUE(refused(b)) << "a run past the end";
+  EXPECT_FALSE(no_basis.decode(kGoldenBasisFrame, {}, out).ok()) << "basis frame, no basis";
+  EXPECT_TRUE(refused(kGoldenPreviousFrame, {})) << "no reference";
+  // A residual that pushes a coordinate beyond int32.
+  const Bytes overflow = {0x01, 0x02, 0x04, 0x00, 0x00, 0x00, 0x01, 0x00, 0x00, 0x00, 0x00,
+                          0x06, 0x00, 0x00, 0x00, 0x00, 0xFE, 0xFF, 0xFF, 0xFF, 0x1F};
+  EXPECT_TRUE(refused(overflow));
+  // An over-long varint.
+  const Bytes overlong = {0x01, 0x02, 0x04, 0x00, 0x00, 0x00, 0x01, 0x00, 0x00,
+                          0x00, 0x00, 0x0C, 0x00, 0x00, 0x00, 0x00, 0xFF, 0xFF,
+                          0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0x7F};
+  EXPECT_TRUE(refused(overlong));
+  // A zstd section that claims more than it holds.
+  const Bytes bad_zstd = {0x01, 0x02, 0x04, 0x00, 0x00, 0x00, 0x01, 0x00, 0x00, 0x00, 0x01, 0x02,
+                          0x00, 0x00, 0x00, 0x04, 0x00, 0x00, 0x00, 0x28, 0xB5, 0x2F, 0xFD};
+  EXPECT_TRUE(refused(bad_zstd));
+}
+
+TEST(Hostile, RandomBytesNeverCrashTheDecoders) {
+  const Payloads p = make_payloads();
+  const std::uint32_t n = p.surface.vertex_count();
+  FrameDecoder decoder(n, &p.basis);
+  std::vector<std::int32_t> out(p.q0.size());
+  std::vector<std::uint32_t> indices(p.surface.indices.size());
+  std::mt19937 rng(11);
+  // Mutations of valid payloads reach deeper than pure noise.
+  for (int round = 0; round < 3000; ++round) {
+    const Bytes* base[] = {&p.intra, &p.from_basis, &p.from_previous, &p.topology, &p.basis_bytes};
+    Bytes b = *base[round % 5];
+    const int flips = 1 + static_cast<int>(rng() % 4);
+    for (int f = 0; f < flips; ++f) b[rng() % b.size()] = static_cast<std::uint8_t>(rng());
+    (void)decoder.decode(b, p.qa, out);
+    (void)decode_topology(b, indices);
+    (void)decode_basis(b, n);
+  }
+  SUCCEED();
+}
+
+TEST(Hostile, StreamInfo) {
+  const Payloads p = make_payloads();
+  const v1::StreamInfo good = *describe_stream(setup_for(p));
+  ASSERT_TRUE(StreamDecoder::create(good).ok());
+  const auto refused = [](const v1::StreamInfo& info) { return !StreamDecoder::create(info).ok(); };
+  v1::StreamInfo m = good;
+  m.set_protocol_version(2);
+  EXPECT_TRUE(refused(m));
+  EXPECT_FALSE(proto::parse_stream_info(bytes_of(m.SerializeAsString())).ok());
+  m = good;
+  m.set_vertex_count(1u << 30);
+  EXPECT_TRUE(refused(m)) << "absurd vertex count";
+  m = good;
+  m.set_vertex_count(good.vertex_count() + 1);
+  EXPECT_TRUE(refused(m)) << "vertex count differs from the topology's";
+  m = good;
+  m.set_triangle_count(good.triangle_count() - 1);
+  EXPECT_TRUE(refused(m));
+  m = good;
+  m.mutable_codec()->set_id(v1::CODEC_ID_UNSPECIFIED);
+  EXPECT_TRUE(refused(m));
+  m = good;
+  m.mutable_codec()->set_format_version(2);
+  EXPECT_TRUE(refused(m));
+  m = good;
+  m.mutable_grid()->set_step_mm(0.0);
+  EXPECT_TRUE(refused(m));
+  m = good;
+  m.set_units(v1::LENGTH_UNIT_UNSPECIFIED);
+  EXPECT_TRUE(refused(m));
+  m = good;
+  m.mutable_codec()->mutable_basis()->push_back('\0');
+  EXPECT_TRUE(refused(m)) << "trailing byte in the basis";
+  // A topology whose indices pass the vertex count it declares.
+  std::vector<std::uint32_t> big = p.surface.indices;
+  big[4] = p.surface.vertex_count() + 5;
+  Bytes t(topology_bound(big.size(), p.surface.vertex_count() + 6));
+  t.resize(*encode_topology(big, p.surface.vertex_count() + 6, t));
+  t = with_u32_at(t, 1, p.surface.vertex_count());
+  m = good;
+  m.set_topology(t.data(), t.size());
+  EXPECT_TRUE(refused(m)) << "index out of range";
+}
+
+TEST(Hostile, FrameMessages) {
+  const Payloads p = make_payloads();
+  Result<StreamDecoder> decoder = StreamDecoder::create(*describe_stream(setup_for(p)));
+  ASSERT_TRUE(decoder.ok());
+  StreamEncoder encoder("s1", p.surface.vertex_count(), &p.basis);
+  const v1::Frame key = *encoder.encode(5, p.qa);
+  const v1::Frame predicted = *encoder.encode(6, p.qb, p.qa, 5);
+  ASSERT_EQ(read_frame_info(bytes_of(predicted.payload()))->prediction, Prediction::previous);
+  std::vector<std::int32_t> out(p.q0.size());
+  ASSERT_TRUE(decoder->decode(key, {}, out)->checksum_matches);
+  ASSERT_TRUE(decoder->decode(predicted, p.qa, out)->checksum_matches);
+
+  v1::Frame f = key;
+  f.set_stream_id("s2");
+  EXPECT_FALSE(decoder->decode(f, {}, out).ok()) << "wrong stream id";
+  EXPECT_FALSE(proto::parse_frame(bytes_of(f.SerializeAsString()), "s1").ok());
+  f = key;
+  f.set_protocol_version(0);
+  EXPECT_FALSE(decoder->decode(f, {}, out).ok());
+  EXPECT_FALSE(proto::parse_frame(bytes_of(f.SerializeAsString())).ok()) << "wrong version";
+  f = predicted;
+  f.set_kind(v1::FRAME_KIND_KEYFRAME);
+  EXPECT_FALSE(decoder->decode(f, p.qa, out).ok()) << "a keyframe that needs a reference";
+  f = predicted;
+  f.set_predicted_from(6);
+  EXPECT_FALSE(decoder->decode(f, p.qa, out).ok()) << "predicted from itself";
+  f = key;
+  f.set_predicted_from(3);
+  EXPECT_FALSE(decoder->decode(f, {}, out).ok()) << "a reference it does not use";
+  f = key;
+  f.set_kind(static_cast<v1::FrameKind>(9));
+  EXPECT_FALSE(decoder->decode(f, {}, out).ok()) << "unknown kind";
+  f = key;
+  f.set_checksum(key.checksum() ^ 1);
+  const auto mismatch = decoder->decode(f, {}, out);
+  ASSERT_TRUE(mismatch.ok());
+  EXPECT_FALSE(mismatch->checksum_matches);
+  // Reordered: a predicted frame decoded against the wrong reference decodes
+  // but fails its checksum.
+  const auto reordered = decoder->decode(predicted, p.qb, out);
+  ASSERT_TRUE(reordered.ok());
+  EXPECT_FALSE(reordered->checksum_matches);
+}
+
+TEST(Hostile, ControlAndStatusMessages) {
+  v1::Control c;
+  c.set_stream_id("s1");
+  c.set_protocol_version(proto::kProtocolVersion);
+  c.set_client_id("headset-3");
+  c.mutable_keyframe_request()->set_reason(v1::KeyframeRequest::REASON_CHECKSUM_MISMATCH);
+  ASSERT_TRUE(proto::parse_control(bytes_of(c.SerializeAsString()), "s1").ok());
+  EXPECT_FALSE(proto::parse_control(bytes_of(c.SerializeAsString()), "s2").ok());
+  c.set_protocol_version(3);
+  EXPECT_FALSE(proto::parse_control(bytes_of(c.SerializeAsString())).ok());
+  v1::ClientStatus s;
+  s.set_stream_id("s1");
+  s.set_protocol_version(proto::kProtocolVersion);
+  s.set_frames_verified(10);
+  ASSERT_TRUE(proto::parse_client_status(bytes_of(s.SerializeAsString())).ok());
+  const Bytes garbage = {0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF};
+  EXPECT_FALSE(proto::parse_client_status(garbage).ok());
+  EXPECT_FALSE(proto::parse_control(garbage).ok());
+  EXPECT_FALSE(proto::parse_frame(garbage).ok());
+  EXPECT_FALSE(proto::parse_stream_info(garbage).ok());
+}
+
+}  // namespace
+}  // namespace lungstream::codec
