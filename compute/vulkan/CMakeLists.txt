@@ -6,9 +6,10 @@ add_library(lungstream_vulkan
   src/context.cpp
   src/buffers.cpp
   src/pipeline.cpp
-  src/gpu_deformer.cpp)
+  src/gpu_deformer.cpp
+  src/vulkan_deformer.cpp)
 add_library(lungstream::vulkan ALIAS lungstream_vulkan)
 target_include_directories(lungstream_vulkan PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(lungstream_vulkan
-  PUBLIC lungstream::core
-  PRIVATE lungstream::shaders Vulkan::Headers ${CMAKE_DL_LIBS} lungstream::warnings)
+  PUBLIC lungstream::core lungstream::deform
+  PRIVATE lungstream::shaders Vulkan::Headers spdlog::spdlog ${CMAKE_DL_LIBS} lungstream::warnings)

@@ -6,7 +6,9 @@
 // (Code::unsupported: no loader, no device, an allocation or a device that
 // failed; Code::invalid_argument: inputs that do not fit together). Vulkan is
 // loaded at run time, so a machine without it gets an Error, not a crash.
-// Vulkan headers are not needed to use this header.
+// Vulkan headers are not needed to use this header. The deformer factory for
+// the whole project (make_deformer) lives here, the lowest module that knows
+// both backends.
 #pragma once
 
 #include <array>
@@ -18,6 +20,7 @@
 #include <string_view>
 #include <vector>
 
+#include "lungstream/deform/deform.h"
 #include "lungstream/result.h"
 
 namespace lungstream::vulkan {
@@ -130,5 +133,56 @@ class GpuDeformer {
   explicit GpuDeformer(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
+
+// The deform::Deformer contract on the GPU, for one displacement field: the
+// same positions as the CPU reference, bit for bit (the model's int16 field is
+// converted to float exactly and scaled by the same float factor).
+class VulkanDeformer final : public deform::Deformer {
+ public:
+  // Errors: those of GpuDeformer::create.
+  static Result<std::unique_ptr<VulkanDeformer>> create(
+      std::shared_ptr<const deform::DeformationModel> model, std::shared_ptr<Context> context,
+      const QuantizationGrid& grid = {});
+
+  std::string_view backend() const override { return "vulkan"; }
+  unsigned threads() const override { return 1; }
+  const deform::DeformationModel& model() const override { return *model_; }
+  // Throws std::runtime_error if the GPU fails mid-run (a lost device).
+  void deform(double s, std::span<float> positions) override;
+  // On the GPU when `positions` are the last frame deform() wrote, else the
+  // CPU reference (deform::vertex_normals).
+  void normals(std::span<const float> positions, std::span<float> normals) override;
+
+  // The scalar the shaders use for the model's s.
+  float scalar_for(double s) const;
+  // The pipelined interface (two frames in flight, quantized output) the
+  // server uses; one scalar per frame, scalar_for(s).
+  GpuDeformer& gpu() { return *gpu_; }
+  const Context& context() const { return *context_; }
+
+ private:
+  VulkanDeformer(std::shared_ptr<const deform::DeformationModel> model,
+                 std::shared_ptr<Context> context, std::unique_ptr<GpuDeformer> gpu);
+  std::shared_ptr<const deform::DeformationModel> model_;
+  std::shared_ptr<Context> context_;
+  std::unique_ptr<GpuDeformer> gpu_;
+  std::uint64_t last_ticket_ = 0;
+};
+
+struct DeformerChoice {
+  deform::Backend backend = deform::Backend::automatic;
+  unsigned threads = 0;   // CPU worker threads; 0 = hardware concurrency
+  std::string gpu;        // --gpu NAME|INDEX; empty = choose_device's order
+  QuantizationGrid grid;  // for the GPU's quantized output
+};
+
+// The project's deformer factory. `cpu` and `vulkan` force a backend (vulkan
+// fails with the reason when it cannot run). `automatic` takes Vulkan on a real
+// GPU and the CPU reference when the only device is a CPU implementation such
+// as lavapipe (the CPU loop is faster there), when Vulkan is missing, or when
+// the GPU deformer cannot be made; an explicit `gpu` request is honoured even
+// for a CPU device. The choice and its reason are logged once (spdlog info).
+Result<std::unique_ptr<deform::Deformer>> make_deformer(
+    std::shared_ptr<const deform::DeformationModel> model, const DeformerChoice& choice);
 
 }  // namespace lungstream::vulkan
