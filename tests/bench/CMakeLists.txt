@@ -1,2 +1,7 @@
 # Benchmarks: built with the tests, run by hand (they print tables; no test
 # asserts a wall-clock time). Each module's benchmark adds its target below.
+
+# lungstream_deform_benchmark: CPU deformation against memcpy (compute/deform).
+add_executable(lungstream_deform_benchmark deform_benchmark.cpp)
+target_link_libraries(lungstream_deform_benchmark PRIVATE
+  lungstream::deform benchmark::benchmark lungstream::warnings)

@@ -8,8 +8,8 @@
 #include <string>
 #include <thread>
 
-#if defined(__SSE2__)
-#include <emmintrin.h>
+#if defined(__x86_64__) || defined(__SSE2__)
+#include <immintrin.h>
 #endif
 
 #include "lungstream/deform/deform.h"
@@ -62,6 +62,37 @@ void deform_span(const float* base, const std::int16_t* field, float factor, flo
   for (; j < end; ++j) out[j] = base[j] + factor * float(field[j]);
 }
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#define LUNGSTREAM_HAVE_AVX2_PATH 1
+// The same arithmetic 8 floats at a time with AVX2 (multiply, then add: no
+// fused multiply-add, so the result is bit-identical to deform_span).
+__attribute__((target("avx2"))) void deform_span_avx2(const float* base, const std::int16_t* field,
+                                                      float factor, float* out, std::size_t begin,
+                                                      std::size_t end, bool streaming) {
+  std::size_t j = begin;
+  while (j < end && (reinterpret_cast<std::uintptr_t>(out + j) & 31) != 0) {
+    out[j] = base[j] + factor * float(field[j]);
+    ++j;
+  }
+  const __m256 f = _mm256_set1_ps(factor);
+  for (; j + 16 <= end; j += 16) {
+    const __m128i q0 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(field + j));
+    const __m128i q1 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(field + j + 8));
+    const __m256 a = _mm256_add_ps(_mm256_loadu_ps(base + j), _mm256_mul_ps(f, _mm256_cvtepi32_ps(_mm256_cvtepi16_epi32(q0))));
+    const __m256 b = _mm256_add_ps(_mm256_loadu_ps(base + j + 8), _mm256_mul_ps(f, _mm256_cvtepi32_ps(_mm256_cvtepi16_epi32(q1))));
+    if (streaming) {
+      _mm256_stream_ps(out + j, a);
+      _mm256_stream_ps(out + j + 8, b);
+    } else {
+      _mm256_store_ps(out + j, a);
+      _mm256_store_ps(out + j + 8, b);
+    }
+  }
+  if (streaming) _mm_sfence();
+  for (; j < end; ++j) out[j] = base[j] + factor * float(field[j]);
+}
+#endif
+
 void normals_span(std::span<const float> positions, std::span<const std::uint32_t> indices,
                   const std::uint32_t* offsets, const std::uint32_t* triangles, std::span<float> normals,
                   std::size_t begin, std::size_t end) {
@@ -98,6 +129,9 @@ class CpuDeformer final : public Deformer {
  public:
   CpuDeformer(std::shared_ptr<const DeformationModel> model, unsigned threads)
       : model_(std::move(model)), pool_(threads) {
+#if defined(LUNGSTREAM_HAVE_AVX2_PATH)
+    if (__builtin_cpu_supports("avx2")) kernel_ = deform_span_avx2;
+#endif
     vertex_triangles(model_->indices, model_->vertex_count(), offsets_, triangles_);
   }
 
@@ -116,7 +150,7 @@ class CpuDeformer final : public Deformer {
     // Shares in whole 64-byte lines of output.
     pool_.run([&](unsigned member) {
       const auto [begin, end] = share_of(floats, pool_.size(), member, 16);
-      deform_span(base, field, factor, out, begin, end, streaming);
+      kernel_(base, field, factor, out, begin, end, streaming);
     });
   }
 
@@ -134,6 +168,7 @@ class CpuDeformer final : public Deformer {
  private:
   std::shared_ptr<const DeformationModel> model_;
   std::vector<std::uint32_t> offsets_, triangles_;
+  decltype(&deform_span) kernel_ = deform_span;  // the widest the CPU runs
   ThreadPool pool_;  // last: its threads use the members above
 };
 
