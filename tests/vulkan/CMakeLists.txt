@@ -1,4 +1,4 @@
 # The Vulkan path on whatever device the machine has (lavapipe in CI).
 add_executable(lungstream_vulkan_tests gpu_deformer_test.cpp vulkan_deformer_test.cpp)
-target_link_libraries(lungstream_vulkan_tests PRIVATE lungstream::vulkan GTest::gtest_main lungstream::warnings)
+target_link_libraries(lungstream_vulkan_tests PRIVATE lungstream::vulkan lungstream::codec GTest::gtest_main lungstream::warnings)
 lungstream_discover_tests(lungstream_vulkan_tests LABELS vulkan)

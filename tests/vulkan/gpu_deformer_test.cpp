@@ -6,6 +6,7 @@
 #include <cstring>
 #include <random>
 
+#include "lungstream/codec/codec.h"
 #include "lungstream/vulkan/vulkan.h"
 
 namespace lungstream::vulkan {
@@ -28,8 +29,7 @@ Mesh random_mesh(std::size_t vertices, std::size_t fields, unsigned seed) {
   return m;
 }
 
-// The CPU arithmetic, operation for operation: the deformer's float
-// multiply-add and the codec's double-precision quantizer.
+// The CPU arithmetic, operation for operation, and the codec's own quantizer.
 void cpu_reference(const Mesh& m, std::span<const float> scalars, const QuantizationGrid& grid,
                    std::vector<float>& positions, std::vector<std::int32_t>& quantized) {
   positions.resize(m.base.size());
@@ -38,9 +38,9 @@ void cpu_reference(const Mesh& m, std::span<const float> scalars, const Quantiza
     float p = m.base[i] + scalars[0] * m.fields[0][i];
     for (std::size_t k = 1; k < m.fields.size(); ++k) p = p + scalars[k] * m.fields[k][i];
     positions[i] = p;
-    quantized[i] = static_cast<std::int32_t>(
-        std::round((static_cast<double>(p) - grid.origin[i % 3]) / grid.step_mm));
   }
+  const codec::Grid codec_grid{grid.origin, grid.step_mm};
+  ASSERT_TRUE(codec::quantize(codec_grid, positions, quantized).ok());
 }
 
 std::shared_ptr<Context> context() {
