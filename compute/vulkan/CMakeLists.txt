@@ -7,7 +7,8 @@ add_library(lungstream_vulkan
   src/buffers.cpp
   src/pipeline.cpp
   src/gpu_deformer.cpp
-  src/vulkan_deformer.cpp)
+  src/vulkan_deformer.cpp
+  src/copy_time.cpp)
 add_library(lungstream::vulkan ALIAS lungstream_vulkan)
 target_include_directories(lungstream_vulkan PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(lungstream_vulkan

@@ -262,3 +262,26 @@ TEST(VulkanDevices, TheContextSaysWhichDeviceItChose) {
 
 }  // namespace
 }  // namespace lungstream::vulkan
+
+// A device cannot be lost on purpose here; what the user reads when it happens
+// is the conversion every public function applies to a failed call.
+#include "../../compute/vulkan/src/check.h"
+
+namespace lungstream::vulkan {
+namespace {
+
+TEST(VulkanErrors, ALostDeviceIsNamedAndExplainedInOneLine) {
+  const detail::VulkanError lost(VK_ERROR_DEVICE_LOST, "waiting for frame 7 (vkWaitForFences)");
+  const Error error = detail::to_error(lost);
+  EXPECT_EQ(error.code, Error::Code::unsupported);
+  EXPECT_EQ(error.message,
+            "Vulkan: waiting for frame 7 (vkWaitForFences) failed: VK_ERROR_DEVICE_LOST (the GPU "
+            "was lost: reset, crashed or removed)");
+  EXPECT_NE(detail::to_error(detail::VulkanError(VK_ERROR_OUT_OF_DEVICE_MEMORY, "vkAllocateMemory"))
+                .message.find("out of GPU memory"),
+            std::string::npos);
+  EXPECT_EQ(detail::result_name(static_cast<VkResult>(-12345)), "VkResult(-12345)");
+}
+
+}  // namespace
+}  // namespace lungstream::vulkan

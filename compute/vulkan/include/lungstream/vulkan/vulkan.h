@@ -68,6 +68,12 @@ class Context {
   std::unique_ptr<Impl> impl_;
 };
 
+// The memory-bandwidth floor of the device: the median time, over `repeats`
+// runs, for the GPU to copy `bytes` within its own memory, or (to_host) into
+// host memory it reads back, fence to fence. Errors: allocation, a lost device.
+Result<double> copy_time_ms(const Context& context, std::uint64_t bytes, bool to_host,
+                            int repeats = 7);
+
 // The quantization grid of the codec (lungstream::codec::Grid):
 // q = round((double(p) - origin) / step), halves away from zero.
 struct QuantizationGrid {
