@@ -31,10 +31,10 @@ TEST(BuiltinLung, HundredThousandVertices) { expect_usable_lung(100'000, 0.10); 
 TEST(BuiltinLung, OneMillionVertices) { expect_usable_lung(1'000'000, 0.10); }
 
 TEST(BuiltinLung, CountIsCloseAcrossTheRange) {
-  for (std::size_t n : {1'000ul, 1'087ul, 3'333ul, 25'000ul, 77'777ul}) {
+  for (std::size_t n : {1'000ul, 1'087ul, 3'333ul, 10'000ul, 10'950ul, 25'000ul, 77'777ul}) {
     auto mesh = builtin_lung(n);
     ASSERT_TRUE(mesh.ok());
-    EXPECT_NEAR(double(mesh->vertex_count()) / double(n), 1.0, 0.06) << n;
+    EXPECT_NEAR(double(mesh->vertex_count()) / double(n), 1.0, n >= 10'000 ? 0.02 : 0.06) << n;
     EXPECT_NEAR(volume_ml(*mesh), kBuiltinVolumeMl, 1e-3 * kBuiltinVolumeMl);
   }
 }

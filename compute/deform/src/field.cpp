@@ -262,6 +262,7 @@ Result<DeformationModel> build_model(const mesh::Mesh& m, const FieldParameters&
   report.diaphragm_gain = gain;
   const double dv_ds = volume_costal + gain * volume_dome;
   if (!(dv_ds > 0)) return invalid_argument("the displacement field does not inflate this mesh");
+  report.diaphragm_share = gain * volume_dome / dv_ds;
   report.dome_mm_per_litre = dome_area > 0 ? (down_costal + gain * down_dome) / dv_ds * 1e6 : 0.0;
 
   // Scale so that dV/ds = 1 ml, quantize to 16 bits (what every deformer

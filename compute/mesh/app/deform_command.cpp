@@ -49,9 +49,9 @@ int run_deform(const DeformOptions& options) {
   auto model = std::make_shared<const deform::DeformationModel>(std::move(built).value());
   const deform::FieldReport& fr = model->report;
   spdlog::info("field: {} rounds of force sharing (last change {:.2g}), posture {}, diaphragm {} "
-               "({:.1f} mm per litre, gain {:.3g}), mediastinum {}",
+               "({:.1f} mm per litre, gain {:.3g}, {:.0f}% of the volume), mediastinum {}",
                fr.iterations, fr.last_change, deform::posture_name(*posture),
-               fr.calibrated ? "calibrated" : "not calibrated", fr.dome_mm_per_litre, fr.diaphragm_gain,
+               fr.calibrated ? "calibrated" : "not calibrated", fr.dome_mm_per_litre, fr.diaphragm_gain, 100 * fr.diaphragm_share,
                fr.mediastinum_found ? "found" : "not found (one side only: no medial attenuation)");
   auto deformer = deform::make_deformer(model, {*backend, options.threads});
   if (!deformer) return report(deformer.error());

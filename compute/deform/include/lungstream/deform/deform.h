@@ -90,6 +90,7 @@ struct FieldReport {
   bool calibrated = false;       // the diaphragm gain meets diaphragm_mm_per_litre
   double diaphragm_gain = 1.0;   // weight of the diaphragmatic force against the costal one
   double dome_mm_per_litre = 0;  // mean inferior motion of the dome per litre, as built
+  double diaphragm_share = 0;    // fraction of dV/ds that the diaphragmatic force carries
   std::size_t dome_vertices = 0;
   bool mediastinum_found = false;  // lungs on both sides of the midline, medial faces found
 };

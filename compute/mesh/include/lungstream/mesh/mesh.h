@@ -161,7 +161,8 @@ constexpr double kBuiltinVolumeMl = 2400.0;  // functional residual capacity (se
 // lower posteriorly, flat mediastinal side with the hilum, a cardiac notch on
 // the left, the right lung shorter over the liver. Two closed, manifold,
 // outward-oriented components, total volume kBuiltinVolumeMl (to float
-// rounding), vertex count within 3% of `vertices` from 1k to 4M.
+// rounding), vertex count within 6% of `vertices` at 1k and within 2% from
+// 10k to 4M.
 // Deterministic. Error (invalid_argument): `vertices` outside
 // [kBuiltinMinVertices, kBuiltinMaxVertices].
 Result<Mesh> builtin_lung(std::size_t vertices = kBuiltinDefaultVertices);
