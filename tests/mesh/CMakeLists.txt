@@ -1,11 +1,11 @@
 add_executable(lungstream_mesh_tests builtin_lung_test.cpp)
 target_link_libraries(lungstream_mesh_tests PRIVATE lungstream::mesh GTest::gtest_main lungstream::warnings)
-gtest_discover_tests(lungstream_mesh_tests PROPERTIES LABELS "mesh")
+lungstream_discover_tests(lungstream_mesh_tests LABELS mesh)
 
 # Loading files: the code that reads untrusted input, run under the sanitizers.
 add_executable(lungstream_mesh_load_tests load_test.cpp)
 target_link_libraries(lungstream_mesh_load_tests PRIVATE lungstream::mesh GTest::gtest_main lungstream::warnings)
-gtest_discover_tests(lungstream_mesh_load_tests PROPERTIES LABELS "mesh;untrusted")
+lungstream_discover_tests(lungstream_mesh_load_tests LABELS mesh untrusted)
 
 # The program as a user runs it, on broken files too: also under the sanitizers.
 add_executable(lungstream_mesh_cli_tests cli_test.cpp)
@@ -14,4 +14,4 @@ target_link_libraries(lungstream_mesh_cli_tests PRIVATE
 target_compile_definitions(lungstream_mesh_cli_tests PRIVATE
   LUNGSTREAM_MESH_PROGRAM="$<TARGET_FILE:lungstream-mesh>")
 add_dependencies(lungstream_mesh_cli_tests lungstream-mesh)
-gtest_discover_tests(lungstream_mesh_cli_tests PROPERTIES LABELS "mesh;untrusted")
+lungstream_discover_tests(lungstream_mesh_cli_tests LABELS mesh untrusted)
