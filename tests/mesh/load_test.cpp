@@ -222,7 +222,14 @@ TEST(LoadBroken, RandomBytes) {
                              "property float x\nproperty float y\nproperty float z\n"
                              "element face 5\nproperty list uchar int vertex_indices\nend_header\n" +
                                  testing::random_bytes(500, 99));
-  expect_refused(load_file(dir / "h.ply", {}), Error::Code::parse, dir / "h.ply", "");
+  expect_refused(load_file(dir / "h.ply", {}), Error::Code::parse, dir / "h.ply", "announces 1000000 vertex");
+  // The same for ASCII, and a header that would overflow a count times a size.
+  write_bytes(dir / "a.ply", "ply\nformat ascii 1.0\nelement vertex 300\nproperty float x\n"
+                             "property float y\nproperty float z\nend_header\n0 0 0\n");
+  expect_refused(load_file(dir / "a.ply", {}), Error::Code::parse, dir / "a.ply", "announces 300 vertex");
+  write_bytes(dir / "o.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 18446744073709551615\n"
+                             "property double x\nend_header\n" + testing::random_bytes(64, 3));
+  expect_refused(load_file(dir / "o.ply", {}), Error::Code::parse, dir / "o.ply", "announces");
 }
 
 TEST(LoadBroken, SizeLimits) {

@@ -6,8 +6,11 @@
 #include <cctype>
 #include <charconv>
 #include <cstring>
+#include <algorithm>
 #include <exception>
 #include <fstream>
+#include <sstream>
+#include <vector>
 #include <system_error>
 
 #include "lungstream/mesh/mesh.h"
@@ -50,6 +53,65 @@ Status check_binary_stl(const fs::path& path, std::uintmax_t size) {
   return Ok{};
 }
 
+// A PLY header names element counts that assimp allocates for before it reads
+// a byte of data (and leaks when the data then runs out). Each element needs
+// some minimum of bytes: refuse counts the file is too short to hold.
+Status check_ply_header(const fs::path& path, std::uintmax_t size) {
+  std::string ext = path.extension().string();
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  if (ext != ".ply") return Ok{};
+  std::ifstream in(path, std::ios::binary);
+  std::string header(std::size_t(std::min<std::uintmax_t>(size, 65536)), '\0');
+  in.read(header.data(), std::streamsize(header.size()));
+  header.resize(std::size_t(in.gcount()));
+  const std::size_t end = header.find("end_header");
+  if (header.rfind("ply", 0) != 0 || end == std::string::npos) return Ok{};  // assimp says what is wrong
+  const std::size_t data_start = header.find('\n', end);
+  if (data_start == std::string::npos) return Ok{};
+  auto scalar_bytes = [](const std::string& type) -> std::uintmax_t {
+    if (type == "char" || type == "uchar" || type == "int8" || type == "uint8") return 1;
+    if (type == "short" || type == "ushort" || type == "int16" || type == "uint16") return 2;
+    if (type == "double" || type == "float64") return 8;
+    return 4;
+  };
+  std::istringstream lines(header.substr(0, end));
+  std::string line, format;
+  std::vector<std::pair<std::string, std::uintmax_t>> elements;  // name, count
+  std::vector<std::uintmax_t> element_bytes;                      // minimum bytes of one element
+  while (std::getline(lines, line)) {
+    std::istringstream words(line);
+    std::string word;
+    words >> word;
+    if (word == "format") {
+      words >> format;
+    } else if (word == "element") {
+      std::string name;
+      std::uintmax_t count = 0;
+      if (!(words >> name >> count))
+        return parse_error(path.string() + ": malformed PLY header line '" + line + "'");
+      elements.emplace_back(name, count);
+      element_bytes.push_back(0);
+    } else if (word == "property" && !element_bytes.empty()) {
+      std::string type;
+      words >> type;
+      if (type == "list") words >> type;  // the count's type: an empty list still has it
+      // ASCII: at least one digit and a separator per property.
+      element_bytes.back() += format == "ascii" ? 2 : scalar_bytes(type);
+    }
+  }
+  const std::uintmax_t available = size - (data_start + 1);
+  std::uintmax_t needed = 0;
+  for (std::size_t e = 0; e < elements.size(); ++e) {
+    const std::uintmax_t per = std::max<std::uintmax_t>(element_bytes[e], 1);
+    if (elements[e].second > available / per || needed + elements[e].second * per > available)
+      return parse_error(path.string() + ": the PLY header announces " + std::to_string(elements[e].second) +
+                         " " + elements[e].first + " elements, more than the " + std::to_string(available) +
+                         " bytes after it can hold");
+    needed += elements[e].second * per;
+  }
+  return Ok{};
+}
+
 Status check_file(const fs::path& path, const LoadOptions& options) {
   const std::string name = path.string();
   std::error_code ec;
@@ -64,7 +126,8 @@ Status check_file(const fs::path& path, const LoadOptions& options) {
     return parse_error(name + ": " + std::to_string(size) + " bytes, more than the limit of " +
                        std::to_string(options.max_file_bytes));
   if (!std::ifstream(path, std::ios::binary)) return io_error(name + ": cannot open for reading");
-  return check_binary_stl(path, size);
+  if (auto stl = check_binary_stl(path, size); !stl) return stl;
+  return check_ply_header(path, size);
 }
 
 }  // namespace
