@@ -8,7 +8,7 @@ function(lungstream_discover_tests target)
   cmake_parse_arguments(arg "" "" "LABELS" ${ARGN})
   gtest_discover_tests(${target} TEST_LIST ${target}_TESTS DISCOVERY_TIMEOUT 60)
   set(script ${CMAKE_CURRENT_BINARY_DIR}/${target}_labels.cmake)
-  string(JOIN "\\;" labels ${arg_LABELS})
+  string(JOIN ";" labels ${arg_LABELS})
   file(WRITE ${script}
     "if(${target}_TESTS)\n"
     "  set_tests_properties(\${${target}_TESTS} PROPERTIES LABELS \"${labels}\")\n"
