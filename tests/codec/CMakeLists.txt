@@ -3,9 +3,9 @@
 # again under ASan and UBSan.
 add_executable(lungstream_codec_tests codec_test.cpp)
 target_link_libraries(lungstream_codec_tests PRIVATE lungstream::codec GTest::gtest_main lungstream::warnings)
-gtest_discover_tests(lungstream_codec_tests PROPERTIES LABELS "codec")
+lungstream_discover_tests(lungstream_codec_tests LABELS codec)
 
 add_executable(lungstream_codec_untrusted_tests untrusted_test.cpp)
 target_link_libraries(lungstream_codec_untrusted_tests
   PRIVATE lungstream::codec GTest::gtest_main lungstream::warnings)
-gtest_discover_tests(lungstream_codec_untrusted_tests PROPERTIES LABELS "codec;untrusted")
+lungstream_discover_tests(lungstream_codec_untrusted_tests LABELS codec untrusted)

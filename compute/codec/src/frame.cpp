@@ -70,8 +70,11 @@ struct FrameEncoder::State {
   std::optional<detail::CoefficientFit> fit;
   detail::CCtxPtr cctx = detail::make_cctx();
   std::vector<std::int32_t> prediction;
-  std::vector<std::uint8_t> scratch;
-  std::vector<std::uint8_t> alternative;  // a second candidate payload
+  std::vector<std::int32_t> coefficients;
+  std::vector<std::uint8_t> scratch;      // pair stream or vertex stream
+  std::vector<std::uint8_t> alternative;  // a second candidate
+  std::uint32_t nonzero = 0;
+  std::size_t basis_candidate(std::span<const std::int32_t> q);
 };
 
 FrameEncoder::FrameEncoder(std::uint32_t vertex_count, const Basis* basis) {
@@ -87,24 +90,26 @@ FrameEncoder& FrameEncoder::operator=(FrameEncoder&&) noexcept = default;
 
 namespace {
 
-std::size_t write_basis_frame(const Basis& basis, const detail::CoefficientFit& fit,
-                              std::span<const std::int32_t> q,
-                              std::vector<std::int32_t>& prediction,
-                              std::vector<std::uint8_t>& scratch, ZSTD_CCtx* cctx,
-                              std::span<std::uint8_t> out) {
-  const std::vector<std::int32_t> c = fit.fit(q);
-  prediction.resize(q.size());
-  detail::predict_from_basis(basis, c, prediction);
-  ByteWriter w(out);
-  put_header(w, Prediction::basis, basis.vertex_count());
+// A residual stream this small (bytes per value) is as good as it gets: the
+// encoder does not try the other prediction.
+constexpr double kGoodEnoughStreamBytesPerValue = 1.0 / 32;
+
+void write_basis_header(ByteWriter& w, std::uint32_t vertex_count,
+                        std::span<const std::int32_t> c) {
+  put_header(w, Prediction::basis, vertex_count);
   w.put_u8(static_cast<std::uint8_t>(c.size()));
   for (std::int32_t v : c) w.put_i32(v);
-  if (!detail::write_residual(w, q, prediction, scratch, cctx))
-    throw std::logic_error("frame encoder: frame_bound() too small");
-  return w.size();
 }
 
 }  // namespace
+
+// The basis candidate: coefficients, prediction, pair stream in s.scratch.
+std::size_t FrameEncoder::State::basis_candidate(std::span<const std::int32_t> q) {
+  coefficients = fit->fit(q);
+  prediction.resize(q.size());
+  detail::predict_from_basis(*basis, coefficients, prediction);
+  return detail::build_residual_stream(q, prediction, scratch, nonzero);
+}
 
 Result<std::size_t> FrameEncoder::encode_keyframe(std::span<const std::int32_t> q,
                                                   std::span<std::uint8_t> out) {
@@ -122,12 +127,15 @@ Result<std::size_t> FrameEncoder::encode_keyframe(std::span<const std::int32_t> 
     throw std::logic_error("frame encoder: frame_bound() too small");
   if (!s.basis) return w.size();
   // From the basis, a keyframe is usually far smaller; keep the smaller one.
+  const std::size_t stream_bytes = s.basis_candidate(q);
   s.alternative.resize(out.size());
-  const std::size_t b =
-      write_basis_frame(*s.basis, *s.fit, q, s.prediction, s.scratch, s.cctx.get(), s.alternative);
-  if (b >= w.size()) return w.size();
-  std::memcpy(out.data(), s.alternative.data(), b);
-  return b;
+  ByteWriter b(s.alternative);
+  write_basis_header(b, s.vertex_count, s.coefficients);
+  if (!detail::write_residual_block(b, s.nonzero, {s.scratch.data(), stream_bytes}, s.cctx.get()))
+    throw std::logic_error("frame encoder: frame_bound() too small");
+  if (b.size() >= w.size()) return w.size();
+  std::memcpy(out.data(), s.alternative.data(), b.size());
+  return b.size();
 }
 
 Result<std::size_t> FrameEncoder::encode_predicted(std::span<const std::int32_t> q,
@@ -141,27 +149,35 @@ Result<std::size_t> FrameEncoder::encode_predicted(std::span<const std::int32_t>
                             std::to_string(s.vertex_count));
   if (out.size() < frame_bound(s.vertex_count, static_cast<std::uint32_t>(k_count)))
     return invalid_argument("encode_predicted: output smaller than frame_bound()");
-  if (s.basis) {
-    // Estimate both predictions; code the one that promises fewer bits.
-    const std::vector<std::int32_t> c = s.fit->fit(q);
-    s.prediction.resize(n);
-    detail::predict_from_basis(*s.basis, c, s.prediction);
-    const double basis_bits =
-        detail::estimate_residual_bits(q, s.prediction) + 32.0 * double(k_count);
-    const double previous_bits = detail::estimate_residual_bits(q, reference);
-    if (basis_bits <= previous_bits) {
-      ByteWriter w(out);
-      put_header(w, Prediction::basis, s.vertex_count);
-      w.put_u8(static_cast<std::uint8_t>(c.size()));
-      for (std::int32_t v : c) w.put_i32(v);
-      if (!detail::write_residual(w, q, s.prediction, s.scratch, s.cctx.get()))
-        throw std::logic_error("frame encoder: frame_bound() too small");
-      return w.size();
-    }
-  }
   ByteWriter w(out);
+  if (s.basis) {
+    const std::size_t basis_bytes = s.basis_candidate(q);
+    bool use_basis =
+        static_cast<double>(basis_bytes) <= kGoodEnoughStreamBytesPerValue * static_cast<double>(n);
+    if (!use_basis) {
+      // Compare with the previous frame's stream (raw sizes: zstd rarely
+      // changes which of two pair streams is smaller).
+      std::uint32_t previous_nonzero = 0;
+      const std::size_t previous_bytes =
+          detail::build_residual_stream(q, reference, s.alternative, previous_nonzero);
+      use_basis = basis_bytes + 4 * k_count <= previous_bytes;
+      if (!use_basis) {
+        put_header(w, Prediction::previous, s.vertex_count);
+        if (!detail::write_residual_block(w, previous_nonzero,
+                                          {s.alternative.data(), previous_bytes}, s.cctx.get()))
+          throw std::logic_error("frame encoder: frame_bound() too small");
+        return w.size();
+      }
+    }
+    write_basis_header(w, s.vertex_count, s.coefficients);
+    if (!detail::write_residual_block(w, s.nonzero, {s.scratch.data(), basis_bytes}, s.cctx.get()))
+      throw std::logic_error("frame encoder: frame_bound() too small");
+    return w.size();
+  }
+  std::uint32_t nonzero = 0;
+  const std::size_t bytes = detail::build_residual_stream(q, reference, s.scratch, nonzero);
   put_header(w, Prediction::previous, s.vertex_count);
-  if (!detail::write_residual(w, q, reference, s.scratch, s.cctx.get()))
+  if (!detail::write_residual_block(w, nonzero, {s.scratch.data(), bytes}, s.cctx.get()))
     throw std::logic_error("frame encoder: frame_bound() too small");
   return w.size();
 }

@@ -26,7 +26,7 @@ Result<Grid> grid_around(std::span<const float> xyz_mm, double step_mm) {
   lo.fill(std::numeric_limits<double>::infinity());
   hi.fill(-std::numeric_limits<double>::infinity());
   for (std::size_t i = 0; i < xyz_mm.size(); ++i) {
-    const double v = xyz_mm[i];
+    const double v = static_cast<double>(xyz_mm[i]);
     if (!std::isfinite(v)) return invalid_argument("grid_around: a coordinate is not finite");
     lo[i % 3] = std::min(lo[i % 3], v);
     hi[i % 3] = std::max(hi[i % 3], v);

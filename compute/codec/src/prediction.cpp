@@ -13,16 +13,27 @@ std::int32_t clamp_int32(std::int64_t v) {
       v, std::numeric_limits<std::int32_t>::min(), std::numeric_limits<std::int32_t>::max()));
 }
 
-// Field counts are small; specializing the common single-field case lets the
-// compiler keep the loop tight.
-template <std::size_t K>
-void predict_fixed(const std::int32_t* a, const std::int32_t* const* f, const std::int64_t* c,
-                   unsigned shift, std::size_t n, std::int32_t* out) {
+// Field counts are small; the common cases get their own loops, with the
+// field pointers in locals so the compiler can vectorize (out never aliases
+// the basis).
+void predict_one(const std::int32_t* __restrict a, const std::int32_t* __restrict f0,
+                 std::int64_t c0, unsigned shift, std::size_t n, std::int32_t* __restrict out) {
   const std::int64_t half = std::int64_t{1} << (shift - 1);
   for (std::size_t i = 0; i < n; ++i) {
-    std::int64_t acc =
-        static_cast<std::int64_t>(a[i]) * (std::int64_t{1} << kCoefficientBits) + half;
-    for (std::size_t k = 0; k < K; ++k) acc += c[k] * f[k][i];
+    const std::int64_t acc =
+        static_cast<std::int64_t>(a[i]) * (std::int64_t{1} << kCoefficientBits) + half + c0 * f0[i];
+    out[i] = clamp_int32(acc >> shift);
+  }
+}
+
+void predict_two(const std::int32_t* __restrict a, const std::int32_t* __restrict f0,
+                 const std::int32_t* __restrict f1, std::int64_t c0, std::int64_t c1,
+                 unsigned shift, std::size_t n, std::int32_t* __restrict out) {
+  const std::int64_t half = std::int64_t{1} << (shift - 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int64_t acc =
+        static_cast<std::int64_t>(a[i]) * (std::int64_t{1} << kCoefficientBits) + half +
+        c0 * f0[i] + c1 * f1[i];
     out[i] = clamp_int32(acc >> shift);
   }
 }
@@ -54,13 +65,10 @@ void predict_from_basis(const Basis& basis, std::span<const std::int32_t> coeffi
   const std::int32_t* a = basis.anchor().data();
   switch (k_count) {
     case 1:
-      predict_fixed<1>(a, fields, c, shift, n, out.data());
+      predict_one(a, fields[0], c[0], shift, n, out.data());
       break;
     case 2:
-      predict_fixed<2>(a, fields, c, shift, n, out.data());
-      break;
-    case 3:
-      predict_fixed<3>(a, fields, c, shift, n, out.data());
+      predict_two(a, fields[0], fields[1], c[0], c[1], shift, n, out.data());
       break;
     default:
       predict_any(a, fields, c, k_count, shift, n, out.data());
@@ -130,11 +138,17 @@ std::vector<std::int32_t> CoefficientFit::fit(std::span<const std::int32_t> q) c
   std::vector<double> rhs(k_count, 0.0);
   for (std::size_t k = 0; k < k_count; ++k) {
     const auto f = basis.field(k);
-    double s = 0.0;
-    for (std::size_t i = 0; i < q.size(); ++i)
-      s += static_cast<double>(f[i]) *
-           (static_cast<double>(q[i]) * q_scale - static_cast<double>(a[i]) * a_scale);
-    rhs[k] = s;
+    // Four partial sums: the additions are independent, so they pipeline.
+    double part[4] = {0.0, 0.0, 0.0, 0.0};
+    const auto term = [&](std::size_t i) {
+      return static_cast<double>(f[i]) *
+             (static_cast<double>(q[i]) * q_scale - static_cast<double>(a[i]) * a_scale);
+    };
+    std::size_t i = 0;
+    for (; i + 4 <= q.size(); i += 4)
+      for (std::size_t j = 0; j < 4; ++j) part[j] += term(i + j);
+    for (; i < q.size(); ++i) part[0] += term(i);
+    rhs[k] = (part[0] + part[1]) + (part[2] + part[3]);
   }
   std::vector<std::int32_t> c(k_count, 0);
   constexpr double lim = static_cast<double>(std::numeric_limits<std::int32_t>::max());

@@ -1,6 +1,5 @@
 #include "residual.h"
 
-#include <bit>
 #include <limits>
 #include <string>
 
@@ -10,27 +9,12 @@ std::size_t residual_block_bound(std::size_t value_count) {
   return 4 + section_bound(value_count * kMaxPairBytes);
 }
 
-double estimate_residual_bits(std::span<const std::int32_t> q,
-                              std::span<const std::int32_t> prediction) {
-  // Zeros cost a little (run lengths), others their magnitude plus a run.
-  std::uint64_t nonzero = 0, magnitude_bits = 0;
-  for (std::size_t i = 0; i < q.size(); ++i) {
-    const std::int64_t r = std::int64_t{q[i]} - prediction[i];
-    if (r != 0) {
-      ++nonzero;
-      magnitude_bits += static_cast<std::uint64_t>(std::bit_width(zigzag(r)));
-    }
-  }
-  return 0.05 * static_cast<double>(q.size()) + 4.0 * static_cast<double>(nonzero) +
-         static_cast<double>(magnitude_bits);
-}
-
-bool write_residual(ByteWriter& out, std::span<const std::int32_t> q,
-                    std::span<const std::int32_t> prediction, std::vector<std::uint8_t>& scratch,
-                    ZSTD_CCtx* cctx) {
-  if (scratch.size() < q.size() * kMaxPairBytes) scratch.resize(q.size() * kMaxPairBytes);
-  std::uint8_t* p = scratch.data();
-  std::uint32_t nonzero = 0;
+std::size_t build_residual_stream(std::span<const std::int32_t> q,
+                                  std::span<const std::int32_t> prediction,
+                                  std::vector<std::uint8_t>& stream, std::uint32_t& nonzero) {
+  if (stream.size() < q.size() * kMaxPairBytes) stream.resize(q.size() * kMaxPairBytes);
+  std::uint8_t* p = stream.data();
+  std::uint32_t count = 0;
   std::size_t last = 0;  // index after the previous nonzero value
   for (std::size_t i = 0; i < q.size(); ++i) {
     const std::int64_t r = std::int64_t{q[i]} - prediction[i];
@@ -38,13 +22,15 @@ bool write_residual(ByteWriter& out, std::span<const std::int32_t> q,
     p += put_varint(p, i - last);
     p += put_varint(p, zigzag(r));
     last = i + 1;
-    ++nonzero;
+    ++count;
   }
-  return out.put_u32(nonzero) &&
-         write_section(out,
-                       std::span<const std::uint8_t>(scratch.data(),
-                                                     static_cast<std::size_t>(p - scratch.data())),
-                       cctx);
+  nonzero = count;
+  return static_cast<std::size_t>(p - stream.data());
+}
+
+bool write_residual_block(ByteWriter& out, std::uint32_t nonzero,
+                          std::span<const std::uint8_t> stream, ZSTD_CCtx* cctx) {
+  return out.put_u32(nonzero) && write_section(out, stream, cctx);
 }
 
 Status apply_residual(ByteReader& in, std::span<std::int32_t> values,

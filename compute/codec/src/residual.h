@@ -20,14 +20,16 @@ inline constexpr std::size_t kMaxPairBytes = 9;
 
 std::size_t residual_block_bound(std::size_t value_count);
 
-// A cheap estimate, in bits, of the residual q - prediction once coded.
-double estimate_residual_bits(std::span<const std::int32_t> q,
-                              std::span<const std::int32_t> prediction);
+// Builds the pair stream of q - prediction into stream (resized as needed)
+// and returns its size in bytes; nonzero receives the number of pairs.
+std::size_t build_residual_stream(std::span<const std::int32_t> q,
+                                  std::span<const std::int32_t> prediction,
+                                  std::vector<std::uint8_t>& stream, std::uint32_t& nonzero);
 
-// Writes the block for q - prediction. scratch holds the pair stream.
-bool write_residual(ByteWriter& out, std::span<const std::int32_t> q,
-                    std::span<const std::int32_t> prediction, std::vector<std::uint8_t>& scratch,
-                    ZSTD_CCtx* cctx);
+// Writes a residual block around a pair stream from build_residual_stream.
+// Returns false when out lacks space.
+bool write_residual_block(ByteWriter& out, std::uint32_t nonzero,
+                          std::span<const std::uint8_t> stream, ZSTD_CCtx* cctx);
 
 // Adds a residual block to values (which hold the prediction on entry).
 Status apply_residual(ByteReader& in, std::span<std::int32_t> values,

@@ -133,7 +133,6 @@ Result<StreamDecoder::Decoded> StreamDecoder::decode(const v1::Frame& frame,
 
 StreamEncoder::StreamEncoder(std::string stream_id, std::uint32_t vertex_count, const Basis* basis)
     : stream_id_(std::move(stream_id)),
-      vertex_count_(vertex_count),
       encoder_(vertex_count, basis),
       buffer_(frame_bound(vertex_count, basis ? basis->field_count() : 0)) {}
 

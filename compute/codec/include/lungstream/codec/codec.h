@@ -331,7 +331,6 @@ class StreamEncoder {
 
  private:
   std::string stream_id_;
-  std::uint32_t vertex_count_ = 0;
   FrameEncoder encoder_;
   std::vector<std::uint8_t> buffer_;
 };
