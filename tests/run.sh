@@ -18,3 +18,13 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir "$root/build-sanitize" --output-on-failure --parallel "$jobs" --no-tests=error \
   --timeout 900 -L untrusted
 echo "== all tests passed =="
+
+# libFuzzer targets, one per decoder of network data (tests/fuzz). libFuzzer
+# needs clang, so they build in their own CMake tree; each runs for
+# LUNGSTREAM_FUZZ_SECONDS from a seed corpus the build generates.
+echo "== fuzz (clang + libFuzzer, ASan, UBSan) =="
+cmake -S "$root/tests/fuzz" -B "$root/build-fuzz" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DLUNGSTREAM_FUZZ_SECONDS=5 >/dev/null
+cmake --build "$root/build-fuzz" --parallel "$jobs"
+ctest --test-dir "$root/build-fuzz" --output-on-failure --parallel "$jobs" -L fuzz
+echo "== fuzz passed =="

@@ -1,0 +1,11 @@
+// libFuzzer target: a serialized StreamInfo, as a client receives it.
+#include "fixture.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  using namespace lungstream;
+  const auto info = proto::parse_stream_info({data, size});
+  if (!info.ok() || info->vertex_count() > fuzz::kMaxFuzzVertices) return 0;
+  const auto stream = codec::StreamDecoder::create(*info);
+  if (stream.ok() && stream->indices().size() % 3 != 0) __builtin_trap();
+  return 0;
+}
