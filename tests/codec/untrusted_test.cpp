@@ -3,6 +3,8 @@
 // UBSan in CI (label "untrusted"), so everything here stays small.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <climits>
 #include <random>
 #include <string>
 
@@ -112,6 +114,49 @@ TEST(Golden, IntraKeyframeDecodes) {
   std::vector<std::int32_t> back(12);
   ASSERT_TRUE(decoder.decode(fresh, {}, back).ok());
   EXPECT_EQ(back, kGoldenQ);
+}
+
+// The decoder's basis prediction (vectorized where the CPU allows) against
+// the formula of codec.h, evaluated here in plain int64, on random data with
+// negative values and coefficients large enough to clamp.
+TEST(Golden, BasisPredictionFollowsTheFormula) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> coord(-400.0f, 400.0f), disp(-30.0f, 30.0f);
+  const std::uint32_t n = 257;  // not a multiple of the vector width
+  std::vector<float> anchor(3 * n), field(3 * n);
+  for (float& v : anchor) v = coord(rng);
+  for (float& v : field) v = disp(rng);
+  const std::span<const float> fields[] = {field};
+  // A very fine grid leaves few fraction bits, so large coefficients clamp.
+  Grid fine;
+  fine.step_mm = 1e-6;
+  for (const Grid& grid : {Grid{}, fine}) {
+    const Basis basis = *make_basis(grid, anchor, fields);
+    FrameDecoder decoder(n, &basis);
+    std::vector<std::int32_t> out(3 * n);
+    std::size_t clamped = 0;
+    for (std::int32_t c : {0, 1, -1, 12345, -98765, 1 << 22, -(1 << 26), 2147483647, -2147483647}) {
+      Bytes payload = {0x01, 0x01};
+      for (int i = 0; i < 4; ++i) payload.push_back(static_cast<std::uint8_t>(n >> (8 * i)));
+      payload.push_back(1);
+      for (int i = 0; i < 4; ++i)
+        payload.push_back(static_cast<std::uint8_t>(static_cast<std::uint32_t>(c) >> (8 * i)));
+      payload.insert(payload.end(), {0, 0, 0, 0, 0, 0, 0, 0, 0});  // no residual
+      ASSERT_TRUE(decoder.decode(payload, {}, out).ok());
+      const unsigned shift = basis.fraction_bits() + 16;
+      for (std::size_t i = 0; i < out.size(); ++i) {
+        const std::int64_t acc = std::int64_t{basis.anchor()[i]} * 65536 +
+                                 std::int64_t{c} * basis.field(0)[i] +
+                                 (std::int64_t{1} << (shift - 1));
+        const std::int64_t p = std::clamp<std::int64_t>(acc >> shift, INT32_MIN, INT32_MAX);
+        ASSERT_EQ(out[i], p) << "value " << i << ", coefficient " << c;
+        clamped += p == INT32_MIN || p == INT32_MAX;
+      }
+    }
+    if (grid.step_mm < 1e-3) {
+      EXPECT_GT(clamped, 0u) << "the fine grid should reach the clamp";
+    }
+  }
 }
 
 // --- every prefix -----------------------------------------------------------

@@ -1,6 +1,9 @@
 #include "prediction.h"
 
 #include <algorithm>
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 #include <cmath>
 #include <limits>
 
@@ -25,6 +28,47 @@ void predict_one(const std::int32_t* __restrict a, const std::int32_t* __restric
     out[i] = clamp_int32(acc >> shift);
   }
 }
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define LUNGSTREAM_CODEC_AVX2 1
+// The single-field loop four values at a time. Same integers as predict_one:
+// the 32x32->64 multiply is exact (|c| < 2^31, |f| <= 2^24), the arithmetic
+// shift is built from a logical one (x >> s == ~(~x >>> s) for negative x),
+// and the clamp compares in 64 bits.
+__attribute__((target("avx2"))) void predict_one_avx2(const std::int32_t* __restrict a,
+                                                      const std::int32_t* __restrict f0,
+                                                      std::int64_t c0, unsigned shift,
+                                                      std::size_t n,
+                                                      std::int32_t* __restrict out) {
+  const std::int64_t half = std::int64_t{1} << (shift - 1);
+  const __m256i vc = _mm256_set1_epi64x(c0);
+  const __m256i vhalf = _mm256_set1_epi64x(half);
+  const __m256i vmin = _mm256_set1_epi64x(std::numeric_limits<std::int32_t>::min());
+  const __m256i vmax = _mm256_set1_epi64x(std::numeric_limits<std::int32_t>::max());
+  const __m256i zero = _mm256_setzero_si256();
+  const __m256i even = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);
+  const __m128i vshift = _mm_cvtsi32_si128(static_cast<int>(shift));
+  std::size_t i = 0;
+  for (; i + 4 <= n; i += 4) {
+    const __m256i va = _mm256_cvtepi32_epi64(_mm_loadu_si128(reinterpret_cast<const __m128i*>(a + i)));
+    const __m256i vf = _mm256_cvtepi32_epi64(_mm_loadu_si128(reinterpret_cast<const __m128i*>(f0 + i)));
+    __m256i acc = _mm256_add_epi64(_mm256_slli_epi64(va, static_cast<int>(kCoefficientBits)), vhalf);
+    acc = _mm256_add_epi64(acc, _mm256_mul_epi32(vc, vf));
+    const __m256i sign = _mm256_cmpgt_epi64(zero, acc);
+    __m256i v = _mm256_xor_si256(_mm256_srl_epi64(_mm256_xor_si256(acc, sign), vshift), sign);
+    v = _mm256_blendv_epi8(v, vmax, _mm256_cmpgt_epi64(v, vmax));
+    v = _mm256_blendv_epi8(v, vmin, _mm256_cmpgt_epi64(vmin, v));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + i),
+                     _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(v, even)));
+  }
+  predict_one(a + i, f0 + i, c0, shift, n - i, out + i);
+}
+
+bool has_avx2() {
+  static const bool supported = __builtin_cpu_supports("avx2");
+  return supported;
+}
+#endif
 
 void predict_two(const std::int32_t* __restrict a, const std::int32_t* __restrict f0,
                  const std::int32_t* __restrict f1, std::int64_t c0, std::int64_t c1,
@@ -65,6 +109,12 @@ void predict_from_basis(const Basis& basis, std::span<const std::int32_t> coeffi
   const std::int32_t* a = basis.anchor().data();
   switch (k_count) {
     case 1:
+#ifdef LUNGSTREAM_CODEC_AVX2
+      if (has_avx2()) {
+        predict_one_avx2(a, fields[0], c[0], shift, n, out.data());
+        break;
+      }
+#endif
       predict_one(a, fields[0], c[0], shift, n, out.data());
       break;
     case 2:
