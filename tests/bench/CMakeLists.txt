@@ -5,3 +5,4 @@
 add_executable(lungstream_deform_benchmark deform_benchmark.cpp)
 target_link_libraries(lungstream_deform_benchmark PRIVATE
   lungstream::deform benchmark::benchmark lungstream::warnings)
+add_subdirectory(lungstream_bench)

@@ -9,3 +9,10 @@ add_executable(lungstream_codec_untrusted_tests untrusted_test.cpp)
 target_link_libraries(lungstream_codec_untrusted_tests
   PRIVATE lungstream::codec GTest::gtest_main lungstream::warnings)
 lungstream_discover_tests(lungstream_codec_untrusted_tests LABELS codec untrusted)
+
+# lungstream-bench codec end to end on a small lung: it exits 0 only when
+# every frame came back bit for bit, and prints every key of the issue.
+add_test(NAME lungstream_bench_codec_smoke
+  COMMAND lungstream-bench codec --mesh builtin:2000 --seconds 1 --reference-samples 1 --json)
+set_tests_properties(lungstream_bench_codec_smoke PROPERTIES LABELS codec
+  PASS_REGULAR_EXPRESSION "\"vertices\".*\"hz\".*\"frames\".*\"step_mm\".*\"max_error_mm\".*\"bits_per_vertex_per_frame\".*\"keyframe_bits_per_vertex\".*\"raw_float_bytes_per_frame\".*\"zstd_float_bytes_per_frame\".*\"draco_bytes_per_frame\".*\"encode_ms_per_frame\".*\"decode_ms_per_frame\"")
