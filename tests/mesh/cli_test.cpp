@@ -118,8 +118,9 @@ TEST(MeshCli, BadOptionsAreBadInput) {
                         "--frames");
   expect_one_line_error(run(dir, "deform builtin:2000 --posture sideways --out '" + (dir / "d").string() + "'"),
                         2, "posture");
-  expect_one_line_error(run(dir, "-q deform builtin:2000 --backend vulkan --out '" + (dir / "d").string() + "'"),
-                        2, "Vulkan");
+  expect_one_line_error(run(dir, "-q deform builtin:2000 --backend vulkan --gpu no-such-gpu --out '" +
+                                     (dir / "d").string() + "'"),
+                        2, "no Vulkan device matches");
   EXPECT_EQ(run(dir, "info").code, 2);
   EXPECT_EQ(run(dir, "info builtin --units inches").code, 2);
 }

@@ -187,7 +187,7 @@ Result<std::unique_ptr<Deformer>> make_deformer(std::shared_ptr<const Deformatio
   if (!model || model->vertex_count() == 0) return invalid_argument("deformer: no model");
   if (options.threads > 1024) return invalid_argument("deformer: at most 1024 threads");
   if (options.backend == Backend::vulkan)
-    return Error{Error::Code::unsupported, "deformer: this build has no Vulkan backend yet; use cpu or auto"};
+    return Error{Error::Code::unsupported, "deformer: the Vulkan backend is chosen by lungstream::vulkan::make_deformer"};
   const unsigned threads = options.threads ? options.threads : std::max(1u, std::thread::hardware_concurrency());
   std::unique_ptr<Deformer> deformer = std::make_unique<CpuDeformer>(std::move(model), threads);
   if (options.backend == Backend::automatic)

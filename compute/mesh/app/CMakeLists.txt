@@ -1,11 +1,12 @@
 # lungstream-mesh: info, convert and deform from the command line. The program
 # (not the mesh library) also links the deformation model and the PV driver,
-# for `deform`, and reuses lungstream-pv's patient flags.
+# and the deformer factory (lungstream::vulkan) for `deform`, and reuses
+# lungstream-pv's patient flags.
 add_executable(lungstream-mesh
   main.cpp
   info_command.cpp
   convert_command.cpp
   deform_command.cpp)
 target_link_libraries(lungstream-mesh PRIVATE
-  lungstream::mesh lungstream::deform lungstream::pv lungstream_pv_cli
+  lungstream::mesh lungstream::deform lungstream::vulkan lungstream::pv lungstream_pv_cli
   CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json lungstream::warnings)

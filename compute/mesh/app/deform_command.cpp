@@ -9,6 +9,7 @@
 
 #include "commands.h"
 #include "lungstream/deform/deform.h"
+#include "lungstream/vulkan/vulkan.h"
 #include "lungstream/pv/pv.h"
 #include "patient_options.h"
 
@@ -23,6 +24,7 @@ struct DeformOptions {
   std::string out;
   std::string posture = "upright";
   std::string backend = "auto";
+  std::string gpu;
   unsigned threads = 0;
   double diaphragm_mm_per_litre = deform::FieldParameters{}.diaphragm_mm_per_litre;
 };
@@ -53,7 +55,7 @@ int run_deform(const DeformOptions& options) {
                fr.iterations, fr.last_change, deform::posture_name(*posture),
                fr.calibrated ? "calibrated" : "not calibrated", fr.dome_mm_per_litre, fr.diaphragm_gain, 100 * fr.diaphragm_share,
                fr.mediastinum_found ? "found" : "not found (one side only: no medial attenuation)");
-  auto deformer = deform::make_deformer(model, {*backend, options.threads});
+  auto deformer = vulkan::make_deformer(model, {*backend, options.threads, options.gpu, {}});
   if (!deformer) return report(deformer.error());
 
   std::error_code ec;
@@ -105,7 +107,9 @@ Command add_deform_command(CLI::App& program) {
   app->add_option("--diaphragm-mm-per-l", options->diaphragm_mm_per_litre,
                   "Inferior motion of the diaphragm dome per litre inspired (0: no calibration)")
       ->capture_default_str();
-  app->add_option("--backend", options->backend, "Deformer: cpu, vulkan or auto")->capture_default_str();
+  app->add_option("--backend,--deformer", options->backend, "Deformer: cpu, vulkan or auto")
+      ->capture_default_str();
+  app->add_option("--gpu", options->gpu, "Vulkan device by name or index (default: the best)");
   app->add_option("--threads", options->threads, "CPU threads (0: all cores)")->capture_default_str();
   options->patient.add_to(*app);
   return {app, [options] { return run_deform(*options); }};

@@ -161,10 +161,11 @@ struct DeformerOptions {
   unsigned threads = 0;  // CPU worker threads, the caller's included; 0 = hardware concurrency
 };
 
-// The deformer for `options.backend`; `automatic` picks the best available and
-// logs the choice once (spdlog). Errors: Code::unsupported for a backend this
-// build lacks (vulkan, for now). Allocates the deformer and, for the CPU, its
-// worker threads and a vertex-to-triangle table for normals.
+// The CPU reference deformer (`cpu` or `automatic`). Programs choose a backend
+// with lungstream::vulkan::make_deformer, which knows the GPU too and calls
+// this one for the CPU. Errors: Code::unsupported for `vulkan` (this module
+// cannot depend on it). Allocates the deformer, its worker threads and a
+// vertex-to-triangle table for normals.
 Result<std::unique_ptr<Deformer>> make_deformer(std::shared_ptr<const DeformationModel> model,
                                                 const DeformerOptions& options = {});
 
