@@ -121,21 +121,29 @@ Result<std::size_t> FrameEncoder::encode_keyframe(std::span<const std::int32_t> 
                             " vertices");
   if (out.size() < frame_bound(s.vertex_count, static_cast<std::uint32_t>(k_count)))
     return invalid_argument("encode_keyframe: output smaller than frame_bound()");
+  const std::size_t n = q.size();
+  std::size_t basis_size = 0;
+  if (s.basis) {
+    // From the basis, a keyframe is usually far smaller than intra; when its
+    // residual is already tiny, skip the (costly) intra candidate.
+    const std::size_t stream_bytes = s.basis_candidate(q);
+    const bool good_enough = static_cast<double>(stream_bytes) <=
+                             kGoodEnoughStreamBytesPerValue * static_cast<double>(n);
+    if (!good_enough) s.alternative.resize(out.size());
+    ByteWriter b(good_enough ? out : std::span<std::uint8_t>(s.alternative));
+    write_basis_header(b, s.vertex_count, s.coefficients);
+    if (!detail::write_residual_block(b, s.nonzero, {s.scratch.data(), stream_bytes}, s.cctx.get()))
+      throw std::logic_error("frame encoder: frame_bound() too small");
+    if (good_enough) return b.size();
+    basis_size = b.size();
+  }
   ByteWriter w(out);
   put_header(w, Prediction::none, s.vertex_count);
   if (!detail::write_positions(w, q, s.scratch, s.cctx.get()))
     throw std::logic_error("frame encoder: frame_bound() too small");
-  if (!s.basis) return w.size();
-  // From the basis, a keyframe is usually far smaller; keep the smaller one.
-  const std::size_t stream_bytes = s.basis_candidate(q);
-  s.alternative.resize(out.size());
-  ByteWriter b(s.alternative);
-  write_basis_header(b, s.vertex_count, s.coefficients);
-  if (!detail::write_residual_block(b, s.nonzero, {s.scratch.data(), stream_bytes}, s.cctx.get()))
-    throw std::logic_error("frame encoder: frame_bound() too small");
-  if (b.size() >= w.size()) return w.size();
-  std::memcpy(out.data(), s.alternative.data(), b.size());
-  return b.size();
+  if (!s.basis || basis_size >= w.size()) return w.size();
+  std::memcpy(out.data(), s.alternative.data(), basis_size);
+  return basis_size;
 }
 
 Result<std::size_t> FrameEncoder::encode_predicted(std::span<const std::int32_t> q,

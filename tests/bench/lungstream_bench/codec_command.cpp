@@ -47,7 +47,8 @@ double ms_since(Clock::time_point start) {
 struct Totals {
   std::size_t frames = 0, keyframes = 0;
   double bytes = 0, keyframe_bytes = 0;
-  double encode_ms = 0, decode_ms = 0, keyframe_decode_ms = 0, checksum_ms = 0;
+  double encode_ms = 0, keyframe_encode_ms = 0, decode_ms = 0, keyframe_decode_ms = 0,
+         checksum_ms = 0;
   double decode_ms_max = 0;
   long double max_error_mm = 0;
   std::size_t basis_frames = 0, previous_frames = 0, intra_frames = 0;
@@ -139,7 +140,8 @@ int run_codec(const CodecOptions& o) {
     t0 = Clock::now();
     const Result<std::size_t> bytes =
         key ? encoder.encode_keyframe(q, payload) : encoder.encode_predicted(q, previous, payload);
-    t.encode_ms += ms_since(t0);
+    const double encode_ms = ms_since(t0);
+    t.encode_ms += encode_ms;
     if (!bytes) return report(bytes.error());
     const std::span<const std::uint8_t> coded(payload.data(), *bytes);
     const codec::Prediction prediction = codec::read_frame_info(coded)->prediction;
@@ -178,6 +180,7 @@ int run_codec(const CodecOptions& o) {
     if (key) {
       t.keyframe_bytes += static_cast<double>(*bytes);
       t.keyframe_decode_ms += decode_ms;
+      t.keyframe_encode_ms += encode_ms;
       ++t.keyframes;
     }
     ++t.frames;
@@ -204,6 +207,7 @@ int run_codec(const CodecOptions& o) {
   j["bytes_per_frame"] = t.bytes / nf;
   j["predicted_bits_per_vertex"] =
       predicted > 0 ? 8.0 * (t.bytes - t.keyframe_bytes) / predicted / nv : 0.0;
+  j["keyframe_encode_ms"] = t.keyframe_encode_ms / static_cast<double>(t.keyframes);
   j["keyframe_decode_ms"] = t.keyframe_decode_ms / static_cast<double>(t.keyframes);
   j["predicted_decode_ms"] = predicted > 0 ? (t.decode_ms - t.keyframe_decode_ms) / predicted : 0.0;
   j["decode_ms_max"] = t.decode_ms_max;
