@@ -17,6 +17,7 @@ struct Command {
 };
 
 Command add_codec_command(CLI::App& program);
+Command add_deform_command(CLI::App& program);
 
 // Exit codes shared by the commands.
 constexpr int kExitOk = 0;

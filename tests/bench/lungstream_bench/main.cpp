@@ -23,9 +23,10 @@ int main(int argc, char** argv) {
 
   CLI::App program{"lungstream-bench: measurements of lungstream's modules (tables, or --json)."};
   program.require_subcommand(1);
+  program.fallthrough();  // -q works after the subcommand too
   bool quiet = false;
   program.add_flag("-q,--quiet", quiet, "Log only errors");
-  const Command commands[] = {add_codec_command(program)};
+  const Command commands[] = {add_codec_command(program), add_deform_command(program)};
   try {
     program.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
