@@ -4,3 +4,13 @@ target_link_libraries(lungstream_vulkan_tests PRIVATE lungstream::vulkan lungstr
 # The error-conversion test includes the module's internal check.h.
 target_link_libraries(lungstream_vulkan_tests PRIVATE Vulkan::Headers)
 lungstream_discover_tests(lungstream_vulkan_tests LABELS vulkan)
+
+# The benchmark as a user runs it, on a small mesh: it must report every key
+# and the GPU must agree with the CPU exactly (no timing is asserted).
+foreach(deformer cpu vulkan)
+  add_test(NAME bench_deform_${deformer}
+    COMMAND $<TARGET_FILE:lungstream-bench> deform --vertices 5000 --frames 3 --json -q
+            --deformer ${deformer})
+  set_tests_properties(bench_deform_${deformer} PROPERTIES LABELS vulkan
+    PASS_REGULAR_EXPRESSION "\"bytes_per_frame\":[0-9]+,\"deformer\":\"${deformer}\",\"device\":\"[^\"]+\",\"floor_ms\":[0-9.e+-]+,\"frame_ms_median\":[0-9.e+-]+,\"max_rel_error_vs_cpu\":0\\.0,\"pipelined_frame_ms\":[0-9.e+-]+,\"ratio_to_floor\":[0-9.e+-]+,\"vertices\":5000")
+endforeach()
