@@ -8,5 +8,5 @@ add_executable(lungstream-mesh
   convert_command.cpp
   deform_command.cpp)
 target_link_libraries(lungstream-mesh PRIVATE
-  lungstream::mesh lungstream::deform lungstream::vulkan lungstream::pv lungstream_pv_cli
+  lungstream::mesh lungstream::deform lungstream::vulkan lungstream::pv lungstream_pv_cli lungstream::cli
   CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json lungstream::warnings)

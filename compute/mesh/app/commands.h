@@ -3,30 +3,24 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
-#include <functional>
 #include <string>
 
 #include "lungstream/mesh/mesh.h"
+#include "lungstream/program/program.h"
 #include "lungstream/result.h"
 
 namespace lungstream::mesh::cli {
 
-struct Command {
-  CLI::App* app = nullptr;
-  std::function<int()> run;
-};
+// Subcommands, exit codes and error reports are the programs' shared ones.
+using program::Command;
+using program::kExitBadInput;
+using program::kExitFailure;
+using program::kExitOk;
+using program::report;
 
 Command add_info_command(CLI::App& program);
 Command add_convert_command(CLI::App& program);
 Command add_deform_command(CLI::App& program);
-
-// Exit codes shared by the commands.
-constexpr int kExitOk = 0;
-constexpr int kExitFailure = 1;   // I/O: a file that cannot be read or written
-constexpr int kExitBadInput = 2;  // invalid options or an unusable mesh
-
-// Logs `error` as one line and returns the exit code it stands for.
-int report(const Error& error);
 
 // The source and --units options every command shares.
 struct SourceOptions {

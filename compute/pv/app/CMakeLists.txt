@@ -10,7 +10,7 @@ add_library(lungstream_pv_cli STATIC
   fit_command.cpp)
 target_include_directories(lungstream_pv_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lungstream_pv_cli
-  PUBLIC lungstream::pv CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json
+  PUBLIC lungstream::pv lungstream::cli CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json
   PRIVATE lungstream::warnings)
 if(GNUPLOT_EXECUTABLE)
   target_compile_definitions(lungstream_pv_cli PRIVATE LUNGSTREAM_GNUPLOT="${GNUPLOT_EXECUTABLE}")

@@ -3,28 +3,22 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
-#include <functional>
 
+#include "lungstream/program/program.h"
 #include "lungstream/result.h"
 
 namespace lungstream::pv::cli {
 
-struct Command {
-  CLI::App* app = nullptr;
-  std::function<int()> run;
-};
+// Subcommands, exit codes and error reports are the programs' shared ones.
+using program::Command;
+using program::kExitBadInput;
+using program::kExitFailure;
+using program::kExitOk;
+using program::report;
 
 Command add_curve_command(CLI::App& program);
 Command add_figure_command(CLI::App& program);
 Command add_timeline_command(CLI::App& program);
 Command add_fit_command(CLI::App& program);
-
-// Exit codes shared by the commands.
-constexpr int kExitOk = 0;
-constexpr int kExitFailure = 1;   // I/O, plotting
-constexpr int kExitBadInput = 2;  // invalid parameters or a malformed input file
-
-// Logs `error` as one line and returns the exit code it stands for.
-int report(const Error& error);
 
 }  // namespace lungstream::pv::cli

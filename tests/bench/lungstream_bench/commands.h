@@ -5,26 +5,20 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
-#include <functional>
 
+#include "lungstream/program/program.h"
 #include "lungstream/result.h"
 
 namespace lungstream::bench {
 
-struct Command {
-  CLI::App* app = nullptr;
-  std::function<int()> run;
-};
+// Subcommands, exit codes and error reports are the programs' shared ones.
+using program::Command;
+using program::kExitBadInput;
+using program::kExitFailure;
+using program::kExitOk;
+using program::report;
 
 Command add_codec_command(CLI::App& program);
 Command add_deform_command(CLI::App& program);
-
-// Exit codes shared by the commands.
-constexpr int kExitOk = 0;
-constexpr int kExitFailure = 1;   // I/O, or a measurement that went wrong
-constexpr int kExitBadInput = 2;  // invalid parameters or a malformed input file
-
-// Logs `error` as one line and returns the exit code it stands for.
-int report(const Error& error);
 
 }  // namespace lungstream::bench
