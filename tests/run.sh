@@ -11,13 +11,13 @@ echo "== build (RelWithDebInfo) =="
 echo "== tests =="
 ctest --test-dir "$root/build" --output-on-failure --parallel "$jobs" --timeout 600 --no-tests=error
 
-echo "== build (address + undefined sanitizers) =="
-"$root/deploy/build.sh" "$root/build-sanitize" -DLUNGSTREAM_SANITIZE=ON
+echo "== build (address + undefined sanitizers; the untrusted-input tests only) =="
+LUNGSTREAM_TARGET=lungstream_untrusted_tests \
+  "$root/deploy/build.sh" "$root/build-sanitize" -DLUNGSTREAM_SANITIZE=ON
 echo "== tests under the sanitizers (label untrusted) =="
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir "$root/build-sanitize" --output-on-failure --parallel "$jobs" --no-tests=error \
   --timeout 900 -L untrusted
-echo "== all tests passed =="
 
 # libFuzzer targets, one per decoder of network data (tests/fuzz). libFuzzer
 # needs clang, so they build in their own CMake tree; each runs for
@@ -28,3 +28,4 @@ cmake -S "$root/tests/fuzz" -B "$root/build-fuzz" -G Ninja -DCMAKE_BUILD_TYPE=Re
 cmake --build "$root/build-fuzz" --parallel "$jobs"
 ctest --test-dir "$root/build-fuzz" --output-on-failure --parallel "$jobs" -L fuzz
 echo "== fuzz passed =="
+echo "== all tests passed =="
