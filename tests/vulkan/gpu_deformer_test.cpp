@@ -230,6 +230,36 @@ TEST(GpuDeformer, APositionOffTheInt32GridIsAnErrorNotAWrongInteger) {
   EXPECT_NE(frame.error().message.find("outside the int32"), std::string::npos);
 }
 
+TEST(GpuDeformer, PositionsNearHalfStepsRoundAsTheCodecRoundsThem) {
+  // Where a product with 1/step and the codec's division round differently:
+  // binary fractions that sit on a half step (0.25 mm / 0.1 mm is 2.5 by
+  // product, 2.4999... by division), and floats nearest to (k + 1/2) steps.
+  auto ctx = context();
+  ASSERT_TRUE(ctx);
+  Mesh m;
+  for (int k = -40000; k < 40000; ++k) m.base.push_back(static_cast<float>(k / 64.0));
+  for (int k = -200000; k < 200000; k += 7) {
+    const float near_half = static_cast<float>((k + 0.5) * 0.1);
+    m.base.push_back(near_half);
+    m.base.push_back(std::nextafter(near_half, 1e9f));
+  }
+  while (m.base.size() % 3 != 0) m.base.push_back(1.0f);
+  m.fields.push_back(std::vector<float>(m.base.size(), 0.5f));
+  for (double step : {0.1, 0.05, 0.3, 1.0 / 3.0}) {
+    const QuantizationGrid grid{{0.0, 0.0, 0.0}, step};
+    auto gpu = GpuDeformer::create(ctx, inputs_of(m), grid);
+    ASSERT_TRUE(gpu.ok());
+    const float zero_scalar[] = {0.0f};  // the positions themselves
+    auto ticket = (*gpu)->submit(zero_scalar);
+    auto out = (*gpu)->wait(*ticket);
+    ASSERT_TRUE(out.ok()) << out.error().message;
+    std::vector<float> positions;
+    std::vector<std::int32_t> quantized;
+    cpu_reference(m, zero_scalar, grid, positions, quantized);
+    EXPECT_TRUE(std::equal(quantized.begin(), quantized.end(), out->quantized.begin())) << step;
+  }
+}
+
 TEST(VulkanDevices, SelectionPrefersRealGpusAndHonoursTheOverride) {
   std::vector<DeviceInfo> devices(3);
   devices[0].name = "llvmpipe (LLVM 15)";

@@ -26,7 +26,7 @@ struct DeformPush {
   float scalars[4];
 };
 struct QuantizePush {
-  double origin_x, origin_y, origin_z, step;
+  double origin_x, origin_y, origin_z, step, inverse_step;
   std::uint32_t vertex_count, first_vertex;
 };
 struct NormalsPush {
@@ -306,7 +306,7 @@ void GpuDeformer::Impl::record_frame(Slot& slot, std::span<const float> scalars)
   barrier(api, command, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
           VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
   const QuantizePush quantize_push{
-      grid.origin[0], grid.origin[1], grid.origin[2], grid.step_mm, 0, 0};
+      grid.origin[0], grid.origin[1], grid.origin[2], grid.step_mm, 1.0 / grid.step_mm, 0, 0};
   for (std::size_t c = 0; c < chunks.size(); ++c)
     dispatch_chunk(command, quantize, slot.quantize_sets[c], quantize_push, chunks[c].count);
   if (staged) {
