@@ -1,4 +1,3 @@
-include(GoogleTest)
 add_subdirectory(pv)
 add_subdirectory(bench)
 add_subdirectory(mesh)

@@ -4,6 +4,7 @@
 # lungstream-pv's patient flags.
 add_executable(lungstream-mesh
   main.cpp
+  source_options.cpp
   info_command.cpp
   convert_command.cpp
   deform_command.cpp)
