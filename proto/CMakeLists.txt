@@ -30,7 +30,7 @@ target_include_directories(lungstream_proto_generated
 target_link_libraries(lungstream_proto_generated PRIVATE protobuf::libprotobuf CycloneDDS::ddsc)
 set_target_properties(lungstream_proto_generated PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-add_library(lungstream_proto STATIC src/parse.cpp $<TARGET_OBJECTS:lungstream_proto_generated>)
+add_library(lungstream_proto STATIC src/parse.cpp src/dds.cpp $<TARGET_OBJECTS:lungstream_proto_generated>)
 add_library(lungstream::proto ALIAS lungstream_proto)
 add_dependencies(lungstream_proto lungstream_proto_generated)
 target_include_directories(lungstream_proto PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

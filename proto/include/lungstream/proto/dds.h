@@ -1,0 +1,175 @@
+// lungstream::dds: the small RAII layer over Cyclone DDS's C API that server
+// and clients share. Every entity is a move-only owner that deletes its DDS
+// handle (and, through DDS, its children) when it goes; members of the classes
+// that hold several are declared in creation order, so destruction runs in
+// reverse.
+//
+// All topics carry the IDL Envelope (proto/lungstream/v1/envelope.idl) with
+// the QoS of a proto::TopicSpec. The domain's configuration comes from
+// CYCLONEDDS_URI (Cyclone's own rule) unless a Participant is given an
+// explicit one.
+//
+// Contract: creating an entity returns an io error naming the entity and the
+// DDS return code when Cyclone refuses (a bad configuration, an unusable
+// network interface); afterwards a failing DDS call is a broken invariant and
+// throws std::runtime_error. Readers hand out views of loaned samples that
+// stay valid only during the visitor call; nothing here parses a payload
+// (see proto.h for that), so hostile envelopes reach the caller as bytes.
+#pragma once
+
+#include <dds/dds.h>
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "lungstream/proto/proto.h"
+#include "lungstream/result.h"
+
+namespace lungstream::dds {
+
+// Owns one DDS entity handle (0 when empty).
+class Entity {
+ public:
+  Entity() = default;
+  explicit Entity(dds_entity_t handle) : handle_(handle) {}
+  ~Entity();
+  Entity(Entity&& other) noexcept : handle_(other.release()) {}
+  Entity& operator=(Entity&& other) noexcept;
+  Entity(const Entity&) = delete;
+  Entity& operator=(const Entity&) = delete;
+
+  dds_entity_t handle() const { return handle_; }
+  explicit operator bool() const { return handle_ > 0; }
+  dds_entity_t release() {
+    const dds_entity_t h = handle_;
+    handle_ = 0;
+    return h;
+  }
+
+ private:
+  dds_entity_t handle_ = 0;
+};
+
+// The DDS domain id a program uses when none is given: Cyclone's default (0,
+// or the one its configuration names).
+inline constexpr std::uint32_t kDefaultDomain = DDS_DOMAIN_DEFAULT;
+
+struct ParticipantOptions {
+  std::uint32_t domain = kDefaultDomain;
+  // Cyclone configuration (XML text, or file://PATH, or a comma list of them)
+  // for this domain; empty means CYCLONEDDS_URI or Cyclone's defaults. A
+  // process can configure a domain once, before its first participant in it.
+  std::string config;
+};
+
+class Participant {
+ public:
+  // Errors (io): Cyclone cannot create the domain or the participant, with
+  // the reason it gives.
+  static Result<Participant> create(const ParticipantOptions& options = {});
+  dds_entity_t handle() const { return participant_.handle(); }
+  std::uint32_t domain() const { return domain_; }
+
+ private:
+  Participant() = default;
+  Entity domain_entity_;  // only when an explicit config created the domain
+  Entity participant_;
+  std::uint32_t domain_ = kDefaultDomain;
+};
+
+// The QoS of a topic spec as Cyclone QoS, for writer and reader alike.
+// Reliable topics block a writer for at most max_blocking when the readers'
+// acknowledgements fall behind, then report a timeout.
+dds_qos_t* make_qos(const proto::TopicSpec& spec,
+                    std::chrono::milliseconds max_blocking = std::chrono::milliseconds(100));
+
+// One received envelope, a view into a loaned sample.
+struct EnvelopeView {
+  std::string_view stream_id;
+  std::uint64_t seq = 0;
+  std::uint32_t protocol_version = 0;
+  std::span<const std::uint8_t> payload;
+  std::int64_t source_timestamp_ns = 0;  // DDS source timestamp of the write
+};
+
+class Writer {
+ public:
+  // Creates the topic (if this participant has none of that name yet) and a
+  // writer with the spec's QoS. Errors (io): Cyclone refuses.
+  static Result<Writer> create(const Participant& participant, const proto::TopicSpec& spec);
+
+  // Writes one envelope. Errors (io): a reliable write that timed out waiting
+  // for slow readers (the sample is then dropped for them), or DDS refusing
+  // the sample; the message names the topic and the return code.
+  Status write(std::string_view stream_id, std::uint64_t seq, std::span<const std::uint8_t> payload);
+  // The same with an explicit protocol_version in the envelope (tests that
+  // publish wrong versions; the server always writes proto::kProtocolVersion).
+  Status write(std::string_view stream_id, std::uint64_t seq, std::uint32_t protocol_version,
+               std::span<const std::uint8_t> payload);
+
+  // Readers matched now (publication-matched status).
+  std::uint32_t matched_readers() const;
+  std::string_view topic_name() const { return name_; }
+  dds_entity_t handle() const { return writer_.handle(); }
+
+ private:
+  Writer() = default;
+  Entity topic_;
+  Entity writer_;
+  std::string name_;
+};
+
+class Reader {
+ public:
+  // Creates the topic and a reader with the spec's QoS. Errors (io).
+  static Result<Reader> create(const Participant& participant, const proto::TopicSpec& spec);
+
+  // Takes every sample available now, at most max_samples, calling visit for
+  // each one with valid data (disposals and unregistrations are skipped).
+  // Returns the number of samples taken. Never blocks.
+  std::size_t take(const std::function<void(const EnvelopeView&)>& visit,
+                   std::size_t max_samples = 64);
+
+  // Writers matched now (subscription-matched status).
+  std::uint32_t matched_writers() const;
+  std::string_view topic_name() const { return name_; }
+  dds_entity_t handle() const { return reader_.handle(); }
+
+ private:
+  Reader() = default;
+  Entity topic_;
+  Entity reader_;
+  std::string name_;
+};
+
+// Waits for data on several readers, or for wake() from another thread.
+class WaitSet {
+ public:
+  static Result<WaitSet> create(const Participant& participant);
+  // Wakes the waitset when reader has data (a read condition on any sample
+  // not yet read); reader must outlive the waitset.
+  void attach(const Reader& reader);
+  // Blocks until some attached reader has data, wake() was called, or timeout.
+  // Returns false on timeout.
+  bool wait(std::chrono::milliseconds timeout);
+  // Thread-safe: makes the current or next wait() return at once.
+  void wake();
+  // Clears a wake() (call after handling it).
+  void reset_wake();
+
+ private:
+  WaitSet() = default;
+  Entity waitset_;
+  Entity guard_;
+  std::vector<Entity> conditions_;
+};
+
+// A one-line description of a DDS return code ("DDS_RETCODE_TIMEOUT").
+std::string retcode_name(dds_return_t rc);
+
+}  // namespace lungstream::dds

@@ -1,0 +1,223 @@
+// The RAII layer over Cyclone DDS: owners, QoS from the topic specs, envelope
+// writes and loaned takes.
+#include "lungstream/proto/dds.h"
+
+#include <algorithm>
+#include <memory>
+#include <stdexcept>
+
+#include "lungstream/v1/envelope.h"
+
+namespace lungstream::dds {
+namespace {
+
+struct QosDeleter {
+  void operator()(dds_qos_t* qos) const { dds_delete_qos(qos); }
+};
+using QosPtr = std::unique_ptr<dds_qos_t, QosDeleter>;
+
+Error refused(std::string_view what, dds_return_t rc) {
+  return io_error("DDS: cannot create " + std::string(what) + ": " + retcode_name(rc));
+}
+
+void check(dds_return_t rc, std::string_view what) {
+  if (rc < 0) throw std::runtime_error("DDS: " + std::string(what) + " failed: " + retcode_name(rc));
+}
+
+// Topic and endpoint for one spec; the topic QoS matches the endpoints'.
+template <typename Create>
+Status make_endpoint(const Participant& participant, const proto::TopicSpec& spec,
+                               std::string_view kind, Create create, Entity& topic, Entity& endpoint,
+                               std::string& name) {
+  name = std::string(spec.name);
+  const QosPtr qos(make_qos(spec));
+  const dds_entity_t t = dds_create_topic(participant.handle(), &lungstream_v1_Envelope_desc,
+                                          name.c_str(), qos.get(), nullptr);
+  if (t < 0) return refused("topic " + name, t);
+  topic = Entity(t);
+  const dds_entity_t e = create(participant.handle(), t, qos.get());
+  if (e < 0) return refused(std::string(kind) + " on " + name, e);
+  endpoint = Entity(e);
+  return Ok{};
+}
+
+}  // namespace
+
+Entity::~Entity() {
+  if (handle_ > 0) dds_delete(handle_);
+}
+
+Entity& Entity::operator=(Entity&& other) noexcept {
+  if (this != &other) {
+    if (handle_ > 0) dds_delete(handle_);
+    handle_ = other.release();
+  }
+  return *this;
+}
+
+std::string retcode_name(dds_return_t rc) {
+  const char* text = dds_strretcode(rc);
+  return text != nullptr ? std::string(text) : "DDS return code " + std::to_string(rc);
+}
+
+Result<Participant> Participant::create(const ParticipantOptions& options) {
+  Participant p;
+  p.domain_ = options.domain;
+  if (!options.config.empty()) {
+    const dds_entity_t d = dds_create_domain(options.domain, options.config.c_str());
+    if (d < 0)
+      return io_error("DDS: cannot create domain " + std::to_string(options.domain) +
+                      " with the given configuration: " + retcode_name(d));
+    p.domain_entity_ = Entity(d);
+  }
+  const dds_entity_t h = dds_create_participant(options.domain, nullptr, nullptr);
+  if (h < 0)
+    return io_error("DDS: cannot create a participant in domain " +
+                    (options.domain == kDefaultDomain ? std::string("(default)")
+                                                      : std::to_string(options.domain)) +
+                    ": " + retcode_name(h) + " (check CYCLONEDDS_URI and the network interface)");
+  p.participant_ = Entity(h);
+  return p;
+}
+
+dds_qos_t* make_qos(const proto::TopicSpec& spec, std::chrono::milliseconds max_blocking) {
+  dds_qos_t* qos = dds_create_qos();
+  if (spec.reliability == proto::Reliability::reliable)
+    dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_MSECS(max_blocking.count()));
+  else
+    dds_qset_reliability(qos, DDS_RELIABILITY_BEST_EFFORT, 0);
+  dds_qset_durability(qos, spec.durability == proto::Durability::transient_local
+                               ? DDS_DURABILITY_TRANSIENT_LOCAL
+                               : DDS_DURABILITY_VOLATILE);
+  dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, spec.history_depth);
+  // A reader keeps every sample in order of writing, per stream id.
+  dds_qset_destination_order(qos, DDS_DESTINATIONORDER_BY_RECEPTION_TIMESTAMP);
+  return qos;
+}
+
+Result<Writer> Writer::create(const Participant& participant, const proto::TopicSpec& spec) {
+  Writer w;
+  const Status made = make_endpoint(
+      participant, spec, "writer",
+      [](dds_entity_t pp, dds_entity_t topic, const dds_qos_t* qos) {
+        return dds_create_writer(pp, topic, qos, nullptr);
+      },
+      w.topic_, w.writer_, w.name_);
+  if (!made) return made.error();
+  return w;
+}
+
+Status Writer::write(std::string_view stream_id, std::uint64_t seq,
+                     std::span<const std::uint8_t> payload) {
+  return write(stream_id, seq, proto::kProtocolVersion, payload);
+}
+
+Status Writer::write(std::string_view stream_id, std::uint64_t seq, std::uint32_t protocol_version,
+                     std::span<const std::uint8_t> payload) {
+  if (payload.size() > UINT32_MAX) return invalid_argument("DDS: payload too large for an envelope");
+  const std::string id(stream_id);  // the envelope wants a NUL-terminated string
+  lungstream_v1_Envelope envelope{};
+  envelope.stream_id = const_cast<char*>(id.c_str());
+  envelope.seq = seq;
+  envelope.protocol_version = protocol_version;
+  envelope.payload._maximum = envelope.payload._length = static_cast<std::uint32_t>(payload.size());
+  // DDS serializes the sample before dds_write returns and never writes to it.
+  envelope.payload._buffer = const_cast<std::uint8_t*>(payload.data());
+  envelope.payload._release = false;
+  const dds_return_t rc = dds_write(writer_.handle(), &envelope);
+  if (rc < 0) return io_error("DDS: write on " + name_ + " failed: " + retcode_name(rc));
+  return Ok{};
+}
+
+std::uint32_t Writer::matched_readers() const {
+  dds_publication_matched_status_t status{};
+  check(dds_get_publication_matched_status(writer_.handle(), &status), "publication matched status");
+  return status.current_count;
+}
+
+Result<Reader> Reader::create(const Participant& participant, const proto::TopicSpec& spec) {
+  Reader r;
+  const Status made = make_endpoint(
+      participant, spec, "reader",
+      [](dds_entity_t pp, dds_entity_t topic, const dds_qos_t* qos) {
+        return dds_create_reader(pp, topic, qos, nullptr);
+      },
+      r.topic_, r.reader_, r.name_);
+  if (!made) return made.error();
+  return r;
+}
+
+std::size_t Reader::take(const std::function<void(const EnvelopeView&)>& visit,
+                         std::size_t max_samples) {
+  constexpr std::size_t kBatch = 16;
+  std::size_t taken = 0;
+  while (taken < max_samples) {
+    void* samples[kBatch] = {};
+    dds_sample_info_t infos[kBatch];
+    const auto want = static_cast<std::uint32_t>(std::min(kBatch, max_samples - taken));
+    const dds_return_t n = dds_take(reader_.handle(), samples, infos, want, want);
+    check(n, "take on " + name_);
+    if (n == 0) break;
+    // The loan goes back even when visit throws.
+    struct Loan {
+      dds_entity_t reader;
+      void** samples;
+      dds_return_t n;
+      ~Loan() { dds_return_loan(reader, samples, n); }
+    } loan{reader_.handle(), samples, n};
+    for (dds_return_t i = 0; i < n; ++i) {
+      if (!infos[i].valid_data) continue;
+      const auto* e = static_cast<const lungstream_v1_Envelope*>(samples[i]);
+      EnvelopeView view;
+      view.stream_id = e->stream_id != nullptr ? std::string_view(e->stream_id) : std::string_view{};
+      view.seq = e->seq;
+      view.protocol_version = e->protocol_version;
+      view.payload = {e->payload._buffer, e->payload._length};
+      view.source_timestamp_ns = infos[i].source_timestamp;
+      visit(view);
+    }
+    taken += static_cast<std::size_t>(n);
+    if (static_cast<std::uint32_t>(n) < want) break;
+  }
+  return taken;
+}
+
+std::uint32_t Reader::matched_writers() const {
+  dds_subscription_matched_status_t status{};
+  check(dds_get_subscription_matched_status(reader_.handle(), &status),
+        "subscription matched status");
+  return status.current_count;
+}
+
+Result<WaitSet> WaitSet::create(const Participant& participant) {
+  WaitSet w;
+  const dds_entity_t ws = dds_create_waitset(participant.handle());
+  if (ws < 0) return refused("waitset", ws);
+  w.waitset_ = Entity(ws);
+  const dds_entity_t guard = dds_create_guardcondition(participant.handle());
+  if (guard < 0) return refused("guard condition", guard);
+  w.guard_ = Entity(guard);
+  check(dds_waitset_attach(ws, guard, guard), "attach guard condition");
+  return w;
+}
+
+void WaitSet::attach(const Reader& reader) {
+  const dds_entity_t condition = dds_create_readcondition(reader.handle(), DDS_ANY_STATE);
+  check(condition, "read condition on " + std::string(reader.topic_name()));
+  conditions_.emplace_back(condition);
+  check(dds_waitset_attach(waitset_.handle(), condition, condition), "attach read condition");
+}
+
+bool WaitSet::wait(std::chrono::milliseconds timeout) {
+  const dds_return_t n = dds_waitset_wait(waitset_.handle(), nullptr, 0, DDS_MSECS(timeout.count()));
+  check(n, "waitset wait");
+  return n > 0;
+}
+
+void WaitSet::wake() { check(dds_set_guardcondition(guard_.handle(), true), "wake waitset"); }
+
+void WaitSet::reset_wake() {
+  check(dds_set_guardcondition(guard_.handle(), false), "reset waitset");
+}
+
+}  // namespace lungstream::dds
