@@ -19,11 +19,12 @@ int run_program(std::string_view name, const std::string& description, int argc,
   spdlog::set_default_logger(logger);
 
   CLI::App app{description};
-  app.require_subcommand(1);
   app.fallthrough();  // -q works after the subcommand too
   bool quiet = false;
   app.add_flag("-q,--quiet", quiet, "Log only errors");
   const std::vector<Command> commands = add_commands(app);
+  const bool single = commands.size() == 1 && commands.front().app == &app;
+  if (!single) app.require_subcommand(1);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

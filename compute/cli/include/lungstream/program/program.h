@@ -28,8 +28,9 @@ int report(const Error& error);
 
 // The whole main(): logs to stderr as "NAME: level: message", registers the
 // subcommands through `add_commands`, parses (-q/--quiet anywhere), runs the
-// chosen one. Parse errors exit 2; an exception escaping a command is logged as
-// an internal error and exits 1.
+// chosen one. A program without subcommands registers its options on the
+// root app and returns one Command whose app is that root. Parse errors exit
+// 2; an exception escaping a command is logged as an internal error and exits 1.
 int run_program(std::string_view name, const std::string& description, int argc, char** argv,
                 const std::function<std::vector<Command>(CLI::App&)>& add_commands);
 
