@@ -38,3 +38,4 @@ target_include_directories(lungstream_proto SYSTEM PUBLIC ${_gen_dir} ${CMAKE_CU
 target_link_libraries(lungstream_proto
   PUBLIC lungstream::core protobuf::libprotobuf CycloneDDS::ddsc
   PRIVATE lungstream::warnings)
+set_target_properties(lungstream_proto PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into liblungstream_sdk.so

@@ -19,3 +19,4 @@ target_link_libraries(lungstream_codec
 # The per-value loops of every frame (prediction, residuals) vectorize at -O3;
 # integer arithmetic keeps them bit-exact whatever the compiler does.
 set_source_files_properties(src/prediction.cpp src/residual.cpp PROPERTIES COMPILE_OPTIONS -O3)
+set_target_properties(lungstream_codec PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into liblungstream_sdk.so

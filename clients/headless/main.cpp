@@ -1,0 +1,194 @@
+// lungstream-client: a headless headset. Follows one stream through the SDK,
+// prints a line of stats a second, records frames as PLY, and writes a JSON
+// summary at exit (what the integration tests and the benchmark read).
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "latency.h"
+#include "lungstream/program/program.h"
+#include "lungstream/sdk/client.h"
+#include "ply_writer.h"
+
+namespace lungstream::client {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int) { g_stop = true; }
+
+struct Options {
+  std::string stream_id;
+  std::int64_t domain = -1;
+  std::string dds_config;
+  double duration_s = 0;
+  std::string stats_json;
+  std::string record_dir;
+  double record_every_s = 1.0;
+  std::string client_id;
+};
+
+// What the frame callback gathers on the SDK's worker thread.
+struct Observed {
+  std::mutex mutex;
+  std::vector<double> latency_ms;
+  std::optional<double> first_frame_ms;
+  double bytes = 0;
+  std::uint32_t vertices = 0;
+};
+
+double ms_between(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+nlohmann::ordered_json summary(const sdk::Stats& s, Observed& seen, double seconds) {
+  const std::lock_guard lock(seen.mutex);
+  std::vector<double> latency = seen.latency_ms;
+  const Percentiles p = percentiles(latency);
+  nlohmann::ordered_json j;
+  j["frames_received"] = s.frames_received;
+  j["frames_decoded"] = s.frames_decoded;
+  j["frames_verified"] = s.frames_verified;
+  j["checksum_failures"] = s.checksum_failures;
+  j["gaps"] = s.gaps;
+  j["keyframe_requests"] = s.keyframe_requests;
+  j["first_frame_ms"] = seen.first_frame_ms ? nlohmann::json(*seen.first_frame_ms) : nullptr;
+  j["latency_ms"] = {{"p50", p.p50}, {"p99", p.p99}, {"max", p.max}};
+  j["bytes_per_frame_mean"] =
+      s.frames_received > 0 ? static_cast<double>(s.bytes_received) / double(s.frames_received) : 0.0;
+  j["vertices"] = seen.vertices;
+  // Beyond the keys: what else a test or an operator wants to see.
+  j["decode_errors"] = s.decode_errors;
+  j["rejected_messages"] = s.rejected_messages;
+  j["stream_changes"] = s.stream_changes;
+  j["seconds"] = seconds;
+  return j;
+}
+
+Status record(const sdk::Frame& frame, const std::string& dir) {
+  char name[64];
+  std::snprintf(name, sizeof name, "frame-%08llu.ply", static_cast<unsigned long long>(frame.seq));
+  const std::string comment = "lungstream stream " + frame.stream->stream_id + " seq " +
+                              std::to_string(frame.seq) + " volume_ml " +
+                              std::to_string(frame.volume_ml);
+  return write_ply((std::filesystem::path(dir) / name).string(), frame.positions_mm,
+                   frame.stream->indices, comment);
+}
+
+int run(const Options& o) {
+  if (o.duration_s < 0 || o.record_every_s <= 0)
+    return program::report(invalid_argument("--duration-s must be >= 0 and --record-every-s > 0"));
+  if (!o.record_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(o.record_dir, ec);
+    if (ec) return program::report(io_error("cannot create " + o.record_dir + ": " + ec.message()));
+  }
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+
+  sdk::ClientOptions co;
+  co.stream_id = o.stream_id;
+  co.domain = o.domain < 0 ? dds::kDefaultDomain : static_cast<std::uint32_t>(o.domain);
+  co.dds_config = o.dds_config;
+  co.client_id = o.client_id;
+  const auto start = Clock::now();
+  Result<std::unique_ptr<sdk::Client>> client = sdk::Client::create(co);
+  if (!client) return program::report(client.error());
+  spdlog::info("waiting for stream {} on domain {}", o.stream_id.empty() ? "(any)" : o.stream_id,
+               o.domain < 0 ? std::string("(default)") : std::to_string(o.domain));
+
+  Observed seen;
+  (*client)->on_frame([&seen, start](const std::shared_ptr<const sdk::Frame>& f) {
+    const double latency = static_cast<double>(f->decoded_time_ns - f->server_time_ns) / 1e6;
+    const std::lock_guard lock(seen.mutex);
+    if (!seen.first_frame_ms) seen.first_frame_ms = ms_between(start, Clock::now());
+    seen.latency_ms.push_back(latency);
+    seen.vertices = static_cast<std::uint32_t>(f->positions_mm.size() / 3);
+  });
+
+  auto next_line = start + std::chrono::seconds(1);
+  auto next_record = start;
+  std::uint64_t recorded_seq = 0, last_verified = 0;
+  std::size_t recorded = 0;
+  while (!g_stop) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    const auto now = Clock::now();
+    if (o.duration_s > 0 && ms_between(start, now) >= o.duration_s * 1000) break;
+    if (!o.record_dir.empty() && now >= next_record) {
+      const std::shared_ptr<const sdk::Frame> f = (*client)->latest();
+      if (f && f->seq != recorded_seq) {
+        if (Status s = record(*f, o.record_dir); !s) return program::report(s.error());
+        recorded_seq = f->seq;
+        ++recorded;
+        next_record = now + std::chrono::duration_cast<Clock::duration>(
+                                std::chrono::duration<double>(o.record_every_s));
+      }
+    }
+    if (now >= next_line) {
+      next_line += std::chrono::seconds(1);
+      const sdk::Stats s = (*client)->stats();
+      const std::shared_ptr<const sdk::Frame> f = (*client)->latest();
+      double p50 = 0;
+      {
+        const std::lock_guard lock(seen.mutex);
+        std::vector<double> recent(seen.latency_ms.end() -
+                                       std::min<std::ptrdiff_t>(60, std::ssize(seen.latency_ms)),
+                                   seen.latency_ms.end());
+        p50 = percentiles(recent).p50;
+      }
+      spdlog::info(
+          "{:5.1f} s: {} fps verified, {} received, {} verified, {} gaps, {} checksum failures, "
+          "{} keyframe requests, latency p50 {:.2f} ms{}",
+          ms_between(start, now) / 1000, s.frames_verified - last_verified, s.frames_received,
+          s.frames_verified, s.gaps, s.checksum_failures, s.keyframe_requests, p50,
+          f ? fmt::format(", seq {} volume {:.0f} ml", f->seq, f->volume_ml) : std::string());
+      last_verified = s.frames_verified;
+    }
+  }
+  const double seconds = ms_between(start, Clock::now()) / 1000;
+  const sdk::Stats s = (*client)->stats();
+  client->reset();  // stop receiving before summarizing
+  const nlohmann::ordered_json j = summary(s, seen, seconds);
+  spdlog::info("done after {:.1f} s: {} frames verified of {} received, {} checksum failures, {} gaps{}",
+               seconds, s.frames_verified, s.frames_received, s.checksum_failures, s.gaps,
+               recorded > 0 ? fmt::format(", {} frames recorded in {}", recorded, o.record_dir)
+                            : std::string());
+  if (!o.stats_json.empty()) {
+    std::ofstream out(o.stats_json);
+    out << j.dump(2) << '\n';
+    if (!out) return program::report(io_error("cannot write " + o.stats_json));
+  }
+  return program::kExitOk;
+}
+
+}  // namespace
+}  // namespace lungstream::client
+
+int main(int argc, char** argv) {
+  using namespace lungstream;
+  auto options = std::make_shared<client::Options>();
+  return program::run_program(
+      "lungstream-client",
+      "A headless lungstream client: follows a stream, verifies every frame, prints stats.",
+      argc, argv, [options](CLI::App& app) {
+        app.add_option("--stream-id", options->stream_id, "Stream to follow (default: the first seen)");
+        app.add_option("--domain", options->domain, "DDS domain id (default: Cyclone's default)")
+            ->check(CLI::Range(0, 232));
+        app.add_option("--dds-config", options->dds_config,
+                       "Cyclone DDS configuration, XML or file://PATH (default: CYCLONEDDS_URI)");
+        app.add_option("--duration-s", options->duration_s, "Stop after this long (0: at SIGINT/SIGTERM)")
+            ->capture_default_str();
+        app.add_option("--stats-json", options->stats_json, "Write the summary as JSON here at exit");
+        app.add_option("--record", options->record_dir, "Write decoded frames as PLY into this folder");
+        app.add_option("--record-every-s", options->record_every_s, "Seconds between recorded frames")
+            ->capture_default_str();
+        app.add_option("--client-id", options->client_id, "Name in keyframe requests (default: host-pid)");
+        return std::vector<program::Command>{{&app, [options] { return client::run(*options); }}};
+      });
+}
