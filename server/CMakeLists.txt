@@ -1,0 +1,26 @@
+# lungstream-server: one breathing-lung stream over Cyclone DDS (issue 6).
+# Everything but main() lives in lungstream_server_core, so the unit tests in
+# tests/server link the same code the program runs.
+add_library(lungstream_server_core STATIC
+  src/config.cpp
+  src/pv_fit.cpp
+  src/scheduler.cpp
+  src/stop_signal.cpp
+  src/latency_histogram.cpp
+  src/metrics_registry.cpp
+  src/http_endpoint.cpp
+  src/control.cpp
+  src/stream_model.cpp
+  src/frame_pipeline.cpp
+  src/stream_publisher.cpp
+  src/run_stats.cpp
+  src/server.cpp)
+add_library(lungstream::server_core ALIAS lungstream_server_core)
+target_include_directories(lungstream_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(lungstream_server_core
+  PUBLIC lungstream::codec lungstream::proto lungstream::vulkan lungstream_pv_cli lungstream::cli
+         CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json Threads::Threads
+  PRIVATE lungstream::warnings)
+
+add_executable(lungstream-server src/main.cpp)
+target_link_libraries(lungstream-server PRIVATE lungstream_server_core lungstream::warnings)

@@ -1,0 +1,154 @@
+#include "frame_pipeline.h"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+
+#include "lungstream/vulkan/vulkan.h"
+
+namespace lungstream::server {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+// Every volume of one breath must map to a scalar of the model; sampling 512
+// points of the breath finds the extremes to well within the model's margin.
+Status check_reachable(const deform::DeformationModel& model,
+                       const pv::BreathingTimeline& timeline) {
+  const pv::Patient& p = timeline.patient();
+  const double period = p.pattern.period_s();
+  for (int i = 0; i <= 512; ++i) {
+    const pv::BreathingSample sample = timeline.sample(period * i / 512.0);
+    if (auto s = model.scalar_for_breath(sample.volume_ml, p.pv.frc_ml); !s)
+      return invalid_argument("the breathing (FRC " + std::to_string(p.pv.frc_ml) + " ml, TV " +
+                              std::to_string(p.pv.tidal_ml) +
+                              " ml) is beyond this mesh's model: " + s.error().message);
+  }
+  return Ok{};
+}
+
+v1::BreathingPhase wire_phase(pv::Phase phase) {
+  return phase == pv::Phase::inhale ? v1::BREATHING_PHASE_INHALATION
+                                    : v1::BREATHING_PHASE_EXHALATION;
+}
+
+}  // namespace
+
+FramePipeline::~FramePipeline() = default;
+
+Result<std::unique_ptr<FramePipeline>> FramePipeline::create(const StreamModel& model,
+                                                             const DeformerSettings& settings,
+                                                             std::string stream_id,
+                                                             const pv::Patient& patient) {
+  std::unique_ptr<FramePipeline> p(new FramePipeline());
+  p->model_ = &model;
+  if (auto status = p->set_patient(patient, 0.0); !status) return status.error();
+
+  vulkan::DeformerChoice choice;
+  choice.backend = settings.backend;
+  choice.threads = settings.threads;
+  choice.gpu = settings.gpu;
+  // The GPU quantizes on the stream's own grid, so its integers are the codec's.
+  choice.grid.origin = model.grid.origin_mm;
+  choice.grid.step_mm = model.grid.step_mm;
+  auto deformer = vulkan::make_deformer(model.model, choice);
+  if (!deformer) return deformer.error();
+  p->deformer_ = std::move(deformer).value();
+  p->vulkan_ = dynamic_cast<vulkan::VulkanDeformer*>(p->deformer_.get());
+  spdlog::info("deformer: {} ({} thread(s)); quantization on the {}", p->deformer_->backend(),
+               p->deformer_->threads(), p->vulkan_ != nullptr ? "GPU" : "CPU");
+
+  const std::size_t values = model.model->base.size();
+  p->positions_.resize(values);
+  p->quantized_.resize(values);
+  p->reference_.resize(values);
+  p->encoder_ = std::make_unique<codec::StreamEncoder>(std::move(stream_id), model.vertex_count(),
+                                                       model.basis.get());
+  return p;
+}
+
+std::string_view FramePipeline::backend() const { return deformer_->backend(); }
+
+Status FramePipeline::set_patient(const pv::Patient& patient, double now_s) {
+  auto timeline = pv::BreathingTimeline::create(patient);
+  if (!timeline) return timeline.error();
+  if (auto status = check_reachable(*model_->model, *timeline); !status) return status;
+  if (timeline_) {
+    const double old_period = timeline_->patient().pattern.period_s();
+    const double old_t = now_s - breath_origin_s_ + breath_offset_s_;
+    const double fraction = std::fmod(old_t, old_period) / old_period;
+    breath_offset_s_ = fraction * patient.pattern.period_s();
+  }
+  breath_origin_s_ = now_s;
+  timeline_ = std::make_unique<pv::BreathingTimeline>(std::move(timeline).value());
+  return Ok{};
+}
+
+Status FramePipeline::check_patient(const pv::Patient& patient) const {
+  auto timeline = pv::BreathingTimeline::create(patient);
+  if (!timeline) return timeline.error();
+  return check_reachable(*model_->model, *timeline);
+}
+
+Status FramePipeline::deform_and_quantize(double scalar, StageTimes& times) {
+  auto t0 = Clock::now();
+  if (vulkan_ != nullptr) {
+    vulkan::GpuDeformer& gpu = vulkan_->gpu();
+    const float scalars[] = {vulkan_->scalar_for(scalar)};
+    auto ticket = gpu.submit(scalars);
+    if (!ticket) return ticket.error();
+    auto frame = gpu.wait(*ticket);
+    if (!frame) return frame.error();
+    times.deform_ms = ms_since(t0);
+    t0 = Clock::now();
+    // The GPU's views expire two submits later; the codec needs this frame
+    // as the next one's reference, so it is copied out.
+    std::copy(frame->quantized.begin(), frame->quantized.end(), quantized_.begin());
+    times.quantize_ms = ms_since(t0);
+    return Ok{};
+  }
+  deformer_->deform(scalar, positions_);
+  times.deform_ms = ms_since(t0);
+  t0 = Clock::now();
+  Status quantized = codec::quantize(model_->grid, positions_, quantized_);
+  times.quantize_ms = ms_since(t0);
+  return quantized;
+}
+
+Result<ProducedFrame> FramePipeline::produce(std::uint64_t seq, double time_s, bool keyframe) {
+  ProducedFrame out;
+  const pv::BreathingSample sample =
+      timeline_->sample(time_s - breath_origin_s_ + breath_offset_s_);
+  const auto server_time = std::chrono::system_clock::now();
+  const pv::Patient& patient = timeline_->patient();
+  Result<double> scalar = model_->model->scalar_for_breath(sample.volume_ml, patient.pv.frc_ml);
+  if (!scalar) return scalar.error();
+  if (auto status = deform_and_quantize(*scalar, out.times); !status) return status.error();
+
+  const auto t0 = Clock::now();
+  const bool key = keyframe || !has_reference_;
+  Result<v1::Frame> frame = key ? encoder_->encode(seq, quantized_)
+                                : encoder_->encode(seq, quantized_, reference_, reference_seq_);
+  out.times.encode_ms = ms_since(t0);
+  if (!frame) return frame.error();
+  out.frame = std::move(frame).value();
+  out.frame.set_server_time_ns(
+      std::chrono::duration_cast<std::chrono::nanoseconds>(server_time.time_since_epoch()).count());
+  out.frame.set_phase(wire_phase(sample.phase));
+  out.frame.set_phase_fraction(sample.phase_fraction);
+  out.frame.set_volume_ml(sample.volume_ml);
+  out.frame.set_pressure_cmh2o(sample.pressure_cmh2o);
+
+  std::swap(reference_, quantized_);
+  reference_seq_ = seq;
+  has_reference_ = true;
+  return out;
+}
+
+}  // namespace lungstream::server

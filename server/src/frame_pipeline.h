@@ -1,0 +1,96 @@
+// One frame, from the breathing clock to an encoded Frame message: sample the
+// PV timeline, find the model's scalar for that volume, deform, quantize on
+// the stream's grid, encode as a keyframe or predicted from the previous
+// frame this pipeline produced.
+//
+// The deformer comes from vulkan::make_deformer (cpu, vulkan or auto). On the
+// Vulkan backend the GPU's own quantized integers are used (the shaders
+// quantize exactly, in float64); on the CPU the positions go through
+// codec::quantize.
+//
+// Contract: create returns the factory's or the timeline's Error, or
+// invalid_argument when the breathing reaches volumes the model cannot
+// (checked over a whole breath up front, so produce() does not fail on it).
+// produce() allocates only the Frame message; buffers are made at create.
+// Not thread-safe.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "control.h"
+#include "lungstream/codec/codec.h"
+#include "lungstream/deform/deform.h"
+#include "lungstream/pv/pv.h"
+#include "stream_model.h"
+
+namespace lungstream::vulkan {
+class VulkanDeformer;
+}
+
+namespace lungstream::server {
+
+struct DeformerSettings {
+  deform::Backend backend = deform::Backend::automatic;
+  std::string gpu;
+  unsigned threads = 0;
+};
+
+struct StageTimes {
+  double deform_ms = 0, quantize_ms = 0, encode_ms = 0;
+};
+
+struct ProducedFrame {
+  v1::Frame frame;  // everything filled in but nothing published
+  StageTimes times;
+};
+
+class FramePipeline {
+ public:
+  // `model` must outlive the pipeline.
+  static Result<std::unique_ptr<FramePipeline>> create(const StreamModel& model,
+                                                       const DeformerSettings& deformer,
+                                                       std::string stream_id,
+                                                       const pv::Patient& patient);
+  ~FramePipeline();
+
+  std::string_view backend() const;
+  bool gpu_quantizes() const { return vulkan_ != nullptr; }
+
+  // Switches the breathing at breathing-clock time now_s, keeping the
+  // position within the breath (the same fraction of the new period).
+  // Errors: the timeline's, or volumes the model cannot reach.
+  Status set_patient(const pv::Patient& patient, double now_s);
+  // Whether set_patient would accept the patient (nothing changes).
+  Status check_patient(const pv::Patient& patient) const;
+
+  // Frame `seq` at time_s on the breathing clock (seconds since the stream
+  // started). A keyframe when `keyframe` or when there is no reference yet;
+  // otherwise predicted from the last frame produced. Errors: a failing
+  // codec or deformer (broken invariants of our own pipeline).
+  Result<ProducedFrame> produce(std::uint64_t seq, double time_s, bool keyframe);
+  // Forgets the reference, so the next frame is a keyframe (after a frame
+  // that did not reach the clients).
+  void drop_reference() { has_reference_ = false; }
+
+ private:
+  FramePipeline() = default;
+  Status deform_and_quantize(double scalar, StageTimes& times);
+
+  const StreamModel* model_ = nullptr;
+  std::unique_ptr<deform::Deformer> deformer_;
+  vulkan::VulkanDeformer* vulkan_ = nullptr;  // deformer_ itself, when it is the GPU
+  std::unique_ptr<pv::BreathingTimeline> timeline_;
+  double breath_origin_s_ = 0.0;  // stream time at which timeline_ took over
+  double breath_offset_s_ = 0.0;  // timeline_ time at breath_origin_s_
+  std::unique_ptr<codec::StreamEncoder> encoder_;
+  std::vector<float> positions_;
+  std::vector<std::int32_t> quantized_, reference_;
+  std::uint64_t reference_seq_ = 0;
+  bool has_reference_ = false;
+};
+
+}  // namespace lungstream::server

@@ -1,0 +1,49 @@
+// What one run of the server did, for --stats-json (written at exit) and the
+// periodic metrics. The key names are a contract: the integration tests and
+// the benchmark read them.
+//
+// Keys: stream_id, deformer, mesh, vertices, triangles, rate_hz,
+// keyframe_interval_frames, duration_s, frames_published, keyframes,
+// forced_keyframes, frames_skipped, publish_errors, bytes_published,
+// bytes_per_frame_mean, keyframe_bytes_mean, predicted_bytes_mean,
+// deform_ms, quantize_ms, encode_ms, publish_ms, total_ms and
+// frame_interval_jitter_ms (each {mean, p50, p99, max}), matched_readers
+// {stream, keyframe, frame} at the end, rejected_control_messages, control
+// {received, rejected, keyframe_requests, breathing_changes, other_streams}.
+#pragma once
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "control.h"
+#include "latency_histogram.h"
+#include "lungstream/result.h"
+#include "stream_publisher.h"
+
+namespace lungstream::server {
+
+struct RunStats {
+  std::string stream_id, deformer, mesh;
+  std::uint32_t vertices = 0, triangles = 0;
+  double rate_hz = 0.0;
+  std::uint32_t keyframe_interval_frames = 0;
+  double duration_s = 0.0;
+
+  std::uint64_t frames_published = 0, keyframes = 0, forced_keyframes = 0, frames_skipped = 0,
+                publish_errors = 0;
+  std::uint64_t bytes_published = 0, keyframe_bytes = 0;
+  LatencyHistogram deform_ms, quantize_ms, encode_ms, publish_ms, total_ms;
+  // |interval between frame starts - the scheduled interval|, in ms.
+  LatencyHistogram frame_interval_jitter_ms;
+  MatchedReaders matched_readers;
+  ControlCounters control;
+
+  nlohmann::ordered_json to_json() const;
+};
+
+// Writes to_json() to path (via a temporary file, renamed, so a reader never
+// sees half a file). Error (io): the file cannot be written.
+Status write_stats_json(const RunStats& stats, const std::string& path);
+
+}  // namespace lungstream::server
