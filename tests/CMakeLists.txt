@@ -1,3 +1,4 @@
+add_subdirectory(support)
 add_subdirectory(codec)
 add_subdirectory(sdk)
 if(NOT LUNGSTREAM_SDK_ONLY)

@@ -39,8 +39,12 @@ struct Observed {
   std::mutex mutex;
   std::vector<double> latency_ms;
   std::optional<double> first_frame_ms;
-  double bytes = 0;
   std::uint32_t vertices = 0;
+  std::optional<std::uint64_t> first_seq;
+  std::uint64_t last_seq = 0;
+  // Verified frames per stream followed, by the stream's start time (a
+  // restarted server starts a new one).
+  std::vector<std::pair<std::int64_t, std::uint64_t>> streams;
 };
 
 double ms_between(Clock::time_point a, Clock::time_point b) {
@@ -63,6 +67,11 @@ nlohmann::ordered_json summary(const sdk::Stats& s, Observed& seen, double secon
   j["bytes_per_frame_mean"] =
       s.frames_received > 0 ? static_cast<double>(s.bytes_received) / double(s.frames_received) : 0.0;
   j["vertices"] = seen.vertices;
+  j["first_seq"] = seen.first_seq ? nlohmann::json(*seen.first_seq) : nullptr;
+  j["last_seq"] = seen.last_seq;
+  j["streams"] = nlohmann::json::array();
+  for (const auto& [start_ns, verified] : seen.streams)
+    j["streams"].push_back({{"stream_start_time_ns", start_ns}, {"frames_verified", verified}});
   // Beyond the keys: what else a test or an operator wants to see.
   j["decode_errors"] = s.decode_errors;
   j["rejected_messages"] = s.rejected_messages;
@@ -110,6 +119,12 @@ int run(const Options& o) {
     if (!seen.first_frame_ms) seen.first_frame_ms = ms_between(start, Clock::now());
     seen.latency_ms.push_back(latency);
     seen.vertices = static_cast<std::uint32_t>(f->positions_mm.size() / 3);
+    if (!seen.first_seq) seen.first_seq = f->seq;
+    seen.last_seq = f->seq;
+    const std::int64_t start_ns = f->stream->stream_start_time_ns;
+    if (seen.streams.empty() || seen.streams.back().first != start_ns)
+      seen.streams.emplace_back(start_ns, 0);
+    ++seen.streams.back().second;
   });
 
   auto next_line = start + std::chrono::seconds(1);
