@@ -1,7 +1,14 @@
 # lungstream-bench: one program, one file per subcommand (codec; deform and
 # others join as add_*_command in their own files).
-add_executable(lungstream-bench main.cpp codec_command.cpp deform_command.cpp draco_reference.cpp)
+add_executable(lungstream-bench main.cpp codec_command.cpp deform_command.cpp stream_command.cpp
+  draco_reference.cpp)
 target_link_libraries(lungstream-bench PRIVATE
   lungstream::codec lungstream::deform lungstream::vulkan lungstream::mesh lungstream::pv lungstream::cli
   CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json zstd::libzstd_shared draco::draco
-  lungstream::warnings)
+  lungstream::sdk lungstream_test_support lungstream::warnings)
+# The stream benchmark runs the real programs.
+target_compile_definitions(lungstream-bench PRIVATE
+  LUNGSTREAM_SERVER_BIN="$<TARGET_FILE:lungstream-server>"
+  LUNGSTREAM_CLIENT_BIN="$<TARGET_FILE:lungstream-client>"
+  LUNGSTREAM_LOOPBACK_PROFILE="${PROJECT_SOURCE_DIR}/deploy/dds/loopback.xml")
+add_dependencies(lungstream-bench lungstream-server lungstream-client)

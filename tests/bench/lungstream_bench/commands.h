@@ -20,5 +20,6 @@ using program::report;
 
 Command add_codec_command(CLI::App& program);
 Command add_deform_command(CLI::App& program);
+Command add_stream_command(CLI::App& program);
 
 }  // namespace lungstream::bench
