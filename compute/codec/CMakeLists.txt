@@ -16,7 +16,8 @@ target_include_directories(lungstream_codec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/i
 target_link_libraries(lungstream_codec
   PUBLIC lungstream::core lungstream::proto
   PRIVATE meshoptimizer::meshoptimizer zstd::libzstd_shared lungstream::warnings)
-# The per-value loops of every frame (prediction, residuals) vectorize at -O3;
+# The per-value loops of every frame (quantization, prediction, residuals) vectorize at -O3;
 # integer arithmetic keeps them bit-exact whatever the compiler does.
 set_source_files_properties(src/prediction.cpp src/residual.cpp PROPERTIES COMPILE_OPTIONS -O3)
+set_source_files_properties(src/grid.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math")
 set_target_properties(lungstream_codec PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into liblungstream_sdk.so

@@ -44,6 +44,49 @@ TEST(Grid, QuantizationErrorIsAtMostHalfAStep) {
   }
 }
 
+// The definition quantize must equal, value for value, on every path.
+std::int32_t quantize_by_definition(const Grid& grid, float p, std::size_t axis) {
+  return static_cast<std::int32_t>(
+      std::round((static_cast<double>(p) - grid.origin_mm[axis]) / grid.step_mm));
+}
+
+TEST(Grid, QuantizeEqualsTheDefinitionIncludingTiesAndNearTies) {
+  std::mt19937 rng(11);
+  for (double step : {0.1, 0.25, 0.5, 0.037, 1.0}) {
+    Grid grid;
+    grid.step_mm = step;
+    grid.origin_mm = {1.5, -20.25, 300.0};
+    std::vector<float> p(3 * 40000);
+    std::uniform_real_distribution<float> coord(-400.0f, 400.0f);
+    std::uniform_int_distribution<int> kind(0, 3), k(-4000, 4000);
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double o = grid.origin_mm[i % 3];
+      switch (kind(rng)) {
+        case 0: p[i] = coord(rng); break;                                    // anywhere
+        case 1: p[i] = static_cast<float>(o + (k(rng) + 0.5) * step); break;  // a (near) tie
+        case 2: p[i] = std::nextafter(static_cast<float>(o + (k(rng) + 0.5) * step), 0.0f); break;
+        default: p[i] = static_cast<float>(o + k(rng) * step); break;        // on the grid
+      }
+    }
+    const auto q = quantized(grid, p);
+    for (std::size_t i = 0; i < p.size(); ++i)
+      ASSERT_EQ(q[i], quantize_by_definition(grid, p[i], i % 3))
+          << "value " << i << " = " << p[i] << ", step " << step;
+  }
+}
+
+TEST(Grid, BadValuesDeepInALargeBufferAreFound) {
+  Grid grid;
+  for (float bad : {NAN, INFINITY, 1e30f}) {
+    std::vector<float> p(3 * 10000, 1.0f);
+    p[3 * 7777 + 1] = bad;
+    std::vector<std::int32_t> q(p.size());
+    const Status s = quantize(grid, p, q);
+    ASSERT_FALSE(s.ok());
+    EXPECT_NE(s.error().message.find("coordinate 23332"), std::string::npos) << s.error().message;
+  }
+}
+
 TEST(Grid, RefusesBadInput) {
   Grid grid;
   std::vector<std::int32_t> q(3);
