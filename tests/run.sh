@@ -19,6 +19,14 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir "$root/build-sanitize" --output-on-failure --parallel "$jobs" --no-tests=error \
   --timeout 900 -L untrusted
 
+# What a headset application links: the client SDK and the headless client
+# configured alone, without Vulkan, glslang, assimp or the server (the ldd
+# check in tests/sdk covers the shared library of the main build).
+echo "== build the client SDK alone (LUNGSTREAM_SDK_ONLY) =="
+cmake -S "$root" -B "$root/build-sdk" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DLUNGSTREAM_SDK_ONLY=ON -DLUNGSTREAM_BUILD_TESTS=OFF >/dev/null
+cmake --build "$root/build-sdk" --parallel "$jobs" --target lungstream_sdk_c lungstream-client
+
 # libFuzzer targets, one per decoder of network data (tests/fuzz). libFuzzer
 # needs clang, so they build in their own CMake tree; each runs for
 # LUNGSTREAM_FUZZ_SECONDS from a seed corpus the build generates.
