@@ -16,14 +16,25 @@ std::size_t build_residual_stream(std::span<const std::int32_t> q,
   std::uint8_t* p = stream.data();
   std::uint32_t count = 0;
   std::size_t last = 0;  // index after the previous nonzero value
-  for (std::size_t i = 0; i < q.size(); ++i) {
+  // Most residuals are zero: blocks of 16 equal values are skipped with one
+  // vectorized comparison.
+  constexpr std::size_t kSkip = 16;
+  const auto put = [&](std::size_t i) {
     const std::int64_t r = std::int64_t{q[i]} - prediction[i];
-    if (r == 0) continue;
+    if (r == 0) return;
     p += put_varint(p, i - last);
     p += put_varint(p, zigzag(r));
     last = i + 1;
     ++count;
+  };
+  std::size_t i = 0;
+  for (; i + kSkip <= q.size(); i += kSkip) {
+    std::int32_t differ = 0;
+    for (std::size_t k = 0; k < kSkip; ++k) differ |= q[i + k] ^ prediction[i + k];
+    if (differ == 0) continue;
+    for (std::size_t k = 0; k < kSkip; ++k) put(i + k);
   }
+  for (; i < q.size(); ++i) put(i);
   nonzero = count;
   return static_cast<std::size_t>(p - stream.data());
 }
