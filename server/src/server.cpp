@@ -355,6 +355,9 @@ int Server::finish() {
     stats_.duration_s = ms_between(run_start_, now) / 1000.0;
   }
   if (control_) {
+    // Count what arrived since the last frame too, so the stats see every
+    // control message delivered before the stop.
+    handle_control();
     control_->flush_log(now, /*force=*/true);
     stats_.control = control_->counters();
   }

@@ -1,0 +1,30 @@
+# lungstream-server's tests. Pure logic (scheduler on a fake clock, config
+# precedence, --pv-fit, histograms) in lungstream_server_tests; everything
+# that reads bytes from the network (control messages, HTTP requests) in
+# lungstream_server_untrusted_tests, which CI runs again under ASan/UBSan; the
+# real binary over real Cyclone DDS on the loopback profile in
+# lungstream_server_process_tests (each test its own domain, 101-119).
+add_executable(lungstream_server_tests
+  scheduler_test.cpp config_test.cpp pv_fit_test.cpp latency_histogram_test.cpp)
+target_link_libraries(lungstream_server_tests
+  PRIVATE lungstream_server_core GTest::gtest_main lungstream::warnings)
+lungstream_discover_tests(lungstream_server_tests LABELS server)
+
+add_executable(lungstream_server_untrusted_tests
+  control_test.cpp http_endpoint_test.cpp metrics_registry_test.cpp)
+target_link_libraries(lungstream_server_untrusted_tests
+  PRIVATE lungstream_server_core GTest::gtest_main lungstream::warnings)
+lungstream_discover_tests(lungstream_server_untrusted_tests LABELS server untrusted)
+
+add_executable(lungstream_server_process_tests server_process_test.cpp)
+target_link_libraries(lungstream_server_process_tests
+  PRIVATE lungstream_server_core GTest::gtest_main lungstream::warnings)
+target_compile_definitions(lungstream_server_process_tests PRIVATE
+  LUNGSTREAM_SERVER_BINARY="$<TARGET_FILE:lungstream-server>"
+  LUNGSTREAM_LOOPBACK_XML="${PROJECT_SOURCE_DIR}/deploy/dds/loopback.xml")
+add_dependencies(lungstream_server_process_tests lungstream-server)
+lungstream_discover_tests(lungstream_server_process_tests LABELS server)
+
+# `--target lungstream_server_tests` builds every server test and the program.
+add_dependencies(lungstream_server_tests lungstream_server_untrusted_tests
+                 lungstream_server_process_tests)

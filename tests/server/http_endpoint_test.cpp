@@ -1,0 +1,159 @@
+// The metrics endpoint through a real socket, with friendly and hostile
+// clients. Labelled `untrusted`.
+#include "http_endpoint.h"
+
+#include <arpa/inet.h>
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <string>
+
+namespace lungstream::server {
+namespace {
+
+// Connects to 127.0.0.1:port, sends `request`, reads until the server closes.
+std::string exchange(std::uint16_t port, const std::string& request) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  EXPECT_GE(fd, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(port);
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  timeval timeout{10, 0};  // a broken server fails the test instead of hanging it
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
+  EXPECT_EQ(::connect(fd, reinterpret_cast<const sockaddr*>(&address), sizeof address), 0);
+  std::size_t sent = 0;
+  while (sent < request.size()) {
+    const ssize_t n = ::send(fd, request.data() + sent, request.size() - sent, MSG_NOSIGNAL);
+    if (n <= 0) break;
+    sent += static_cast<std::size_t>(n);
+  }
+  std::string response;
+  char buffer[4096];
+  while (true) {
+    const ssize_t n = ::recv(fd, buffer, sizeof buffer, 0);
+    if (n <= 0) break;
+    response.append(buffer, static_cast<std::size_t>(n));
+  }
+  ::close(fd);
+  return response;
+}
+
+std::string status_line(const std::string& response) {
+  return response.substr(0, response.find("\r\n"));
+}
+
+class MetricsEndpointTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    MetricsEndpoint::Options options;
+    options.address = "127.0.0.1";
+    options.port = 0;  // ephemeral: tests run in parallel
+    options.max_request_bytes = 1024;
+    options.io_timeout = std::chrono::milliseconds(500);
+    auto started = MetricsEndpoint::start(options, [] {
+      return std::string(
+          "# TYPE lungstream_server_frames_published_total counter\n"
+          "lungstream_server_frames_published_total 42\n");
+    });
+    ASSERT_TRUE(started) << started.error().message;
+    endpoint_ = std::move(started).value();
+  }
+  std::unique_ptr<MetricsEndpoint> endpoint_;
+};
+
+TEST_F(MetricsEndpointTest, GetMetricsIs200WithThePrometheusContentType) {
+  const std::string r = exchange(endpoint_->port(), "GET /metrics HTTP/1.1\r\nHost: x\r\n\r\n");
+  EXPECT_EQ(status_line(r), "HTTP/1.1 200 OK");
+  EXPECT_NE(r.find("\r\nContent-Type: text/plain; version=0.0.4; charset=utf-8\r\n"),
+            std::string::npos);
+  EXPECT_NE(r.find("\r\nContent-Length: "), std::string::npos);
+  EXPECT_NE(r.find("\r\n\r\n# TYPE lungstream_server_frames_published_total counter\n"
+                   "lungstream_server_frames_published_total 42\n"),
+            std::string::npos);
+  // A query string and bare LF line ends are fine; so is a second request.
+  EXPECT_EQ(status_line(exchange(endpoint_->port(), "GET /metrics?x=1 HTTP/1.0\n\n")),
+            "HTTP/1.1 200 OK");
+  EXPECT_EQ(endpoint_->requests_served(), 2u);
+}
+
+TEST_F(MetricsEndpointTest, HeadHasNoBody) {
+  const std::string r = exchange(endpoint_->port(), "HEAD /metrics HTTP/1.1\r\n\r\n");
+  EXPECT_EQ(status_line(r), "HTTP/1.1 200 OK");
+  EXPECT_EQ(r.substr(r.find("\r\n\r\n") + 4), "");
+}
+
+TEST_F(MetricsEndpointTest, OtherPathsAre404AndOtherMethods405) {
+  EXPECT_EQ(status_line(exchange(endpoint_->port(), "GET / HTTP/1.1\r\n\r\n")),
+            "HTTP/1.1 404 Not Found");
+  EXPECT_EQ(status_line(exchange(endpoint_->port(), "GET /metricsx HTTP/1.1\r\n\r\n")),
+            "HTTP/1.1 404 Not Found");
+  const std::string post =
+      exchange(endpoint_->port(), "POST /metrics HTTP/1.1\r\nContent-Length: 0\r\n\r\n");
+  EXPECT_EQ(status_line(post), "HTTP/1.1 405 Method Not Allowed");
+  EXPECT_NE(post.find("\r\nAllow: GET, HEAD\r\n"), std::string::npos);
+}
+
+TEST_F(MetricsEndpointTest, MalformedRequestsAre400) {
+  for (const char* request :
+       {"GARBAGE\r\n\r\n", "GET /metrics\r\n\r\n", "GET  /metrics HTTP/1.1\r\n\r\n",
+        "GET /metrics HTTP/2\r\n\r\n", "\r\n\r\n", "GET /metrics HTTP/1.1 extra\r\n\r\n"})
+    EXPECT_EQ(status_line(exchange(endpoint_->port(), request)), "HTTP/1.1 400 Bad Request")
+        << request;
+}
+
+TEST_F(MetricsEndpointTest, OversizedRequestsAre431) {
+  const std::string huge = "GET /metrics HTTP/1.1\r\nX-Junk: " + std::string(64 * 1024, 'a');
+  EXPECT_EQ(status_line(exchange(endpoint_->port(), huge)),
+            "HTTP/1.1 431 Request Header Fields Too Large");
+  // A complete head that is merely too long is refused the same way.
+  EXPECT_EQ(status_line(exchange(endpoint_->port(), "GET /metrics HTTP/1.1\r\nX: " +
+                                                        std::string(2000, 'b') + "\r\n\r\n")),
+            "HTTP/1.1 431 Request Header Fields Too Large");
+  // And the endpoint still serves afterwards.
+  EXPECT_EQ(status_line(exchange(endpoint_->port(), "GET /metrics HTTP/1.1\r\n\r\n")),
+            "HTTP/1.1 200 OK");
+}
+
+TEST_F(MetricsEndpointTest, ASilentClientTimesOutWith408) {
+  EXPECT_EQ(status_line(exchange(endpoint_->port(), "GET /metr")), "HTTP/1.1 408 Request Timeout");
+}
+
+TEST_F(MetricsEndpointTest, BinaryJunkIsAnsweredNotCrashedOn) {
+  std::string junk;
+  for (int i = 0; i < 900; ++i) junk += static_cast<char>((i * 131 + 7) % 256);
+  junk += "\r\n\r\n";
+  const std::string r = exchange(endpoint_->port(), junk);
+  EXPECT_EQ(r.substr(0, 9), "HTTP/1.1 ");
+}
+
+TEST(MetricsEndpoint, ABusyPortOrABadAddressIsAnError) {
+  MetricsEndpoint::Options options;
+  options.address = "127.0.0.1";
+  auto first = MetricsEndpoint::start(options, [] { return std::string(); });
+  ASSERT_TRUE(first);
+  options.port = (*first)->port();
+  auto second = MetricsEndpoint::start(options, [] { return std::string(); });
+  ASSERT_FALSE(second);
+  EXPECT_EQ(second.error().code, Error::Code::io);
+  options.address = "not-an-address";
+  auto bad = MetricsEndpoint::start(options, [] { return std::string(); });
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error().code, Error::Code::invalid_argument);
+}
+
+TEST(Respond, DecidesWithoutSockets) {
+  const auto body = [] { return std::string("m 1\n"); };
+  HttpResponse ok = respond("GET /metrics HTTP/1.1\r\n\r\n", body);
+  EXPECT_EQ(ok.status, 200);
+  EXPECT_EQ(ok.content_type, kPrometheusContentType);
+  EXPECT_EQ(ok.body, "m 1\n");
+  EXPECT_EQ(respond("DELETE /metrics HTTP/1.1\r\n\r\n", body).status, 405);
+  EXPECT_EQ(respond("GET /other HTTP/1.1\r\n\r\n", body).status, 404);
+  EXPECT_EQ(respond("", body).status, 400);
+}
+
+}  // namespace
+}  // namespace lungstream::server

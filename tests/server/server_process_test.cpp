@@ -1,0 +1,475 @@
+// The real lungstream-server over real Cyclone DDS, on the loopback profile
+// (no multicast, no other host). Every test uses its own domain id (101-119),
+// so they run in parallel. Nothing here asserts a wall-clock time: the
+// deadlines only keep a broken server from hanging the suite.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <random>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "lungstream/codec/codec.h"
+#include "lungstream/proto/dds.h"
+#include "lungstream/proto/proto.h"
+#include "test_files.h"
+
+extern char** environ;
+
+namespace lungstream::server {
+namespace {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+using testing::scratch_dir;
+
+const std::string kLoopback = "file://" LUNGSTREAM_LOOPBACK_XML;
+constexpr auto kPatience = 60s;  // generous: ctest -j2 on two cores, sanitizers
+
+// One lungstream-server process, its stderr in a file.
+class ServerProcess {
+ public:
+  ServerProcess(const std::vector<std::string>& args, const std::filesystem::path& log)
+      : log_(log) {
+    std::vector<std::string> argv_strings{LUNGSTREAM_SERVER_BINARY};
+    argv_strings.insert(argv_strings.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (std::string& a : argv_strings) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    std::vector<std::string> env_strings{"CYCLONEDDS_URI=" + kLoopback};
+    for (char** e = environ; *e != nullptr; ++e)
+      if (std::string_view(*e).substr(0, 15) != "CYCLONEDDS_URI=" &&
+          std::string_view(*e).substr(0, 11) != "LUNGSTREAM_")
+        env_strings.emplace_back(*e);
+    std::vector<char*> envp;
+    for (std::string& e : env_strings) envp.push_back(e.data());
+    envp.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, log.c_str(),
+                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+    const int rc = posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), envp.data());
+    posix_spawn_file_actions_destroy(&actions);
+    if (rc != 0) {
+      ADD_FAILURE() << "cannot start " << argv[0];
+      pid_ = -1;
+    }
+  }
+  ~ServerProcess() {
+    if (pid_ > 0 && !status_) {
+      ::kill(pid_, SIGKILL);
+      ::waitpid(pid_, nullptr, 0);
+    }
+  }
+
+  void signal(int number) { ::kill(pid_, number); }
+  // The exit code, or nullopt when it did not exit in time or died of a signal.
+  std::optional<int> wait_exit(std::chrono::seconds patience = kPatience) {
+    const auto deadline = Clock::now() + patience;
+    while (!status_ && Clock::now() < deadline) {
+      int status = 0;
+      if (::waitpid(pid_, &status, WNOHANG) == pid_)
+        status_ = status;
+      else
+        std::this_thread::sleep_for(10ms);
+    }
+    if (!status_ || !WIFEXITED(*status_)) return std::nullopt;
+    return WEXITSTATUS(*status_);
+  }
+  std::string log() const {
+    std::ifstream in(log_);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+
+ private:
+  std::filesystem::path log_;
+  pid_t pid_ = -1;
+  std::optional<int> status_;
+};
+
+nlohmann::json read_json(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) return nullptr;
+  return nlohmann::json::parse(in, nullptr, false);
+}
+
+// A subscriber in the test process: StreamInfo and both frame topics.
+struct Subscriber {
+  explicit Subscriber(std::uint32_t domain)
+      : participant(dds::Participant::create({domain, kLoopback}).value()),
+        stream(dds::Reader::create(participant, proto::kStreamTopic).value()),
+        keyframes(dds::Reader::create(participant, proto::kKeyframeTopic).value()),
+        frames(dds::Reader::create(participant, proto::kFrameTopic).value()),
+        control(dds::Writer::create(participant, proto::kControlTopic).value()) {}
+
+  void poll() {
+    stream.take([&](const dds::EnvelopeView& e) {
+      auto parsed = proto::parse_stream_info(e.payload, e.stream_id);
+      ASSERT_TRUE(parsed) << parsed.error().message;
+      infos[std::string(e.stream_id)] = *parsed;
+      ++info_samples;
+    });
+    for (dds::Reader* reader : {&keyframes, &frames})
+      reader->take([&](const dds::EnvelopeView& e) {
+        auto parsed = proto::parse_frame(e.payload, e.stream_id);
+        ASSERT_TRUE(parsed) << parsed.error().message;
+        EXPECT_EQ(parsed->seq(), e.seq);
+        EXPECT_EQ(parsed->kind() == v1::FRAME_KIND_KEYFRAME, reader == &keyframes);
+        received[std::string(e.stream_id)][parsed->seq()] = *parsed;
+      });
+  }
+  // Polls until done() or the deadline; returns done().
+  template <typename Done>
+  bool poll_until(Done done, std::chrono::seconds patience = kPatience) {
+    const auto deadline = Clock::now() + patience;
+    while (Clock::now() < deadline) {
+      poll();
+      if (done()) return true;
+      std::this_thread::sleep_for(2ms);
+    }
+    return done();
+  }
+  std::size_t keyframe_count(const std::string& id) {
+    std::size_t n = 0;
+    for (const auto& [seq, f] : received[id]) n += f.kind() == v1::FRAME_KIND_KEYFRAME;
+    return n;
+  }
+
+  void send(const v1::Control& c, std::string_view envelope_id,
+            std::uint32_t version = proto::kProtocolVersion) {
+    std::vector<std::uint8_t> bytes(c.ByteSizeLong());
+    c.SerializeToArray(bytes.data(), static_cast<int>(bytes.size()));
+    send_bytes(bytes, envelope_id, version);
+  }
+  void send_bytes(std::span<const std::uint8_t> bytes, std::string_view envelope_id,
+                  std::uint32_t version = proto::kProtocolVersion) {
+    ASSERT_TRUE(control.write(envelope_id, ++control_seq, version, bytes));
+  }
+
+  dds::Participant participant;
+  dds::Reader stream, keyframes, frames;
+  dds::Writer control;
+  std::uint64_t control_seq = 0;
+  std::map<std::string, v1::StreamInfo> infos;
+  std::size_t info_samples = 0;
+  std::map<std::string, std::map<std::uint64_t, v1::Frame>> received;
+};
+
+v1::Control keyframe_request(const std::string& stream) {
+  v1::Control c;
+  c.set_stream_id(stream);
+  c.set_protocol_version(proto::kProtocolVersion);
+  c.set_client_id("server-process-test");
+  c.set_request_seq(1);
+  c.mutable_keyframe_request()->set_reason(v1::KeyframeRequest::REASON_MISSING_FRAME);
+  return c;
+}
+
+std::vector<std::string> server_args(std::uint32_t domain, const std::string& stream_id,
+                                     const std::filesystem::path& stats,
+                                     std::vector<std::string> extra = {}) {
+  std::vector<std::string> args{
+      "--mesh",  "builtin:2000", "--domain",     std::to_string(domain), "--stream-id",
+      stream_id, "--stats-json", stats.string(), "--metrics-interval-s", "1"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  return args;
+}
+
+// Frames from the first keyframe on, decoded in seq order; returns how many
+// decoded, and fails the test on any frame that does not decode bit-exactly
+// while its reference is at hand.
+std::size_t decode_all(const v1::StreamInfo& info,
+                       const std::map<std::uint64_t, v1::Frame>& frames) {
+  auto decoder = codec::StreamDecoder::create(info);
+  EXPECT_TRUE(decoder) << decoder.error().message;
+  if (!decoder) return 0;
+  const std::size_t values = std::size_t{decoder->vertex_count()} * 3;
+  std::map<std::uint64_t, std::vector<std::int32_t>> decoded;
+  for (const auto& [seq, frame] : frames) {
+    std::vector<std::int32_t> out(values);
+    std::span<const std::int32_t> reference;
+    // A predicted frame names the previous frame, or itself when the codec
+    // chose the basis and it needs no earlier frame.
+    if (frame.kind() == v1::FRAME_KIND_PREDICTED && frame.predicted_from() != seq) {
+      EXPECT_EQ(frame.predicted_from(), seq - 1) << "predicted from the previous frame";
+      auto it = decoded.find(frame.predicted_from());
+      if (it == decoded.end()) continue;  // a gap (volatile topic): wait for a keyframe
+      reference = it->second;
+    }
+    auto result = decoder->decode(frame, reference, out);
+    EXPECT_TRUE(result) << "seq " << seq << ": " << result.error().message;
+    if (!result) continue;
+    EXPECT_TRUE(result->checksum_matches) << "seq " << seq;
+    EXPECT_EQ(result->checksum, frame.checksum());
+    decoded[seq] = std::move(out);
+  }
+  return decoded.size();
+}
+
+TEST(ServerProcess, StreamsDecodableFramesAndStopsCleanlyOnSigterm) {
+  constexpr std::uint32_t kDomain = 101;
+  const auto dir = scratch_dir();
+  Subscriber sub(kDomain);
+  ServerProcess server(server_args(kDomain, "lung", dir / "stats.json",
+                                   {"--rate-hz", "30", "--keyframe-interval-s", "0.2"}),
+                       dir / "server.log");
+  const auto start_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                            std::chrono::system_clock::now().time_since_epoch())
+                            .count();
+  auto& frames = sub.received["lung"];
+  ASSERT_TRUE(sub.poll_until([&] { return sub.infos.count("lung") && frames.size() >= 60; }))
+      << server.log();
+
+  // StreamInfo: what a client needs to place and decode the lung.
+  const v1::StreamInfo& info = sub.infos["lung"];
+  EXPECT_EQ(info.stream_id(), "lung");
+  EXPECT_EQ(info.protocol_version(), proto::kProtocolVersion);
+  EXPECT_GT(info.vertex_count(), 1800u);
+  EXPECT_GT(info.triangle_count(), 3000u);
+  EXPECT_FALSE(info.topology().empty());
+  EXPECT_FALSE(info.codec().basis().empty());
+  EXPECT_EQ(info.codec().id(), v1::CODEC_ID_LUNGSTREAM_GRID);
+  EXPECT_EQ(info.codec().keyframe_interval_frames(), 6u);
+  EXPECT_DOUBLE_EQ(info.frame_rate_hz(), 30.0);
+  EXPECT_DOUBLE_EQ(info.grid().step_mm(), codec::kDefaultStepMm);
+  EXPECT_EQ(info.units(), v1::LENGTH_UNIT_MILLIMETRE);
+  EXPECT_EQ(info.anatomical_frame().convention(), v1::AnatomicalFrame::CONVENTION_LPS);
+  EXPECT_EQ(info.anatomical_frame().posture(), v1::AnatomicalFrame::POSTURE_UPRIGHT);
+  EXPECT_EQ(info.anatomical_frame().side(), v1::AnatomicalFrame::SIDE_BOTH);
+  std::map<std::string, v1::Fiducial> fiducials;
+  for (const v1::Fiducial& f : info.fiducials()) fiducials[f.name()] = f;
+  ASSERT_TRUE(fiducials.count("apex_left") && fiducials.count("apex_right") &&
+              fiducials.count("centroid"));
+  EXPECT_GT(fiducials["apex_left"].x_mm(), 0);  // LPS: +x is the patient's left
+  EXPECT_LT(fiducials["apex_right"].x_mm(), 0);
+  EXPECT_GT(fiducials["apex_left"].z_mm(), fiducials["centroid"].z_mm());
+  EXPECT_DOUBLE_EQ(info.breathing().breaths_per_min(), 15.0);
+  EXPECT_DOUBLE_EQ(info.breathing().inspiratory_expiratory_ratio(), 0.5);
+  EXPECT_DOUBLE_EQ(info.breathing().functional_residual_capacity_ml(), 2400.0);
+  EXPECT_DOUBLE_EQ(info.breathing().tidal_volume_ml(), 500.0);
+  EXPECT_EQ(info.breathing().preset(), "normal");
+  EXPECT_GT(info.stream_start_time_ns(), start_ns - 60'000'000'000);
+  EXPECT_LT(info.stream_start_time_ns(), start_ns + 60'000'000'000);
+
+  // Frames: seq +1 per frame across both kinds, time and breathing filled in.
+  std::optional<std::uint64_t> first_key;
+  std::vector<std::uint64_t> key_seqs;
+  std::int64_t previous_time = 0;
+  for (const auto& [seq, f] : frames) {
+    EXPECT_EQ(f.stream_id(), "lung");
+    EXPECT_GE(f.server_time_ns(), info.stream_start_time_ns());
+    EXPECT_GE(f.server_time_ns(), previous_time);
+    previous_time = f.server_time_ns();
+    EXPECT_TRUE(f.phase() == v1::BREATHING_PHASE_INHALATION ||
+                f.phase() == v1::BREATHING_PHASE_EXHALATION);
+    EXPECT_GE(f.phase_fraction(), 0.0);
+    EXPECT_LE(f.phase_fraction(), 1.0);
+    EXPECT_GT(f.volume_ml(), 2390.0);
+    EXPECT_LT(f.volume_ml(), 2910.0);
+    EXPECT_TRUE(std::isfinite(f.pressure_cmh2o()));
+    if (f.kind() == v1::FRAME_KIND_KEYFRAME) {
+      EXPECT_EQ(f.predicted_from(), seq);
+      key_seqs.push_back(seq);
+    }
+  }
+  ASSERT_GE(key_seqs.size(), 2u);
+  // Bit-exact reconstruction of every frame whose chain was received.
+  EXPECT_GE(decode_all(info, frames), 30u);
+
+  server.signal(SIGTERM);
+  ASSERT_EQ(server.wait_exit(), 0) << server.log();
+  const nlohmann::json stats = read_json(dir / "stats.json");
+  ASSERT_TRUE(stats.is_object()) << server.log();
+  for (const char* key :
+       {"frames_published", "keyframes", "forced_keyframes", "frames_skipped", "rate_hz",
+        "vertices", "bytes_per_frame_mean", "deform_ms", "quantize_ms", "encode_ms", "publish_ms",
+        "total_ms", "frame_interval_jitter_ms", "matched_readers", "rejected_control_messages"})
+    EXPECT_TRUE(stats.contains(key)) << key;
+  for (const char* stage : {"deform_ms", "quantize_ms", "encode_ms", "publish_ms", "total_ms"})
+    for (const char* field : {"mean", "p50", "p99", "max"})
+      EXPECT_TRUE(stats[stage][field].is_number()) << stage << "." << field;
+  EXPECT_GE(stats["frames_published"].get<std::size_t>(), frames.size());
+  EXPECT_EQ(stats["vertices"].get<std::uint32_t>(), info.vertex_count());
+  EXPECT_EQ(stats["rate_hz"].get<double>(), 30.0);
+  EXPECT_GE(stats["matched_readers"]["stream"].get<int>(), 1);
+  EXPECT_GE(stats["matched_readers"]["keyframe"].get<int>(), 1);
+  EXPECT_GE(stats["matched_readers"]["frame"].get<int>(), 1);
+  EXPECT_EQ(stats["rejected_control_messages"].get<int>(), 0);
+  EXPECT_EQ(stats["forced_keyframes"].get<int>(), 0);
+  // Keyframe cadence: every 6th frame. Skipped slots (a busy machine) move
+  // the seq of a keyframe earlier, never later.
+  const bool skipped = stats["frames_skipped"].get<int>() > 0;
+  for (std::size_t i = 1; i < key_seqs.size(); ++i) {
+    bool all_between = true;
+    for (std::uint64_t s = key_seqs[i - 1]; s <= key_seqs[i]; ++s)
+      all_between &= frames.count(s) > 0;
+    if (!all_between) continue;
+    if (skipped)
+      EXPECT_LE(key_seqs[i] - key_seqs[i - 1], 6u);
+    else
+      EXPECT_EQ(key_seqs[i] - key_seqs[i - 1], 6u);
+  }
+  EXPECT_NE(server.log().find("stopped (SIGTERM)"), std::string::npos) << server.log();
+}
+
+TEST(ServerProcess, AKeyframeRequestForcesOneKeyframeAndHostileControlIsCounted) {
+  constexpr std::uint32_t kDomain = 102;
+  const auto dir = scratch_dir();
+  Subscriber sub(kDomain);
+  ServerProcess server(server_args(kDomain, "lung", dir / "stats.json",
+                                   {"--rate-hz", "30", "--keyframe-interval-s", "1000"}),
+                       dir / "server.log");
+  auto& frames = sub.received["lung"];
+  ASSERT_TRUE(sub.poll_until([&] {
+    return sub.infos.count("lung") && sub.keyframe_count("lung") == 1 && frames.size() >= 5 &&
+           sub.control.matched_readers() >= 1;
+  })) << server.log();
+
+  // Hostile first (the control writer is reliable and ordered, so the server
+  // has taken all of them by the time it honours the request).
+  std::mt19937 random(7);
+  std::vector<std::uint8_t> junk(300);
+  for (auto& b : junk) b = static_cast<std::uint8_t>(random());
+  sub.send_bytes(junk, "lung");
+  sub.send(keyframe_request("lung"), "lung", 99);  // wrong envelope version
+  sub.send(keyframe_request("other"), "lung");     // payload of another stream
+  sub.send(keyframe_request("other"), "other");    // another stream's: ignored
+  sub.send(keyframe_request("lung"), "lung");
+  ASSERT_TRUE(sub.poll_until([&] { return sub.keyframe_count("lung") >= 2; })) << server.log();
+
+  server.signal(SIGINT);
+  ASSERT_EQ(server.wait_exit(), 0) << server.log();
+  const nlohmann::json stats = read_json(dir / "stats.json");
+  ASSERT_TRUE(stats.is_object()) << server.log();
+  EXPECT_EQ(stats["forced_keyframes"].get<int>(), 1);
+  EXPECT_EQ(stats["keyframes"].get<int>(), 2);
+  EXPECT_EQ(stats["rejected_control_messages"].get<int>(), 3);
+  EXPECT_EQ(stats["control"]["keyframe_requests"].get<int>(), 1);
+  EXPECT_EQ(stats["control"]["other_streams"].get<int>(), 1);
+  EXPECT_GE(decode_all(sub.infos["lung"], frames), 5u);
+}
+
+TEST(ServerProcess, TwoStreamsShareADomainAndControlReachesOnlyItsOwn) {
+  constexpr std::uint32_t kDomain = 103;
+  const auto dir = scratch_dir();
+  Subscriber sub(kDomain);
+  const std::vector<std::string> slow{"--rate-hz", "20", "--keyframe-interval-s", "1000"};
+  ServerProcess left(server_args(kDomain, "left-lung", dir / "left.json", slow), dir / "left.log");
+  ServerProcess right(server_args(kDomain, "right-lung", dir / "right.json", slow),
+                      dir / "right.log");
+  ASSERT_TRUE(sub.poll_until([&] {
+    return sub.infos.count("left-lung") && sub.infos.count("right-lung") &&
+           sub.keyframe_count("left-lung") == 1 && sub.keyframe_count("right-lung") == 1 &&
+           sub.received["left-lung"].size() >= 5 && sub.received["right-lung"].size() >= 5 &&
+           sub.control.matched_readers() >= 2;
+  })) << left.log()
+      << right.log();
+  EXPECT_EQ(sub.infos["left-lung"].stream_id(), "left-lung");
+  EXPECT_EQ(sub.infos["right-lung"].stream_id(), "right-lung");
+
+  sub.send(keyframe_request("right-lung"), "right-lung");
+  ASSERT_TRUE(sub.poll_until([&] { return sub.keyframe_count("right-lung") >= 2; })) << right.log();
+  // The left server got the same sample; give it time to take it (it also
+  // takes control messages once more when it stops).
+  std::this_thread::sleep_for(300ms);
+  left.signal(SIGTERM);
+  right.signal(SIGTERM);
+  ASSERT_EQ(left.wait_exit(), 0) << left.log();
+  ASSERT_EQ(right.wait_exit(), 0) << right.log();
+  const nlohmann::json l = read_json(dir / "left.json"), r = read_json(dir / "right.json");
+  EXPECT_EQ(r["forced_keyframes"].get<int>(), 1);
+  EXPECT_EQ(l["forced_keyframes"].get<int>(), 0);
+  EXPECT_EQ(l["rejected_control_messages"].get<int>(), 0);
+  EXPECT_EQ(l["control"]["other_streams"].get<int>(), 1);
+  EXPECT_GE(decode_all(sub.infos["left-lung"], sub.received["left-lung"]), 5u);
+  EXPECT_GE(decode_all(sub.infos["right-lung"], sub.received["right-lung"]), 5u);
+}
+
+TEST(ServerProcess, BreathingChangesWhenAllowedRepublishStreamInfo) {
+  constexpr std::uint32_t kDomain = 104;
+  const auto dir = scratch_dir();
+  Subscriber sub(kDomain);
+  ServerProcess server(server_args(kDomain, "lung", dir / "stats.json",
+                                   {"--rate-hz", "20", "--keyframe-interval-s", "1000",
+                                    "--allow-breathing-changes"}),
+                       dir / "server.log");
+  ASSERT_TRUE(sub.poll_until([&] {
+    return sub.infos.count("lung") && sub.keyframe_count("lung") == 1 &&
+           sub.control.matched_readers() >= 1;
+  })) << server.log();
+  v1::Control bad = keyframe_request("lung");
+  bad.mutable_breathing_change()->set_breaths_per_min(1000);
+  sub.send(bad, "lung");
+  v1::Control good = keyframe_request("lung");
+  good.mutable_breathing_change()->set_breaths_per_min(20);
+  sub.send(good, "lung");
+  ASSERT_TRUE(sub.poll_until([&] {
+    return sub.infos["lung"].breathing().breaths_per_min() == 20.0 &&
+           sub.keyframe_count("lung") >= 2;
+  })) << server.log();
+  EXPECT_EQ(sub.infos["lung"].breathing().preset(), "");
+  server.signal(SIGTERM);
+  ASSERT_EQ(server.wait_exit(), 0) << server.log();
+  const nlohmann::json stats = read_json(dir / "stats.json");
+  EXPECT_EQ(stats["rejected_control_messages"].get<int>(), 1);
+  EXPECT_EQ(stats["control"]["breathing_changes"].get<int>(), 1);
+  EXPECT_GE(stats["forced_keyframes"].get<int>(), 1);
+  EXPECT_NE(server.log().find("breathing changed"), std::string::npos);
+}
+
+TEST(ServerProcess, DurationEndsTheRunAndTheVulkanBackendStreamsTheSameWay) {
+  constexpr std::uint32_t kDomain = 105;
+  const auto dir = scratch_dir();
+  // On lavapipe `vulkan` is honoured when asked for (auto would keep the
+  // CPU); without any Vulkan device the server says so and exits 1.
+  ServerProcess server(server_args(kDomain, "lung", dir / "stats.json",
+                                   {"--duration-s", "1", "--deformer", "vulkan"}),
+                       dir / "server.log");
+  const std::optional<int> code = server.wait_exit();
+  ASSERT_TRUE(code) << server.log();
+  if (*code == 1 && server.log().find("Vulkan") != std::string::npos)
+    GTEST_SKIP() << "no usable Vulkan device: " << server.log();
+  ASSERT_EQ(*code, 0) << server.log();
+  const nlohmann::json stats = read_json(dir / "stats.json");
+  EXPECT_EQ(stats["deformer"], "vulkan");
+  EXPECT_GE(stats["frames_published"].get<int>(), 1);
+  EXPECT_NE(server.log().find("quantization on the GPU"), std::string::npos) << server.log();
+}
+
+TEST(ServerProcess, BadInputExitsTwoWithOneErrorLine) {
+  const auto dir = scratch_dir();
+  const std::vector<std::vector<std::string>> cases = {
+      {"--rate-hz", "0"},
+      {"--no-such-flag"},
+      {"--pv-fit", (dir / "missing.json").string()},
+      {"--pv-fit", testing::write_file(dir / "bad.json", "{").string()},
+      {"--mesh", "builtin:5"},
+  };
+  int n = 0;
+  for (const auto& args : cases) {
+    ServerProcess server(args, dir / ("bad" + std::to_string(n++) + ".log"));
+    EXPECT_EQ(server.wait_exit(), 2) << args.front() << ": " << server.log();
+    const std::string log = server.log();
+    EXPECT_NE(log.find("lungstream-server: error: "), std::string::npos) << log;
+  }
+  ServerProcess help({"--help"}, dir / "help.log");
+  EXPECT_EQ(help.wait_exit(), 0);
+}
+
+}  // namespace
+}  // namespace lungstream::server
