@@ -55,11 +55,12 @@ Result<StopSignal> StopSignal::install() {
   action.sa_handler = on_stop_signal;
   sigemptyset(&action.sa_mask);
   action.sa_flags = SA_RESTART;  // other threads' system calls carry on; we poll the pipe
+  // From here the destructor of `stop` undoes whatever was done.
+  StopSignal stop;
+  stop.owner_ = true;
   if (sigaction(SIGINT, &action, &g_previous_int) != 0 ||
       sigaction(SIGTERM, &action, &g_previous_term) != 0)
     return io_error(std::string("sigaction: ") + std::strerror(errno));
-  StopSignal stop;
-  stop.owner_ = true;
   return stop;
 }
 

@@ -5,7 +5,8 @@
 # real binary over real Cyclone DDS on the loopback profile in
 # lungstream_server_process_tests (each test its own domain, 101-119).
 add_executable(lungstream_server_tests
-  scheduler_test.cpp config_test.cpp pv_fit_test.cpp latency_histogram_test.cpp)
+  scheduler_test.cpp config_test.cpp pv_fit_test.cpp latency_histogram_test.cpp
+  stop_signal_test.cpp)
 target_link_libraries(lungstream_server_tests
   PRIVATE lungstream_server_core GTest::gtest_main lungstream::warnings)
 lungstream_discover_tests(lungstream_server_tests LABELS server)
