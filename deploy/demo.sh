@@ -1,32 +1,50 @@
 #!/usr/bin/env bash
-# The main job, from a fresh clone: installs dependencies, builds, and runs the
-# breathing PV driver for the default patient, writing its curves and plots,
-# and the built-in lung deformed over one breath.
+# The main job, from a fresh clone: installs dependencies, builds, plots the
+# breathing PV driver of the default patient, then streams the built-in lung
+# (100k vertices, 60 Hz) from lungstream-server to one lungstream-client over
+# loopback DDS for about 15 seconds, printing both sides' statistics and
+# recording frames the client received as PLY.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 out=${LUNGSTREAM_DEMO_OUT:-$root/out/demo}
+seconds=${LUNGSTREAM_DEMO_SECONDS:-15}
 
 "$root/deploy/build.sh" "$root/build"
-pv="$root/build/compute/pv/app/lungstream-pv"
+bin="$root/build"
+rm -rf "$out/frames"
 mkdir -p "$out"
 
 echo "== PV driver, default patient (FRC 2400 ml, TV 500 ml, 15/min, I:E 1:2) =="
-"$pv" curve --csv "$out/curve.csv" --png "$out/curve.png" --pv-png "$out/pv-loop.png"
-"$pv" timeline --hz 60 --seconds 12 --csv "$out/timeline.csv" --png "$out/timeline.png"
-"$pv" figure all --out "$out/figures" --quiet
+"$bin/compute/pv/app/lungstream-pv" curve --csv "$out/curve.csv" --png "$out/curve.png" --pv-png "$out/pv-loop.png"
+"$bin/compute/pv/app/lungstream-pv" timeline --hz 60 --seconds 12 --csv "$out/timeline.csv" --png "$out/timeline.png"
 
-echo "== the built-in lung breathing: 12 frames over one breath =="
-"$root/build/compute/mesh/app/lungstream-mesh" deform builtin:100000 --frames 12 --out "$out/breath"
+echo "== streaming the built-in lung over loopback DDS for ${seconds} s =="
+# Loopback only (no multicast, no other host), on a domain of its own.
+export CYCLONEDDS_URI="file://$root/deploy/dds/loopback.xml"
+domain=42
+"$bin/server/lungstream-server" --mesh builtin:100000 --rate-hz 60 --domain $domain \
+  --stats-json "$out/server-stats.json" &
+server=$!
+trap 'kill $server 2>/dev/null || true' EXIT
+"$bin/clients/headless/lungstream-client" --domain $domain --duration-s "$seconds" \
+  --record "$out/frames" --record-every-s 5 --stats-json "$out/client-stats.json"
+kill -TERM $server
+wait $server
+trap - EXIT
+
+echo "== server statistics ($out/server-stats.json) =="
+cat "$out/server-stats.json"
+echo "== client statistics ($out/client-stats.json) =="
+cat "$out/client-stats.json"
 
 cat <<EOT
 
 Wrote:
-  $out/curve.csv        inhalation and exhalation over the 199 steps of a breath
-  $out/curve.png        the two volume paths (the hysteresis)
-  $out/pv-loop.png      the pressure-volume loop
-  $out/timeline.csv     12 s of breathing at 60 Hz, as the server will sample it
-  $out/timeline.png     volume against time
-  $out/figures/         the paper's figures 2a, 2b, 3a and 3b (CSV and PNG)
-  $out/breath/          the built-in lung at 12 instants of a breath (PLY, open in any
-                        mesh viewer) and volumes.csv (target and measured volume)
+  $out/curve.png          the inhalation and exhalation volume paths (the hysteresis)
+  $out/pv-loop.png        the pressure-volume loop
+  $out/timeline.png       12 s of breathing volume, as the server samples it (CSVs beside them)
+  $out/frames/            lung frames as the client reconstructed them (PLY; open in any
+                          mesh viewer, e.g. MeshLab or Blender)
+  $out/server-stats.json  frames published and skipped, time per stage
+  $out/client-stats.json  frames received and verified, gaps, latency
 EOT

@@ -7,6 +7,7 @@
 
 #include <csignal>
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <thread>
@@ -29,8 +30,18 @@ class Streaming : public ::testing::Test {
     out_ = std::filesystem::path(LUNGSTREAM_TEST_OUT) / info->name();
     std::filesystem::remove_all(out_);
     std::filesystem::create_directories(out_);
-    // A domain per test, so a stray process of one test never feeds another.
-    domain_ = 150 + static_cast<std::uint32_t>(std::hash<std::string>{}(info->name()) % 70);
+    // A domain per test, so a stray process of one test never feeds another
+    // (150-199: tests/server uses 101-119, tests/sdk 211-217, ClientProgram 221).
+    static const std::map<std::string, std::uint32_t> domains{
+        {"ThreeClientsVerifyTheFramesOfA100kVertexLungAt60Hz", 150},
+        {"ALateJoinerVerifiesItsFirstFrameWithinOneKeyframeInterval", 151},
+        {"ClientsResumeWhenTheServerIsKilledAndRestarted", 152},
+        {"AStoppedClientSlowsNeitherTheServerNorTheOthers", 153},
+        {"HostileMessagesOnEveryTopicAreRejectedAndCounted", 154},
+        {"TwoStreamsShareADomain", 155}};
+    const auto found = domains.find(info->name());
+    ASSERT_NE(found, domains.end()) << "give " << info->name() << " a domain of its own";
+    domain_ = found->second;
   }
 
   std::string path(const std::string& name) const { return (out_ / name).string(); }

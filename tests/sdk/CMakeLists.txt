@@ -19,3 +19,11 @@ add_test(NAME lungstream_sdk_links_no_vulkan_or_assimp
   COMMAND ${CMAKE_COMMAND} -DLIBRARY=$<TARGET_FILE:lungstream_sdk_c>
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_dependencies.cmake)
 set_tests_properties(lungstream_sdk_links_no_vulkan_or_assimp PROPERTIES LABELS sdk)
+
+# The C header compiles as C and the shared library links from C.
+add_executable(lungstream_sdk_c_smoke c_api_smoke.c)
+set_target_properties(lungstream_sdk_c_smoke PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON)
+target_compile_options(lungstream_sdk_c_smoke PRIVATE -Wall -Wextra -Wpedantic)
+target_link_libraries(lungstream_sdk_c_smoke PRIVATE lungstream_sdk_c)
+add_test(NAME lungstream_sdk_c_smoke COMMAND lungstream_sdk_c_smoke)
+set_tests_properties(lungstream_sdk_c_smoke PROPERTIES LABELS "sdk;untrusted")
