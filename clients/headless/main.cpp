@@ -98,6 +98,7 @@ int run(const Options& o) {
     std::filesystem::create_directories(o.record_dir, ec);
     if (ec) return program::report(io_error("cannot create " + o.record_dir + ": " + ec.message()));
   }
+  proto::route_protobuf_log_to_debug();  // hostile strings are counted, not printed
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
 

@@ -26,6 +26,7 @@ find_package(CycloneDDS REQUIRED)
 find_package(Protobuf REQUIRED)
 find_package(meshoptimizer REQUIRED)
 find_package(zstd REQUIRED)
+find_package(spdlog REQUIRED)
 
 # Everything in this tree, the library code included, is instrumented.
 add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer

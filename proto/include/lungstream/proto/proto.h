@@ -72,4 +72,10 @@ Result<v1::Control> parse_control(std::span<const std::uint8_t> bytes,
 Result<v1::ClientStatus> parse_client_status(std::span<const std::uint8_t> bytes,
                                              std::string_view expected_stream_id = {});
 
+// libprotobuf writes a line to stderr for every hostile string field it
+// parses (invalid UTF-8), so one peer could flood a program's log. Programs
+// that read the network call this once: protobuf's own lines go to spdlog's
+// debug level, and the rejections are counted and logged by the caller.
+void route_protobuf_log_to_debug();
+
 }  // namespace lungstream::proto
