@@ -114,17 +114,22 @@ int run(const Options& o) {
                o.domain < 0 ? std::string("(default)") : std::to_string(o.domain));
 
   Observed seen;
-  (*client)->on_frame([&seen, start](const std::shared_ptr<const sdk::Frame>& f) {
+  // Latency is that of live frames: the newest keyframe a late joiner gets
+  // at once was published before this client started, however long ago.
+  const std::int64_t start_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                    std::chrono::system_clock::now().time_since_epoch())
+                                    .count();
+  (*client)->on_frame([&seen, start, start_ns](const std::shared_ptr<const sdk::Frame>& f) {
     const double latency = static_cast<double>(f->decoded_time_ns - f->server_time_ns) / 1e6;
     const std::lock_guard lock(seen.mutex);
     if (!seen.first_frame_ms) seen.first_frame_ms = ms_between(start, Clock::now());
-    seen.latency_ms.push_back(latency);
+    if (f->server_time_ns >= start_ns) seen.latency_ms.push_back(latency);
     seen.vertices = static_cast<std::uint32_t>(f->positions_mm.size() / 3);
     if (!seen.first_seq) seen.first_seq = f->seq;
     seen.last_seq = f->seq;
-    const std::int64_t start_ns = f->stream->stream_start_time_ns;
-    if (seen.streams.empty() || seen.streams.back().first != start_ns)
-      seen.streams.emplace_back(start_ns, 0);
+    const std::int64_t stream_start_ns = f->stream->stream_start_time_ns;
+    if (seen.streams.empty() || seen.streams.back().first != stream_start_ns)
+      seen.streams.emplace_back(stream_start_ns, 0);
     ++seen.streams.back().second;
   });
 

@@ -44,6 +44,7 @@ nlohmann::ordered_json RunStats::to_json() const {
   j["encode_ms"] = summary(encode_ms);
   j["publish_ms"] = summary(publish_ms);
   j["total_ms"] = summary(total_ms);
+  j["cpu_ms"] = summary(cpu_ms);
   j["frame_interval_jitter_ms"] = summary(frame_interval_jitter_ms);
   j["matched_readers"] = {{"stream", matched_readers.stream},
                           {"keyframe", matched_readers.keyframe},

@@ -7,7 +7,7 @@
 // forced_keyframes, frames_skipped, publish_errors, bytes_published,
 // bytes_per_frame_mean, keyframe_bytes_mean, predicted_bytes_mean,
 // deform_ms, quantize_ms, encode_ms, publish_ms, total_ms and
-// frame_interval_jitter_ms (each {mean, p50, p99, max}), matched_readers
+// frame_interval_jitter_ms, cpu_ms (each {mean, p50, p99, max}), matched_readers
 // {stream, keyframe, frame} at the end, rejected_control_messages, control
 // {received, rejected, keyframe_requests, breathing_changes, other_streams}.
 #pragma once
@@ -34,6 +34,10 @@ struct RunStats {
                 publish_errors = 0;
   std::uint64_t bytes_published = 0, keyframe_bytes = 0;
   LatencyHistogram deform_ms, quantize_ms, encode_ms, publish_ms, total_ms;
+  // The process's CPU time (all threads: the deformer's team, DDS) from a
+  // frame's start to its publication: the cost of a frame whatever else
+  // the machine runs, where the stage times are wall-clock.
+  LatencyHistogram cpu_ms;
   // |interval between frame starts - the scheduled interval|, in ms.
   LatencyHistogram frame_interval_jitter_ms;
   MatchedReaders matched_readers;

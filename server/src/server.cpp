@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <ctime>
 #include <limits>
 #include <memory>
 
@@ -24,6 +25,13 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 using program::report;
+
+// CPU time of the whole process so far, in ms.
+double process_cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) * 1e3 + static_cast<double>(t.tv_nsec) / 1e6;
+}
 
 double ms_between(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
@@ -206,6 +214,7 @@ void Server::apply_breathing_changes(std::uint64_t slot) {
 }
 
 void Server::produce_frame(std::uint64_t slot, Clock::time_point frame_start) {
+  const double cpu_start = process_cpu_ms();
   handle_control();
   apply_breathing_changes(slot);
   const bool requested = control_->take_keyframe_request();
@@ -261,6 +270,7 @@ void Server::produce_frame(std::uint64_t slot, Clock::time_point frame_start) {
                               ms_between(frame_start, publish_end)};
   LatencyHistogram* histograms[5] = {&stats_.deform_ms, &stats_.quantize_ms, &stats_.encode_ms,
                                      &stats_.publish_ms, &stats_.total_ms};
+  stats_.cpu_ms.add(process_cpu_ms() - cpu_start);
   for (int i = 0; i < 5; ++i) {
     histograms[i]->add(stage_ms[i]);
     interval_.stage_ms[i] += stage_ms[i];

@@ -298,9 +298,10 @@ TEST(ServerProcess, StreamsDecodableFramesAndStopsCleanlyOnSigterm) {
   for (const char* key :
        {"frames_published", "keyframes", "forced_keyframes", "frames_skipped", "rate_hz",
         "vertices", "bytes_per_frame_mean", "deform_ms", "quantize_ms", "encode_ms", "publish_ms",
-        "total_ms", "frame_interval_jitter_ms", "matched_readers", "rejected_control_messages"})
+        "total_ms", "cpu_ms", "frame_interval_jitter_ms", "matched_readers", "rejected_control_messages"})
     EXPECT_TRUE(stats.contains(key)) << key;
-  for (const char* stage : {"deform_ms", "quantize_ms", "encode_ms", "publish_ms", "total_ms"})
+  for (const char* stage :
+       {"deform_ms", "quantize_ms", "encode_ms", "publish_ms", "total_ms", "cpu_ms"})
     for (const char* field : {"mean", "p50", "p99", "max"})
       EXPECT_TRUE(stats[stage][field].is_number()) << stage << "." << field;
   EXPECT_GE(stats["frames_published"].get<std::size_t>(), frames.size());

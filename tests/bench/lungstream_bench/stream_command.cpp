@@ -86,6 +86,9 @@ Json run_one(const StreamOptions& o, std::uint32_t vertices, int clients) {
   row["deformer"] = s["deformer"];
   row["server_frame_ms_p50"] = s["total_ms"]["p50"];
   row["server_frame_ms_p99"] = s["total_ms"]["p99"];
+  // CPU time per frame: what a frame costs the server, contention aside.
+  row["server_cpu_ms_mean"] = s["cpu_ms"]["mean"];
+  row["server_cpu_ms_p99"] = s["cpu_ms"]["p99"];
   for (const char* stage : {"deform_ms", "quantize_ms", "encode_ms", "publish_ms"})
     row[std::string(stage) + "_mean"] = s[stage]["mean"];
   row["publish_ms_p99"] = s["publish_ms"]["p99"];
@@ -125,14 +128,16 @@ int run_stream(const StreamOptions& o) {
     std::puts(rows.dump(2).c_str());
     return kExitOk;
   }
-  std::printf("%9s %7s %8s | %11s %11s %9s %9s %9s %9s | %9s %9s %9s %8s\n", "vertices", "clients",
-              "deformer", "frame p50", "frame p99", "deform", "quantize", "encode", "publish",
-              "lat p50", "lat p99", "lat max", "verified");
+  std::printf("%9s %7s %8s | %11s %11s %9s %9s %9s %9s %9s | %9s %9s %9s %8s\n", "vertices",
+              "clients", "deformer", "frame p50", "frame p99", "cpu", "deform", "quantize",
+              "encode", "publish", "lat p50", "lat p99", "lat max", "verified");
   for (const Json& r : rows)
-    std::printf("%9u %7d %8s | %9.2f ms %9.2f ms %6.2f ms %6.2f ms %6.2f ms %6.2f ms | %6.2f ms %6.2f ms %6.2f ms %7.1f%%\n",
+    std::printf("%9u %7d %8s | %8.2f ms %8.2f ms %6.2f ms %6.2f ms %6.2f ms %6.2f ms %6.2f ms | "
+                "%6.2f ms %6.2f ms %6.2f ms %7.1f%%\n",
                 r["vertices"].get<unsigned>(), r["clients"].get<int>(),
                 r["deformer"].get<std::string>().c_str(), r["server_frame_ms_p50"].get<double>(),
-                r["server_frame_ms_p99"].get<double>(), r["deform_ms_mean"].get<double>(),
+                r["server_frame_ms_p99"].get<double>(), r["server_cpu_ms_mean"].get<double>(),
+                r["deform_ms_mean"].get<double>(),
                 r["quantize_ms_mean"].get<double>(), r["encode_ms_mean"].get<double>(),
                 r["publish_ms_mean"].get<double>(), r["latency_ms_p50"].get<double>(),
                 r["latency_ms_p99"].get<double>(), r["latency_ms_max"].get<double>(),
