@@ -38,6 +38,10 @@ struct Options {
 struct Observed {
   std::mutex mutex;
   std::vector<double> latency_ms;
+  // Live frames from one second after the first verified frame on: the
+  // client's own start-up (decoding a multi-megabyte StreamInfo) left out.
+  std::vector<double> steady_latency_ms;
+  std::optional<std::int64_t> first_verified_ns;
   std::optional<double> first_frame_ms;
   std::uint32_t vertices = 0;
   std::optional<std::uint64_t> first_seq;
@@ -53,8 +57,8 @@ double ms_between(Clock::time_point a, Clock::time_point b) {
 
 nlohmann::ordered_json summary(const sdk::Stats& s, Observed& seen, double seconds) {
   const std::lock_guard lock(seen.mutex);
-  std::vector<double> latency = seen.latency_ms;
-  const Percentiles p = percentiles(latency);
+  std::vector<double> latency = seen.latency_ms, steady = seen.steady_latency_ms;
+  const Percentiles p = percentiles(latency), ps = percentiles(steady);
   nlohmann::ordered_json j;
   j["frames_received"] = s.frames_received;
   j["frames_decoded"] = s.frames_decoded;
@@ -67,6 +71,7 @@ nlohmann::ordered_json summary(const sdk::Stats& s, Observed& seen, double secon
   j["bytes_per_frame_mean"] =
       s.frames_received > 0 ? static_cast<double>(s.bytes_received) / double(s.frames_received) : 0.0;
   j["vertices"] = seen.vertices;
+  j["steady_latency_ms"] = {{"p50", ps.p50}, {"p99", ps.p99}, {"max", ps.max}};
   j["first_seq"] = seen.first_seq ? nlohmann::json(*seen.first_seq) : nullptr;
   j["last_seq"] = seen.last_seq;
   j["streams"] = nlohmann::json::array();
@@ -124,6 +129,9 @@ int run(const Options& o) {
     const std::lock_guard lock(seen.mutex);
     if (!seen.first_frame_ms) seen.first_frame_ms = ms_between(start, Clock::now());
     if (f->server_time_ns >= start_ns) seen.latency_ms.push_back(latency);
+    if (!seen.first_verified_ns) seen.first_verified_ns = f->decoded_time_ns;
+    if (f->server_time_ns >= *seen.first_verified_ns + 1'000'000'000)
+      seen.steady_latency_ms.push_back(latency);
     seen.vertices = static_cast<std::uint32_t>(f->positions_mm.size() / 3);
     if (!seen.first_seq) seen.first_seq = f->seq;
     seen.last_seq = f->seq;

@@ -95,12 +95,13 @@ Json run_one(const StreamOptions& o, std::uint32_t vertices, int clients) {
   row["frames_published"] = s["frames_published"];
   row["frames_skipped"] = s["frames_skipped"];
   row["bytes_per_frame_mean"] = s["bytes_per_frame_mean"];
-  double p50 = 0, p99 = 0, max = 0, verified_share = 1;
+  double p50 = 0, p99 = 0, max = 0, steady_p99 = 0, verified_share = 1;
   for (int i = 0; i < clients; ++i) {
     const Json c = read_json(file("client" + std::to_string(i) + ".json"));
     p50 = std::max(p50, c["latency_ms"]["p50"].get<double>());
     p99 = std::max(p99, c["latency_ms"]["p99"].get<double>());
     max = std::max(max, c["latency_ms"]["max"].get<double>());
+    steady_p99 = std::max(steady_p99, c["steady_latency_ms"]["p99"].get<double>());
     if (!c["first_seq"].is_null()) {
       const double span = c["last_seq"].get<double>() - c["first_seq"].get<double>() + 1;
       verified_share = std::min(verified_share, c["frames_verified"].get<double>() / span);
@@ -112,6 +113,7 @@ Json run_one(const StreamOptions& o, std::uint32_t vertices, int clients) {
   row["latency_ms_p50"] = p50;
   row["latency_ms_p99"] = p99;
   row["latency_ms_max"] = max;
+  row["steady_latency_ms_p99"] = steady_p99;
   row["verified_share_min"] = verified_share;
   return row;
 }
@@ -128,12 +130,13 @@ int run_stream(const StreamOptions& o) {
     std::puts(rows.dump(2).c_str());
     return kExitOk;
   }
-  std::printf("%9s %7s %8s | %11s %11s %9s %9s %9s %9s %9s | %9s %9s %9s %8s\n", "vertices",
-              "clients", "deformer", "frame p50", "frame p99", "cpu", "deform", "quantize",
-              "encode", "publish", "lat p50", "lat p99", "lat max", "verified");
+  std::printf("%9s %7s %8s | %11s %11s %9s %9s %9s %9s %9s | %9s %9s %9s %10s %8s\n",
+              "vertices", "clients", "deformer", "frame p50", "frame p99", "cpu", "deform",
+              "quantize", "encode", "publish", "lat p50", "lat p99", "lat max", "steady p99",
+              "verified");
   for (const Json& r : rows)
     std::printf("%9u %7d %8s | %8.2f ms %8.2f ms %6.2f ms %6.2f ms %6.2f ms %6.2f ms %6.2f ms | "
-                "%6.2f ms %6.2f ms %6.2f ms %7.1f%%\n",
+                "%6.2f ms %6.2f ms %6.2f ms %7.2f ms %7.1f%%\n",
                 r["vertices"].get<unsigned>(), r["clients"].get<int>(),
                 r["deformer"].get<std::string>().c_str(), r["server_frame_ms_p50"].get<double>(),
                 r["server_frame_ms_p99"].get<double>(), r["server_cpu_ms_mean"].get<double>(),
@@ -141,7 +144,7 @@ int run_stream(const StreamOptions& o) {
                 r["quantize_ms_mean"].get<double>(), r["encode_ms_mean"].get<double>(),
                 r["publish_ms_mean"].get<double>(), r["latency_ms_p50"].get<double>(),
                 r["latency_ms_p99"].get<double>(), r["latency_ms_max"].get<double>(),
-                100 * r["verified_share_min"].get<double>());
+                r["steady_latency_ms_p99"].get<double>(), 100 * r["verified_share_min"].get<double>());
   return kExitOk;
 }
 
