@@ -9,6 +9,8 @@ add_executable(lungstream_server_tests
   stop_signal_test.cpp)
 target_link_libraries(lungstream_server_tests
   PRIVATE lungstream_server_core GTest::gtest_main lungstream::warnings)
+target_compile_definitions(lungstream_server_tests
+  PRIVATE LUNGSTREAM_EXAMPLE_CONFIG="${PROJECT_SOURCE_DIR}/deploy/lungstream-server.toml")
 lungstream_discover_tests(lungstream_server_tests LABELS server)
 
 add_executable(lungstream_server_untrusted_tests

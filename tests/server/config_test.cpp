@@ -253,3 +253,21 @@ TEST(ServerConfig, HelpExplainsThePrecedenceAndTheDefaults) {
 
 }  // namespace
 }  // namespace lungstream::server
+
+namespace lungstream::server {
+namespace {
+
+// The example an operator starts from must keep parsing, with the values it says.
+TEST(ServerConfig, TheShippedExampleConfigParses) {
+  const ServerConfig c = parse_ok({"--config", LUNGSTREAM_EXAMPLE_CONFIG});
+  EXPECT_EQ(c.stream_id, "patient-1");
+  EXPECT_EQ(c.mesh, "builtin:100000");
+  EXPECT_DOUBLE_EQ(c.rate_hz, 60.0);
+  EXPECT_EQ(c.metrics_port, 9464);
+  EXPECT_EQ(c.posture, deform::Posture::supine);
+  EXPECT_DOUBLE_EQ(c.patient.pattern.breaths_per_min, 14.0);
+  EXPECT_DOUBLE_EQ(c.patient.pattern.expiratory_ratio / c.patient.pattern.inspiratory_ratio, 2.5);
+}
+
+}  // namespace
+}  // namespace lungstream::server
