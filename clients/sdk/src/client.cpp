@@ -154,6 +154,7 @@ void Client::Impl::adopt(v1::StreamInfo info) {
     return reject("StreamInfo of " + std::to_string(info.vertex_count()) +
                   " vertices, more than this client's limit of " +
                   std::to_string(options.max_vertices));
+  const auto started = Clock::now();
   Result<codec::StreamDecoder> created = codec::StreamDecoder::create(info);
   if (!created) return reject(created.error().message);
   auto next = std::make_unique<codec::StreamDecoder>(std::move(created).value());
@@ -174,9 +175,12 @@ void Client::Impl::adopt(v1::StreamInfo info) {
   followed_id = d->stream_id;
   ++counting.stream_changes;
   need_since.reset();
-  spdlog::info("{} stream '{}': {} vertices, {} triangles, {:g} Hz, grid step {:g} mm",
-               restart ? "restarted" : "following", d->stream_id, d->vertex_count,
-               d->indices.size() / 3, d->frame_rate_hz, d->grid.step_mm);
+  spdlog::info(
+      "{} stream '{}': {} vertices, {} triangles, {:g} Hz, grid step {:g} mm (StreamInfo "
+      "decoded in {:.0f} ms)",
+      restart ? "restarted" : "following", d->stream_id, d->vertex_count, d->indices.size() / 3,
+      d->frame_rate_hz, d->grid.step_mm,
+      std::chrono::duration<double, std::milli>(Clock::now() - started).count());
   const std::lock_guard lock(mutex);
   stream_shared = d;
 }
