@@ -191,6 +191,24 @@ TEST(FrameChain, StaleAndFarAheadFramesAreRefused) {
   EXPECT_EQ(chain.counters().too_far_ahead, 1u);
 }
 
+TEST(FrameChain, AFarAheadFrameFromBeforeTheStartIsDroppedOnceTheChainStarts) {
+  Stream s(4);
+  FrameChain chain(60ms);
+  chain.reset(s.decoder.get());
+  Delivered d;
+  const auto now = Clock::now();
+  v1::Frame far = s.frames[1];  // predicted: it would wait for a reference forever
+  far.set_seq(far.seq() + 10 * FrameChain::kMaxAhead);
+  far.set_predicted_from(far.seq() - 1);
+  chain.offer(far, now);
+  for (std::size_t k = 0; k < 4; ++k) chain.offer(s.frames[k], now);
+  chain.drain(now, collect(d, s));
+  chain.drain(now + 1s, collect(d, s));
+  EXPECT_EQ(d.seqs, (std::vector<std::uint64_t>{0, 1, 2, 3}));
+  EXPECT_EQ(chain.counters().too_far_ahead, 1u);
+  EXPECT_TRUE(chain.has_reference());  // the stray frame did not break the chain
+}
+
 TEST(FrameChain, ARestartedServerStartsANewChain) {
   Stream s(5);
   FrameChain chain(60ms);

@@ -104,6 +104,11 @@ void FrameChain::decode(const v1::Frame& frame, const Deliver& deliver) {
   last_seq_ = frame.seq();
   has_reference_ = ever_reconstructed_ = true;
   need_.reset();
+  // Frames that came before the chain started may lie absurdly far ahead.
+  while (!pending_.empty() && pending_.rbegin()->first - last_seq_ > kMaxAhead) {
+    pending_.erase(std::prev(pending_.end()));
+    ++counters_.too_far_ahead;
+  }
   deliver(frame, reference_);
 }
 
