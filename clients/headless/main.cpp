@@ -81,6 +81,7 @@ nlohmann::ordered_json summary(const sdk::Stats& s, Observed& seen, double secon
   j["decode_errors"] = s.decode_errors;
   j["rejected_messages"] = s.rejected_messages;
   j["stream_changes"] = s.stream_changes;
+  j["internal_errors"] = s.internal_errors;
   j["seconds"] = seconds;
   return j;
 }
@@ -88,7 +89,11 @@ nlohmann::ordered_json summary(const sdk::Stats& s, Observed& seen, double secon
 Status record(const sdk::Frame& frame, const std::string& dir) {
   char name[64];
   std::snprintf(name, sizeof name, "frame-%08llu.ply", static_cast<unsigned long long>(frame.seq));
-  const std::string comment = "lungstream stream " + frame.stream->stream_id + " seq " +
+  // The stream id came from the network: keep the PLY header one line.
+  std::string id = frame.stream->stream_id;
+  for (char& ch : id)
+    if (static_cast<unsigned char>(ch) < 33 || static_cast<unsigned char>(ch) > 126) ch = '_';
+  const std::string comment = "lungstream stream " + id + " seq " +
                               std::to_string(frame.seq) + " volume_ml " +
                               std::to_string(frame.volume_ml);
   return write_ply((std::filesystem::path(dir) / name).string(), frame.positions_mm,
@@ -113,12 +118,12 @@ int run(const Options& o) {
   co.dds_config = o.dds_config;
   co.client_id = o.client_id;
   const auto start = Clock::now();
+  Observed seen;  // before the client: its callback writes here until the client is gone
   Result<std::unique_ptr<sdk::Client>> client = sdk::Client::create(co);
   if (!client) return program::report(client.error());
   spdlog::info("waiting for stream {} on domain {}", o.stream_id.empty() ? "(any)" : o.stream_id,
                o.domain < 0 ? std::string("(default)") : std::to_string(o.domain));
 
-  Observed seen;
   // Latency is that of live frames: the newest keyframe a late joiner gets
   // at once was published before this client started, however long ago.
   const std::int64_t start_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(

@@ -10,8 +10,8 @@ namespace lungstream::client {
 Status write_ply(const std::string& path, std::span<const float> positions_mm,
                  std::span<const std::uint32_t> indices, const std::string& comment) {
   static_assert(std::endian::native == std::endian::little, "PLY is written little-endian");
-  const std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(path.c_str(), "wb"),
-                                                             &std::fclose);
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(path.c_str(), "wb"),
+                                                       &std::fclose);
   if (!file) return io_error("cannot write " + path);
   const std::size_t vertices = positions_mm.size() / 3, triangles = indices.size() / 3;
   std::fprintf(file.get(),
@@ -32,7 +32,9 @@ Status write_ply(const std::string& path, std::span<const float> positions_mm,
       block.clear();
     }
   }
-  if (std::ferror(file.get()) != 0) return io_error("cannot write " + path);
+  const bool failed = std::ferror(file.get()) != 0;
+  // fclose flushes: a full disk may only show here.
+  if (std::fclose(file.release()) != 0 || failed) return io_error("cannot write " + path);
   return Ok{};
 }
 

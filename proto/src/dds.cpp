@@ -64,17 +64,22 @@ Result<Participant> Participant::create(const ParticipantOptions& options) {
   Participant p;
   p.domain_ = options.domain;
   if (!options.config.empty()) {
-    const dds_entity_t d = dds_create_domain(options.domain, options.config.c_str());
-    if (d < 0)
-      return io_error("DDS: cannot create domain " + std::to_string(options.domain) +
+    // An explicit configuration needs an explicit domain id; Cyclone's own
+    // default is 0.
+    if (p.domain_ == kDefaultDomain) p.domain_ = 0;
+    // The domain is left to live as long as the process: deleting it would
+    // delete every participant in it, other clients' included. A domain this
+    // process configured already keeps its first configuration.
+    const dds_entity_t d = dds_create_domain(p.domain_, options.config.c_str());
+    if (d < 0 && d != DDS_RETCODE_PRECONDITION_NOT_MET)
+      return io_error("DDS: cannot create domain " + std::to_string(p.domain_) +
                       " with the given configuration: " + retcode_name(d));
-    p.domain_entity_ = Entity(d);
   }
-  const dds_entity_t h = dds_create_participant(options.domain, nullptr, nullptr);
+  const dds_entity_t h = dds_create_participant(p.domain_, nullptr, nullptr);
   if (h < 0)
     return io_error("DDS: cannot create a participant in domain " +
-                    (options.domain == kDefaultDomain ? std::string("(default)")
-                                                      : std::to_string(options.domain)) +
+                    (p.domain_ == kDefaultDomain ? std::string("(default)")
+                                                 : std::to_string(p.domain_)) +
                     ": " + retcode_name(h) + " (check CYCLONEDDS_URI and the network interface)");
   p.participant_ = Entity(h);
   return p;

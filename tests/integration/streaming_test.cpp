@@ -137,7 +137,9 @@ TEST_F(Streaming, ALateJoinerVerifiesItsFirstFrameWithinOneKeyframeInterval) {
   stop_server(s);
   const Json j = json("late");
   ASSERT_FALSE(j["first_seq"].is_null()) << j.dump();
-  EXPECT_LE(j["first_seq"].get<std::uint64_t>(), seq_at_join + 300) << j.dump();
+  // Well inside the 300-frame cadence: the kept keyframe (or one asked for)
+  // comes at once; waiting for the next scheduled one would take up to 5 s.
+  EXPECT_LE(j["first_seq"].get<std::uint64_t>(), seq_at_join + 60) << j.dump();
   EXPECT_EQ(j["checksum_failures"], 0);
   std::printf("late joiner: first verified frame %s ms after start (seq %llu, stream at %llu)\n",
               j["first_frame_ms"].dump().c_str(),

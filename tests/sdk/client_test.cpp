@@ -3,6 +3,7 @@
 // follows, verifies and recovers.
 #include <gtest/gtest.h>
 
+#include <mutex>
 #include <random>
 #include <thread>
 
@@ -69,6 +70,16 @@ class Publisher {
     ++seq_;
   }
 
+  // The StreamInfo again with another breathing rate, as a server does after
+  // a breathing change.
+  void republish(double breaths_per_min) {
+    v1::StreamInfo info;
+    ASSERT_TRUE(info.ParseFromString(info_bytes_));
+    info.mutable_breathing()->set_breaths_per_min(breaths_per_min);
+    info_bytes_ = info.SerializeAsString();
+    EXPECT_TRUE(stream_.write(id_, 1, bytes_of(info_bytes_)));
+  }
+
   dds::Writer& stream_writer() { return stream_; }
   dds::Writer& frame_writer() { return frames_; }
   std::uint64_t requests() const { return requests_; }
@@ -109,9 +120,13 @@ ClientOptions options_for(std::uint32_t domain, std::string id = "lung") {
 // a few hundred milliseconds); returns done().
 template <typename Done>
 bool eventually(Done done, std::chrono::seconds limit = 20s) {
+  // done() is not called again once it held: it may acquire something.
   const auto deadline = std::chrono::steady_clock::now() + limit;
-  while (!done() && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(10ms);
-  return done();
+  for (;;) {
+    if (done()) return true;
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(10ms);
+  }
 }
 
 void run_frames(Publisher& p, int count, int drop_at = -1) {
@@ -128,10 +143,14 @@ class ClientOverDds : public ::testing::Test {
 
 TEST_F(ClientOverDds, FollowsAStreamAndVerifiesEveryFrame) {
   Publisher p(211, "lung");
+  std::mutex seqs_mutex;  // before the client: its worker writes here
+  std::vector<std::uint64_t> seqs;
   auto client = Client::create(options_for(211)).value();
   ASSERT_TRUE(eventually([&] { return client->stream() != nullptr; }));
-  std::vector<std::uint64_t> seqs;
-  client->on_frame([&](const std::shared_ptr<const Frame>& f) { seqs.push_back(f->seq); });
+  client->on_frame([&](const std::shared_ptr<const Frame>& f) {
+    const std::lock_guard lock(seqs_mutex);
+    seqs.push_back(f->seq);
+  });
   run_frames(p, 60);
   ASSERT_TRUE(eventually([&] { return client->stats().frames_verified >= 55; }));
   const Stats s = client->stats();
@@ -142,7 +161,40 @@ TEST_F(ClientOverDds, FollowsAStreamAndVerifiesEveryFrame) {
   ASSERT_NE(latest, nullptr);
   EXPECT_EQ(latest->positions_mm.size(), 3u * Publisher::kVertices);
   EXPECT_GT(latest->volume_ml, 2400.0);
+  client->on_frame(nullptr);  // returns once no callback runs
+  const std::lock_guard lock(seqs_mutex);
   for (std::size_t i = 1; i < seqs.size(); ++i) EXPECT_LT(seqs[i - 1], seqs[i]);
+}
+
+TEST_F(ClientOverDds, ARepublishedStreamInfoUpdatesTheDescriptionNotTheChain) {
+  Publisher p(218, "lung", 500);
+  auto client = Client::create(options_for(218)).value();
+  ASSERT_TRUE(eventually([&] { return client->stream() != nullptr; }));
+  run_frames(p, 5);
+  p.republish(20.0);  // a breathing change: same stream, same start time
+  run_frames(p, 5);
+  ASSERT_TRUE(eventually([&] { return client->stream()->info.breathing().breaths_per_min() == 20.0; }));
+  ASSERT_TRUE(eventually([&] { return client->stats().frames_verified >= 10; }));
+  EXPECT_EQ(client->stats().stream_changes, 1u);
+  EXPECT_EQ(client->stats().gaps, 0u);
+}
+
+TEST_F(ClientOverDds, AClientWithItsOwnConfigLeavesTheDomainToTheOthers) {
+  Publisher p(219, "lung");
+  auto plain = Client::create(options_for(219)).value();
+  {
+    ClientOptions o = options_for(219);
+    o.dds_config = loopback_config();
+    auto configured = Client::create(o).value();
+    ClientOptions again = o;  // a second config for the same domain is ignored
+    auto second = Client::create(again).value();
+    run_frames(p, 5);
+    ASSERT_TRUE(eventually([&] { return configured->stats().frames_verified >= 5; }));
+  }
+  const std::uint64_t before = plain->stats().frames_verified;
+  run_frames(p, 10);
+  ASSERT_TRUE(eventually([&] { return plain->stats().frames_verified >= before + 10; }));
+  EXPECT_EQ(plain->stats().internal_errors, 0u);
 }
 
 TEST_F(ClientOverDds, ALateJoinerGetsTheStreamInfoAndTheNewestKeyframeAtOnce) {
@@ -263,6 +315,13 @@ TEST_F(ClientOverDds, TheCApiHandsOutFramesThatOutliveNewerOnes) {
   lungstream_frame_info newer_info{};
   EXPECT_EQ(lungstream_client_acquire_latest(client, info.seq, &newer, &newer_info), LUNGSTREAM_OK);
   EXPECT_GT(newer_info.seq, info.seq);
+  lungstream_frame* same = nullptr;
+  lungstream_frame_info same_info{};
+  // Asking with the seq one holds: nothing new until another frame arrives.
+  if (lungstream_client_acquire_latest(client, newer_info.seq, &same, &same_info) == LUNGSTREAM_OK) {
+    EXPECT_NE(same_info.seq, newer_info.seq);
+    lungstream_frame_release(same);
+  }
   lungstream_frame_release(newer);
   lungstream_frame_release(frame);
   lungstream_stats stats{};

@@ -48,7 +48,7 @@ Process::Process(Process&& other) noexcept
 
 Process& Process::operator=(Process&& other) noexcept {
   if (this != &other) {
-    this->~Process();
+    kill_and_reap();
     pid_ = other.pid_;
     log_path_ = std::move(other.log_path_);
     status_ = other.status_;
@@ -57,12 +57,15 @@ Process& Process::operator=(Process&& other) noexcept {
   return *this;
 }
 
-Process::~Process() {
+Process::~Process() { kill_and_reap(); }
+
+void Process::kill_and_reap() {
   if (pid_ > 0 && !status_) {
-    ::kill(pid_, SIGCONT);  // a stopped child cannot die of SIGKILL until woken on some kernels
+    ::kill(pid_, SIGCONT);  // a stopped child is woken so it can be reaped promptly
     ::kill(pid_, SIGKILL);
     int status = 0;
     ::waitpid(pid_, &status, 0);
+    status_ = exit_code(status);
   }
 }
 
@@ -71,7 +74,7 @@ void Process::signal(int signal_number) const {
 }
 
 std::optional<int> Process::wait(std::chrono::milliseconds timeout) {
-  if (status_) return status_;
+  if (status_ || pid_ <= 0) return status_;  // waitpid(-1) would reap another child
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   for (;;) {
     int status = 0;
@@ -85,7 +88,7 @@ std::optional<int> Process::wait(std::chrono::milliseconds timeout) {
   }
 }
 
-bool Process::running() { return !wait(std::chrono::milliseconds(0)).has_value(); }
+bool Process::running() { return pid_ > 0 && !wait(std::chrono::milliseconds(0)).has_value(); }
 
 std::string read_file(const std::string& path) {
   std::ifstream in(path);

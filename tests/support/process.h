@@ -30,11 +30,12 @@ class Process {
   // The exit code, or 128 + the signal that ended it; nullopt when it is
   // still running at the deadline (it is left running).
   std::optional<int> wait(std::chrono::milliseconds timeout);
-  bool running();
+  bool running();  // false for a moved-from Process
   const std::string& log_path() const { return log_path_; }
 
  private:
   Process(pid_t pid, std::string log_path) : pid_(pid), log_path_(std::move(log_path)) {}
+  void kill_and_reap();
   pid_t pid_ = -1;
   std::string log_path_;
   std::optional<int> status_;

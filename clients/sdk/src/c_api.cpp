@@ -2,6 +2,7 @@
 // become codes and one-line messages, and no exception crosses into C.
 #include <cstdio>
 #include <exception>
+#include <mutex>
 
 #include "lungstream/sdk/client.h"
 #include "lungstream/sdk/lungstream_sdk.h"
@@ -13,6 +14,7 @@ using lungstream::sdk::StreamDescription;
 struct lungstream_client {
   std::unique_ptr<Client> client;
   // Keeps the topology handed out by lungstream_client_topology alive.
+  std::mutex topology_mutex;
   std::shared_ptr<const StreamDescription> topology_holder;
 };
 
@@ -61,7 +63,9 @@ int lungstream_client_create(const lungstream_client_options* options, lungstrea
       return fail(error, error_size, io ? LUNGSTREAM_EIO : LUNGSTREAM_EINVAL,
                   client.error().message);
     }
-    *out = new lungstream_client{std::move(client).value(), nullptr};
+    auto handle = std::make_unique<lungstream_client>();
+    handle->client = std::move(client).value();
+    *out = handle.release();
     return LUNGSTREAM_OK;
   } catch (const std::exception& e) {
     return fail(error, error_size, LUNGSTREAM_EIO, e.what());
@@ -75,7 +79,9 @@ int lungstream_client_acquire_latest(lungstream_client* client, uint64_t newer_t
   if (client == nullptr || frame == nullptr || info == nullptr) return LUNGSTREAM_EINVAL;
   *frame = nullptr;
   std::shared_ptr<const Frame> latest = client->client->latest();
-  if (!latest || (newer_than != 0 && latest->seq <= newer_than)) return LUNGSTREAM_ENODATA;
+  // "Not the frame the application holds": a restarted server counts from 1
+  // again, so a smaller seq is a newer frame too.
+  if (!latest || (newer_than != 0 && latest->seq == newer_than)) return LUNGSTREAM_ENODATA;
   fill(*latest, info);
   *frame = new lungstream_frame{std::move(latest)};
   return LUNGSTREAM_OK;
@@ -89,6 +95,7 @@ int lungstream_client_topology(lungstream_client* client, const uint32_t** indic
     return LUNGSTREAM_EINVAL;
   std::shared_ptr<const StreamDescription> stream = client->client->stream();
   if (!stream) return LUNGSTREAM_ENODATA;
+  const std::lock_guard lock(client->topology_mutex);
   client->topology_holder = stream;
   *indices = stream->indices.data();
   *index_count = stream->indices.size();
@@ -101,7 +108,7 @@ int lungstream_client_stats(lungstream_client* client, lungstream_stats* stats) 
   const lungstream::sdk::Stats s = client->client->stats();
   *stats = {s.frames_received, s.frames_decoded,    s.frames_verified,
             s.checksum_failures, s.gaps,           s.keyframe_requests,
-            s.rejected_messages, s.stream_changes, s.bytes_received};
+            s.rejected_messages, s.stream_changes, s.bytes_received, s.internal_errors};
   return LUNGSTREAM_OK;
 }
 

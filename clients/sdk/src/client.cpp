@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <mutex>
 #include <thread>
@@ -78,6 +79,7 @@ struct Client::Impl {
   void take_stream_infos();
   void take_frames(dds::Reader& reader);
   void adopt(v1::StreamInfo info);
+  void update(v1::StreamInfo info);
   void deliver(const v1::Frame& frame, std::span<const std::int32_t> q);
   void maybe_request_keyframe(Clock::time_point now);
   void maybe_publish_status(Clock::time_point now);
@@ -94,7 +96,7 @@ struct Client::Impl {
 
   // Worker-only counters, copied into `stats` under the lock.
   Stats counting;
-  std::uint64_t request_seq = 0;
+  std::uint64_t request_seq = 0, status_seq = 0;  // +1 per message, per topic
   std::optional<Clock::time_point> need_since, last_request;
   Clock::time_point last_status{}, last_reject_log{};
   std::uint64_t unlogged_rejects = 0;
@@ -104,7 +106,9 @@ struct Client::Impl {
   std::shared_ptr<const StreamDescription> stream_shared;
   Stats stats;
 
-  std::mutex callback_mutex;
+  // Held while the callback runs, so on_frame() returns only once the old
+  // callback is done; recursive so the callback may call on_frame() itself.
+  std::recursive_mutex callback_mutex;
   FrameCallback callback;
 
   std::atomic<bool> stop{false};
@@ -113,15 +117,23 @@ struct Client::Impl {
 
 void Client::Impl::run() {
   while (!stop.load(std::memory_order_relaxed)) {
-    dds.waitset.wait(std::chrono::milliseconds(20));
-    take_stream_infos();
-    take_frames(dds.keyframe);
-    take_frames(dds.frame);
-    const auto now = Clock::now();
-    chain.drain(now, [this](const v1::Frame& f, std::span<const std::int32_t> q) { deliver(f, q); });
-    maybe_request_keyframe(now);
-    maybe_publish_status(now);
-    publish_stats();
+    // Nothing may escape this thread: it would end the host application.
+    try {
+      dds.waitset.wait(std::chrono::milliseconds(20));
+      take_stream_infos();
+      take_frames(dds.keyframe);
+      take_frames(dds.frame);
+      const auto now = Clock::now();
+      chain.drain(now,
+                  [this](const v1::Frame& f, std::span<const std::int32_t> q) { deliver(f, q); });
+      maybe_request_keyframe(now);
+      maybe_publish_status(now);
+      publish_stats();
+    } catch (const std::exception& e) {
+      ++counting.internal_errors;
+      spdlog::error("client worker: {} (continuing)", e.what());
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
   }
 }
 
@@ -144,7 +156,7 @@ void Client::Impl::take_stream_infos() {
     Result<v1::StreamInfo> info = proto::parse_stream_info(e.payload, e.stream_id);
     if (!info) return reject(info.error().message);
     if (description && info->stream_start_time_ns() == description->stream_start_time_ns)
-      return;  // the same stream again
+      return update(std::move(info).value());  // the same stream, republished
     adopt(std::move(info).value());
   });
 }
@@ -185,6 +197,27 @@ void Client::Impl::adopt(v1::StreamInfo info) {
   stream_shared = d;
 }
 
+// A republished StreamInfo of the stream being followed (a breathing
+// change): the description gains the new message; topology, grid and basis
+// must not change, or it is refused.
+void Client::Impl::update(v1::StreamInfo info) {
+  if (info.vertex_count() != description->vertex_count ||
+      info.grid().step_mm() != description->grid.step_mm ||
+      info.codec().basis().empty() != (decoder->basis() == nullptr))
+    return reject("StreamInfo republished for stream '" + followed_id +
+                  "' with another mesh, grid or basis and the same start time");
+  auto d = std::make_shared<StreamDescription>(*description);
+  info.clear_topology();
+  info.mutable_codec()->clear_basis();
+  d->info = std::move(info);
+  d->frame_rate_hz = d->info.frame_rate_hz();
+  description = d;
+  spdlog::info("stream '{}' republished its description (breathing {:g} breaths/min)",
+               followed_id, d->info.breathing().breaths_per_min());
+  const std::lock_guard lock(mutex);
+  stream_shared = d;
+}
+
 void Client::Impl::take_frames(dds::Reader& reader) {
   const auto now = Clock::now();
   reader.take([&](const dds::EnvelopeView& e) {
@@ -221,12 +254,8 @@ void Client::Impl::deliver(const v1::Frame& f, std::span<const std::int32_t> q) 
     const std::lock_guard lock(mutex);
     latest_frame = shared;
   }
-  FrameCallback cb;
-  {
-    const std::lock_guard lock(callback_mutex);
-    cb = callback;
-  }
-  if (cb) cb(shared);
+  const std::lock_guard lock(callback_mutex);
+  if (callback) callback(shared);
 }
 
 void Client::Impl::maybe_request_keyframe(Clock::time_point now) {
@@ -273,7 +302,7 @@ void Client::Impl::maybe_publish_status(Clock::time_point now) {
   status.set_gaps(c.gaps);
   status.set_keyframe_requests(counting.keyframe_requests);
   const std::string bytes = status.SerializeAsString();
-  if (Status s = dds.status.write(followed_id, ++request_seq, bytes_of(bytes)); !s)
+  if (Status s = dds.status.write(followed_id, ++status_seq, bytes_of(bytes)); !s)
     spdlog::debug("status: {}", s.error().message);
 }
 
@@ -294,7 +323,11 @@ Client::Client(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
 Client::~Client() {
   impl_->stop = true;
-  impl_->dds.waitset.wake();
+  try {
+    impl_->dds.waitset.wake();
+  } catch (const std::exception& e) {
+    spdlog::warn("client: {}; stopping within 20 ms instead", e.what());
+  }
   if (impl_->worker.joinable()) impl_->worker.join();
 }
 
@@ -344,7 +377,9 @@ Result<std::vector<StreamSummary>> discover_streams(std::uint32_t domain,
   std::vector<StreamSummary> found;
   const auto deadline = Clock::now() + wait;
   while (Clock::now() < deadline) {
-    waitset->wait(std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()));
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
+    waitset->wait(std::max(left, std::chrono::milliseconds(0)));
     reader->take([&](const dds::EnvelopeView& e) {
       Result<v1::StreamInfo> info = proto::parse_stream_info(e.payload, e.stream_id);
       if (!info || e.protocol_version != proto::kProtocolVersion) return;

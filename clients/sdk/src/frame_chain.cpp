@@ -13,6 +13,10 @@ bool independent(const v1::Frame& frame) {
 }  // namespace
 
 void FrameChain::reset(codec::StreamDecoder* decoder) {
+  // The frames of a stream that is replaced (a restarted server) would be
+  // mistaken for the new stream's frames of the same seq; a first stream
+  // keeps what came before its StreamInfo.
+  if (decoder_ != nullptr) pending_.clear();
   decoder_ = decoder;
   has_reference_ = false;
   ever_reconstructed_ = false;

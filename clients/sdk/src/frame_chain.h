@@ -36,8 +36,9 @@ class FrameChain {
   explicit FrameChain(std::chrono::milliseconds reorder_wait) : reorder_wait_(reorder_wait) {}
 
   // A new stream (or a restarted server): decoding starts again from a frame
-  // that needs no reference. Frames already waiting are kept (a late joiner's
-  // keyframe may come before the StreamInfo). decoder may be null.
+  // that needs no reference. Frames already waiting are kept for the first
+  // stream (a late joiner's keyframe may come before the StreamInfo) and
+  // dropped when a stream replaces another. decoder may be null.
   void reset(codec::StreamDecoder* decoder);
 
   // Takes a frame of this stream (already parsed and matched by stream id).

@@ -62,8 +62,10 @@ inline constexpr std::uint32_t kDefaultDomain = DDS_DOMAIN_DEFAULT;
 struct ParticipantOptions {
   std::uint32_t domain = kDefaultDomain;
   // Cyclone configuration (XML text, or file://PATH, or a comma list of them)
-  // for this domain; empty means CYCLONEDDS_URI or Cyclone's defaults. A
-  // process can configure a domain once, before its first participant in it.
+  // for this domain (0 when domain is the default); empty means
+  // CYCLONEDDS_URI or Cyclone's defaults. A process configures a domain
+  // once: the first participant with a config creates it for the rest of the
+  // process, and later configs for the same domain are ignored.
   std::string config;
 };
 
@@ -77,7 +79,6 @@ class Participant {
 
  private:
   Participant() = default;
-  Entity domain_entity_;  // only when an explicit config created the domain
   Entity participant_;
   std::uint32_t domain_ = kDefaultDomain;
 };

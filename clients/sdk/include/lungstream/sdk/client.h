@@ -91,6 +91,7 @@ struct Stats {
   std::uint64_t rejected_messages = 0;  // samples that failed any check (incl. decode errors)
   std::uint64_t stream_changes = 0;     // StreamInfos adopted (1 + server restarts)
   std::uint64_t bytes_received = 0;     // Frame payload bytes of this stream
+  std::uint64_t internal_errors = 0;    // failures inside the worker (logged; it goes on)
 };
 
 // A stream seen on the domain.
@@ -117,7 +118,10 @@ class Client {
   std::shared_ptr<const StreamDescription> stream() const;
   Stats stats() const;
   // Called on the worker thread for every verified frame, in seq order.
-  // Set it before frames flow or any time later; null removes it.
+  // Set it before frames flow or any time later; null removes it. Returns
+  // once a callback in progress has finished, so what the old callback uses
+  // may be freed afterwards. An exception from the callback is logged and
+  // counted in Stats::internal_errors.
   void on_frame(FrameCallback callback);
 
  private:

@@ -49,7 +49,7 @@ typedef struct lungstream_frame_info {
 
 typedef struct lungstream_stats {
   uint64_t frames_received, frames_decoded, frames_verified, checksum_failures, gaps,
-      keyframe_requests, rejected_messages, stream_changes, bytes_received;
+      keyframe_requests, rejected_messages, stream_changes, bytes_received, internal_errors;
 } lungstream_stats;
 
 /* Joins the domain and starts following a stream. options may be NULL. */
@@ -58,9 +58,11 @@ int lungstream_client_create(const lungstream_client_options* options, lungstrea
 /* Stops the worker and leaves the domain; frames still acquired stay valid. */
 void lungstream_client_destroy(lungstream_client* client);
 
-/* The newest verified frame, if its seq is above newer_than (pass 0 for any).
- * Returns LUNGSTREAM_ENODATA when there is none; otherwise *frame must be
- * released with lungstream_frame_release. */
+/* The newest verified frame, unless its seq equals newer_than (pass the seq
+ * of the frame you hold, or 0 for any; after a server restart seqs start at
+ * 1 again, so a smaller seq is a new frame too). Returns LUNGSTREAM_ENODATA
+ * when there is none; otherwise *frame must be released with
+ * lungstream_frame_release. */
 int lungstream_client_acquire_latest(lungstream_client* client, uint64_t newer_than,
                                      lungstream_frame** frame, lungstream_frame_info* info);
 void lungstream_frame_release(lungstream_frame* frame);
@@ -73,7 +75,8 @@ int lungstream_client_topology(lungstream_client* client, const uint32_t** indic
 int lungstream_client_stats(lungstream_client* client, lungstream_stats* stats);
 
 /* Called on the SDK's worker thread for each verified frame; info and its
- * positions are valid during the call only. NULL removes it. */
+ * positions are valid during the call only. NULL removes it; once this
+ * returns, the previous callback is not running and will not be called. */
 typedef void (*lungstream_frame_callback)(const lungstream_frame_info* info, void* user);
 int lungstream_client_set_frame_callback(lungstream_client* client,
                                          lungstream_frame_callback callback, void* user);
