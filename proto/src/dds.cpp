@@ -25,17 +25,20 @@ void check(dds_return_t rc, std::string_view what) {
 }
 
 // Topic and endpoint for one spec; the topic QoS matches the endpoints'.
-template <typename Create>
+// dds_create_writer and dds_create_reader share this signature.
+using CreateEndpoint = dds_entity_t (*)(dds_entity_t, dds_entity_t, const dds_qos_t*,
+                                        const dds_listener_t*);
+
 Status make_endpoint(const Participant& participant, const proto::TopicSpec& spec,
-                               std::string_view kind, Create create, Entity& topic, Entity& endpoint,
-                               std::string& name) {
+                     std::string_view kind, CreateEndpoint create, Entity& topic, Entity& endpoint,
+                     std::string& name) {
   name = std::string(spec.name);
   const QosPtr qos(make_qos(spec));
   const dds_entity_t t = dds_create_topic(participant.handle(), &lungstream_v1_Envelope_desc,
                                           name.c_str(), qos.get(), nullptr);
   if (t < 0) return refused("topic " + name, t);
   topic = Entity(t);
-  const dds_entity_t e = create(participant.handle(), t, qos.get());
+  const dds_entity_t e = create(participant.handle(), t, qos.get(), nullptr);
   if (e < 0) return refused(std::string(kind) + " on " + name, e);
   endpoint = Entity(e);
   return Ok{};
@@ -102,12 +105,8 @@ dds_qos_t* make_qos(const proto::TopicSpec& spec, std::chrono::milliseconds max_
 
 Result<Writer> Writer::create(const Participant& participant, const proto::TopicSpec& spec) {
   Writer w;
-  const Status made = make_endpoint(
-      participant, spec, "writer",
-      [](dds_entity_t pp, dds_entity_t topic, const dds_qos_t* qos) {
-        return dds_create_writer(pp, topic, qos, nullptr);
-      },
-      w.topic_, w.writer_, w.name_);
+  const Status made =
+      make_endpoint(participant, spec, "writer", &dds_create_writer, w.topic_, w.writer_, w.name_);
   if (!made) return made.error();
   return w;
 }
@@ -142,12 +141,8 @@ std::uint32_t Writer::matched_readers() const {
 
 Result<Reader> Reader::create(const Participant& participant, const proto::TopicSpec& spec) {
   Reader r;
-  const Status made = make_endpoint(
-      participant, spec, "reader",
-      [](dds_entity_t pp, dds_entity_t topic, const dds_qos_t* qos) {
-        return dds_create_reader(pp, topic, qos, nullptr);
-      },
-      r.topic_, r.reader_, r.name_);
+  const Status made =
+      make_endpoint(participant, spec, "reader", &dds_create_reader, r.topic_, r.reader_, r.name_);
   if (!made) return made.error();
   return r;
 }

@@ -14,6 +14,7 @@
 
 #include "lungstream/sdk/client.h"
 #include "process.h"
+#include "stream_watch.h"
 
 namespace lungstream {
 namespace {
@@ -68,10 +69,7 @@ class Streaming : public ::testing::Test {
     o.domain = domain_;
     o.stream_id = stream_id;
     o.client_id = "test-watcher";
-    auto watcher = sdk::Client::create(o).value();
-    const auto deadline = std::chrono::steady_clock::now() + 120s;
-    while (!watcher->latest() && std::chrono::steady_clock::now() < deadline)
-      std::this_thread::sleep_for(20ms);
+    auto watcher = testing::watch_stream(o, 120s).value();
     EXPECT_NE(watcher->latest(), nullptr) << "no frame of stream " << stream_id;
     return watcher;
   }

@@ -63,7 +63,7 @@ TEST(FrameChain, DecodesAStreamInOrderBitExact) {
   Delivered d;
   const auto now = Clock::now();
   for (const v1::Frame& f : s.frames) {
-    chain.offer(f, now);
+    chain.offer(f);
     chain.drain(now, collect(d, s));
   }
   ASSERT_EQ(d.seqs.size(), 40u);
@@ -80,7 +80,7 @@ TEST(FrameChain, WaitsForAReferenceThatArrivesLate) {
   const auto now = Clock::now();
   // Frame 2 (predicted from 1) overtakes frame 1.
   for (std::size_t k : {0u, 2u, 1u, 3u, 4u}) {
-    chain.offer(s.frames[k], now);
+    chain.offer(s.frames[k]);
     chain.drain(now, collect(d, s));
   }
   EXPECT_EQ(d.seqs, (std::vector<std::uint64_t>{0, 1, 2, 3, 4}));
@@ -97,7 +97,7 @@ TEST(FrameChain, ALostFrameBreaksTheChainUntilTheNextKeyframe) {
   for (std::size_t k = 0; k < 25; ++k) {
     now += 16ms;
     if (k == 4) continue;  // lost
-    chain.offer(s.frames[k], now);
+    chain.offer(s.frames[k]);
     chain.drain(now, collect(d, s));
     if (k >= 5 && k < 10) {
       // After the reorder wait the chain gives up and wants a keyframe.
@@ -118,11 +118,11 @@ TEST(FrameChain, AKeyframeBeforeTheStreamInfoIsKeptForALateJoiner) {
   FrameChain chain(60ms);
   Delivered d;
   const auto now = Clock::now();
-  chain.offer(s.frames[0], now);
+  chain.offer(s.frames[0]);
   chain.drain(now, collect(d, s));
   EXPECT_TRUE(d.seqs.empty());
   chain.reset(s.decoder.get());  // the StreamInfo arrives
-  chain.offer(s.frames[1], now);
+  chain.offer(s.frames[1]);
   chain.drain(now, collect(d, s));
   EXPECT_EQ(d.seqs, (std::vector<std::uint64_t>{0, 1}));
 }
@@ -133,12 +133,12 @@ TEST(FrameChain, ALateJoinerWithoutAKeyframeAsksForOne) {
   chain.reset(s.decoder.get());
   Delivered d;
   const auto now = Clock::now();
-  for (std::size_t k = 3; k < 7; ++k) chain.offer(s.frames[k], now);
+  for (std::size_t k = 3; k < 7; ++k) chain.offer(s.frames[k]);
   chain.drain(now + 1s, collect(d, s));
   EXPECT_TRUE(d.seqs.empty());
   EXPECT_EQ(chain.keyframe_needed(), v1::KeyframeRequest::REASON_LATE_JOIN);
-  chain.offer(s.frames[10], now);
-  chain.offer(s.frames[11], now);
+  chain.offer(s.frames[10]);
+  chain.offer(s.frames[11]);
   chain.drain(now + 1s, collect(d, s));
   EXPECT_EQ(d.seqs, (std::vector<std::uint64_t>{10, 11}));
   EXPECT_EQ(chain.counters().gaps, 0u);  // nothing was reconstructed before
@@ -154,8 +154,8 @@ TEST(FrameChain, CorruptPayloadsAndChecksumsAreCountedNotShown) {
   bad_checksum.set_checksum(bad_checksum.checksum() ^ 1);
   v1::Frame bad_payload = s.frames[0];
   bad_payload.mutable_payload()->resize(bad_payload.payload().size() / 2);
-  chain.offer(bad_payload, now);  // seq 0, first wins: the real keyframe is dropped
-  chain.offer(s.frames[0], now);
+  chain.offer(bad_payload);  // seq 0, first wins: the real keyframe is dropped
+  chain.offer(s.frames[0]);
   chain.drain(now, collect(d, s));
   EXPECT_EQ(chain.counters().decode_errors, 1u);
   EXPECT_EQ(chain.keyframe_needed(), v1::KeyframeRequest::REASON_DECODE_ERROR);
@@ -164,7 +164,7 @@ TEST(FrameChain, CorruptPayloadsAndChecksumsAreCountedNotShown) {
   fresh.reset(s.decoder.get());
   Delivered e;
   for (const v1::Frame& f : {s.frames[0], s.frames[1], bad_checksum})
-    fresh.offer(f, now);
+    fresh.offer(f);
   fresh.drain(now, collect(e, s));
   EXPECT_EQ(e.seqs, (std::vector<std::uint64_t>{0, 1}));
   EXPECT_EQ(fresh.counters().checksum_failures, 1u);
@@ -178,13 +178,13 @@ TEST(FrameChain, StaleAndFarAheadFramesAreRefused) {
   chain.reset(s.decoder.get());
   Delivered d;
   const auto now = Clock::now();
-  for (std::size_t k = 0; k < 3; ++k) chain.offer(s.frames[k], now);
+  for (std::size_t k = 0; k < 3; ++k) chain.offer(s.frames[k]);
   chain.drain(now, collect(d, s));
-  chain.offer(s.frames[1], now);  // a duplicate
+  chain.offer(s.frames[1]);  // a duplicate
   v1::Frame far = s.frames[3];
   far.set_seq(far.seq() + 10 * FrameChain::kMaxAhead);
-  chain.offer(far, now);
-  chain.offer(s.frames[3], now);
+  chain.offer(far);
+  chain.offer(s.frames[3]);
   chain.drain(now, collect(d, s));
   EXPECT_EQ(d.seqs, (std::vector<std::uint64_t>{0, 1, 2, 3}));
   EXPECT_EQ(chain.counters().stale, 1u);
@@ -200,8 +200,8 @@ TEST(FrameChain, AFarAheadFrameFromBeforeTheStartIsDroppedOnceTheChainStarts) {
   v1::Frame far = s.frames[1];  // predicted: it would wait for a reference forever
   far.set_seq(far.seq() + 10 * FrameChain::kMaxAhead);
   far.set_predicted_from(far.seq() - 1);
-  chain.offer(far, now);
-  for (std::size_t k = 0; k < 4; ++k) chain.offer(s.frames[k], now);
+  chain.offer(far);
+  for (std::size_t k = 0; k < 4; ++k) chain.offer(s.frames[k]);
   chain.drain(now, collect(d, s));
   chain.drain(now + 1s, collect(d, s));
   EXPECT_EQ(d.seqs, (std::vector<std::uint64_t>{0, 1, 2, 3}));
@@ -215,11 +215,11 @@ TEST(FrameChain, ARestartedServerStartsANewChain) {
   chain.reset(s.decoder.get());
   Delivered d;
   const auto now = Clock::now();
-  for (std::size_t k = 0; k < 5; ++k) chain.offer(s.frames[k], now);
+  for (std::size_t k = 0; k < 5; ++k) chain.offer(s.frames[k]);
   chain.drain(now, collect(d, s));
   chain.reset(s.decoder.get());  // new StreamInfo: seqs start at 0 again
-  chain.offer(s.frames[0], now);
-  chain.offer(s.frames[1], now);
+  chain.offer(s.frames[0]);
+  chain.offer(s.frames[1]);
   chain.drain(now, collect(d, s));
   EXPECT_EQ(d.seqs, (std::vector<std::uint64_t>{0, 1, 2, 3, 4, 0, 1}));
   EXPECT_EQ(chain.counters().gaps, 0u);
@@ -232,10 +232,10 @@ TEST(FrameChain, PendingFramesAreBounded) {
   const auto now = Clock::now();
   Delivered d;
   // Everything but the keyframe: nothing decodes, at most kMaxPending wait.
-  for (std::size_t k = 1; k < 40; ++k) chain.offer(s.frames[k], now);
+  for (std::size_t k = 1; k < 40; ++k) chain.offer(s.frames[k]);
   chain.drain(now, collect(d, s));
   EXPECT_TRUE(d.seqs.empty());
-  chain.offer(s.frames[0], now);  // too old now to help the frames still held
+  chain.offer(s.frames[0]);  // too old now to help the frames still held
   chain.drain(now, collect(d, s));
   EXPECT_EQ(d.seqs, (std::vector<std::uint64_t>{0}));
 }

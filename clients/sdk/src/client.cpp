@@ -219,7 +219,6 @@ void Client::Impl::update(v1::StreamInfo info) {
 }
 
 void Client::Impl::take_frames(dds::Reader& reader) {
-  const auto now = Clock::now();
   reader.take([&](const dds::EnvelopeView& e) {
     if (followed_id.empty() || e.stream_id != followed_id) return;  // not (yet) ours
     if (e.protocol_version != proto::kProtocolVersion)
@@ -231,7 +230,7 @@ void Client::Impl::take_frames(dds::Reader& reader) {
                     std::to_string(e.seq));
     ++counting.frames_received;
     counting.bytes_received += frame->payload().size();
-    chain.offer(std::move(frame).value(), now);
+    chain.offer(std::move(frame).value());
   });
 }
 

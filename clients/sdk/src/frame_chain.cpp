@@ -29,8 +29,7 @@ void FrameChain::reset(codec::StreamDecoder* decoder) {
   scratch_.assign(values, 0);
 }
 
-void FrameChain::offer(v1::Frame frame, Clock::time_point now) {
-  (void)now;
+void FrameChain::offer(v1::Frame frame) {
   if (ever_reconstructed_ && frame.seq() <= last_seq_) {
     ++counters_.stale;
     return;

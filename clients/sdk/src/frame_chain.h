@@ -42,7 +42,7 @@ class FrameChain {
   void reset(codec::StreamDecoder* decoder);
 
   // Takes a frame of this stream (already parsed and matched by stream id).
-  void offer(v1::Frame frame, Clock::time_point now);
+  void offer(v1::Frame frame);
 
   // Decodes every frame that can be, delivering the verified ones.
   void drain(Clock::time_point now, const Deliver& deliver);

@@ -13,6 +13,7 @@
 #include "commands.h"
 #include "lungstream/sdk/client.h"
 #include "process.h"
+#include "stream_watch.h"
 
 namespace lungstream::bench {
 namespace {
@@ -44,11 +45,8 @@ bool wait_for_stream(const StreamOptions& o, std::chrono::seconds limit) {
   co.domain = o.domain;
   co.stream_id = "bench";
   co.dds_config = o.dds_config;
-  auto watcher = sdk::Client::create(co);
+  auto watcher = testing::watch_stream(co, limit);
   if (!watcher) throw std::runtime_error(watcher.error().message);
-  const auto deadline = std::chrono::steady_clock::now() + limit;
-  while (!(*watcher)->latest() && std::chrono::steady_clock::now() < deadline)
-    std::this_thread::sleep_for(20ms);
   return (*watcher)->latest() != nullptr;
 }
 
