@@ -2,6 +2,8 @@
 // lavapipe in CI (label `vulkan`). Random inputs, never zeros.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -99,18 +101,21 @@ TEST(GpuDeformer, MatchesTheCpuAtOneHundredThousandVerticesWithSeveralFields) {
 }
 
 TEST(GpuDeformer, SplitsIntoDispatchesAndChunksAndStillWritesEveryVertex) {
-  // One past what a single dispatch covers (2 groups of 256), and one past a
-  // chunk: every output must still be written (outputs start poisoned).
+  // One past what a single dispatch covers (2 groups of 256 invocations, each
+  // one vec4 of the xyz stream: 682 2/3 vertices), and one past a chunk: every
+  // output must still be written (outputs start poisoned).
   auto ctx = context();
   ASSERT_TRUE(ctx);
   const SplitLimits dispatch_limit{0, 2};
+  const std::size_t past_one_dispatch = 2 * 256 * 4 / 3 + 1;
   {
-    const Mesh m = random_mesh(513, 1, 1);
+    const Mesh m = random_mesh(past_one_dispatch, 1, 1);
     auto gpu = GpuDeformer::create(ctx, inputs_of(m), {}, dispatch_limit);
     ASSERT_TRUE(gpu.ok());
     EXPECT_EQ((*gpu)->dispatches_per_frame(), 2u);
   }
-  expect_matches_cpu(513, 2, dispatch_limit);
+  expect_matches_cpu(past_one_dispatch, 2, dispatch_limit);
+  expect_matches_cpu(past_one_dispatch - 1, 1, dispatch_limit);  // one dispatch, exactly full
   const std::uint64_t chunk = 4096;
   const SplitLimits chunk_limit{chunk, 0};
   {
@@ -123,12 +128,17 @@ TEST(GpuDeformer, SplitsIntoDispatchesAndChunksAndStillWritesEveryVertex) {
   expect_matches_cpu(3 * chunk + 700, 2, SplitLimits{chunk, 3});
 }
 
-TEST(GpuDeformer, OnePastTheDevicesOwnDispatchLimit) {
+TEST(GpuDeformer, OnePastWhatTheDevicesOwnLimitsLetOneDispatchReach) {
+  // One dispatch reaches at most its groups x 256 invocations (a vec4 each)
+  // and one storage binding; lavapipe's 128 MiB binding is the tighter one.
   auto ctx = context();
   ASSERT_TRUE(ctx);
-  const std::uint64_t per_dispatch = std::uint64_t{ctx->device().max_workgroups_x} * 256;
-  if (per_dispatch > 20'000'000) GTEST_SKIP() << "device dispatch limit too large for CI memory";
-  expect_matches_cpu(per_dispatch + 1, 1, {}, 1);
+  const DeviceInfo& device = ctx->device();
+  const std::uint64_t by_groups = std::uint64_t{device.max_workgroups_x} * 256 * 4 / 3;
+  const std::uint64_t by_binding = device.max_storage_buffer_range / 12;
+  const std::uint64_t reach = std::min(by_groups, by_binding);
+  if (reach > 20'000'000) GTEST_SKIP() << "device limits too large for CI memory";
+  expect_matches_cpu(reach + 1, 1, {}, 1);
 }
 
 TEST(GpuDeformer, TwoFramesInFlightKeepTheirOwnResults) {
@@ -257,6 +267,82 @@ TEST(GpuDeformer, PositionsNearHalfStepsRoundAsTheCodecRoundsThem) {
     std::vector<std::int32_t> quantized;
     cpu_reference(m, zero_scalar, grid, positions, quantized);
     EXPECT_TRUE(std::equal(quantized.begin(), quantized.end(), out->quantized.begin())) << step;
+  }
+}
+
+TEST(GpuDeformer, TheFloatEstimateLeavesNearTiesAndLargeValuesToTheExactPath) {
+  // grid.glsl rounds a float estimate unless a half step lies within its error
+  // bound. Here, for origins floats cannot hold and several steps: floats
+  // nearest to (k + 1/2) steps and their neighbours, at small k, around 2^21
+  // and 2^22 steps (where floats lose the fraction) and near the int32 edge,
+  // each on its own axis. Every integer must equal codec::quantize's.
+  auto ctx = context();
+  ASSERT_TRUE(ctx);
+  const std::array<double, 3> origins[] = {{-200.5, -190.25, -210.1},
+                                           {12345.678, -9876.54321, 0.1}};
+  for (const auto& origin : origins) {
+    for (double step : {0.1, 0.01, 1.0 / 3.0, 1e-3}) {
+      Mesh m;
+      std::vector<double> ks;
+      for (int k = -3000; k < 3000; k += 3) ks.push_back(k);
+      for (double centre : {2097152.0, 4194304.0, 2147483000.0})
+        for (int d = -40; d < 40; ++d) {
+          ks.push_back(centre + d);
+          ks.push_back(-centre + d);
+        }
+      for (double k : ks) {
+        for (float nudge : {-1.0f, 0.0f, 1.0f}) {
+          for (std::size_t axis = 0; axis < 3; ++axis) {
+            const float near_half = static_cast<float>(origin[axis] + (k + 0.5) * step);
+            m.base.push_back(nudge == 0.0f ? near_half
+                                           : std::nextafter(near_half, nudge * 1e30f));
+          }
+        }
+      }
+      // Keep only positions the codec can hold, so the frame is valid.
+      const codec::Grid codec_grid{origin, step};
+      std::vector<std::int32_t> probe(3);
+      Mesh valid;
+      for (std::size_t v = 0; v < m.base.size() / 3; ++v) {
+        const std::span<const float> xyz(m.base.data() + 3 * v, 3);
+        if (codec::quantize(codec_grid, xyz, probe).ok())
+          valid.base.insert(valid.base.end(), xyz.begin(), xyz.end());
+      }
+      ASSERT_GT(valid.base.size(), 3u * ks.size()) << step;
+      valid.fields.push_back(std::vector<float>(valid.base.size(), 0.25f));
+      const QuantizationGrid grid{origin, step};
+      auto gpu = GpuDeformer::create(ctx, inputs_of(valid), grid);
+      ASSERT_TRUE(gpu.ok()) << gpu.error().message;
+      const float zero_scalar[] = {0.0f};  // the positions themselves
+      auto out = (*gpu)->wait(*(*gpu)->submit(zero_scalar));
+      ASSERT_TRUE(out.ok()) << out.error().message;
+      std::vector<float> positions;
+      std::vector<std::int32_t> quantized;
+      cpu_reference(valid, zero_scalar, grid, positions, quantized);
+      std::size_t differ = 0;
+      for (std::size_t i = 0; i < quantized.size(); ++i) differ += quantized[i] != out->quantized[i];
+      EXPECT_EQ(differ, 0u) << "origin " << origin[0] << ", step " << step;
+    }
+  }
+}
+
+TEST(GpuDeformer, ThePaddingPastTheLastVertexNeverRaisesTheOverflowFlag) {
+  // Buffers end in a whole vec4; its padding floats are 0, which this grid
+  // (origin 1e4 mm, 1e-6 mm steps) cannot hold. Only real vertices may fail.
+  auto ctx = context();
+  ASSERT_TRUE(ctx);
+  const QuantizationGrid grid{{1e4, 1e4, 1e4}, 1e-6};
+  for (std::size_t vertices : {5u, 6u, 7u, 8u}) {  // 1, 2, 3 and 0 padding floats
+    Mesh m;
+    m.base.assign(3 * vertices, 10000.0f);
+    m.fields.push_back(std::vector<float>(3 * vertices, 1.0f / 128));
+    auto gpu = GpuDeformer::create(ctx, inputs_of(m), grid);
+    ASSERT_TRUE(gpu.ok()) << gpu.error().message;
+    const float half[] = {0.5f};
+    auto out = (*gpu)->wait(*(*gpu)->submit(half));
+    ASSERT_TRUE(out.ok()) << vertices << " vertices: " << out.error().message;
+    ASSERT_EQ(out->quantized.size(), 3 * vertices);
+    for (std::int32_t q : out->quantized) EXPECT_EQ(q, 3906);  // 1/256 mm in micrometre steps
   }
 }
 

@@ -3,6 +3,7 @@
 // fit the device's limits.
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 #include <string>
 
@@ -20,17 +21,26 @@ constexpr std::uint32_t kGroupSize = 256;       // local_size_x of every shader
 constexpr std::uint32_t kPoison = 0x7fffffffu;  // a NaN float, INT_MAX int: no frame writes it
 constexpr std::uint64_t kFrameTimeoutNs = 120'000'000'000ull;
 constexpr VkDeviceSize kVertexBytes = 3 * sizeof(float);
+constexpr VkDeviceSize kItemBytes = 16;  // deform.comp takes one vec4 of the xyz stream
 
+// Bytes of an xyz float (or int) stream of `vertices`, padded to whole vec4s.
+VkDeviceSize stream_bytes(std::uint64_t vertices) {
+  return (vertices * kVertexBytes + kItemBytes - 1) / kItemBytes * kItemBytes;
+}
+// The vec4s that cover `vertices`' floats.
+std::uint64_t items_of(std::uint64_t vertices) { return stream_bytes(vertices) / kItemBytes; }
+
+// deform.comp's push constants (std430: the doubles start at byte 32). Every
+// push starts with the items (vec4s or vertices) of the chunk and the first
+// item of the dispatch, which dispatch_chunk fills in.
 struct DeformPush {
-  std::uint32_t vertex_count, first_vertex, field_count, pad;
+  std::uint32_t count, first, float_count, field_count;
   float scalars[4];
-};
-struct QuantizePush {
   double origin_x, origin_y, origin_z, step, inverse_step;
-  std::uint32_t vertex_count, first_vertex;
 };
+static_assert(offsetof(DeformPush, origin_x) == 32 && sizeof(DeformPush) == 72);
 struct NormalsPush {
-  std::uint32_t vertex_count, first_vertex;
+  std::uint32_t count, first;  // vertices
 };
 
 struct Chunk {
@@ -54,7 +64,7 @@ struct GpuDeformer::Impl {
   std::uint32_t groups_per_dispatch = 0;
   std::vector<Chunk> chunks;
 
-  ComputePipeline deform, quantize, normals;
+  ComputePipeline deform, normals;
   Buffer base;
   std::vector<Buffer> field_buffers;
   Buffer indices, triangle_offsets, vertex_triangles;  // normals only
@@ -63,11 +73,11 @@ struct GpuDeformer::Impl {
 
   struct Slot {
     Buffer positions, quantized;                                    // written by the shaders
-    Buffer flags;                                                   // quantize.comp's overflow flag
+    Buffer flags;                                                   // the grid overflow flag
     Buffer positions_readback, quantized_readback, flags_readback;  // staged only
     DeviceObject<VkFence> fence;
     VkCommandBuffer command = VK_NULL_HANDLE;
-    std::vector<VkDescriptorSet> deform_sets, quantize_sets;
+    std::vector<VkDescriptorSet> deform_sets;  // one per chunk
     VkDescriptorSet normals_set = VK_NULL_HANDLE;
     std::uint64_t ticket = 0;  // the frame it holds, 0 for none
     bool in_flight = false;
@@ -88,6 +98,7 @@ struct GpuDeformer::Impl {
 
   void setup(const Inputs& inputs, SplitLimits limits);
   void plan_chunks(SplitLimits limits);
+  // Copies `bytes` of `data` to the start of `target` and zeroes the rest (padding).
   void upload(const Buffer& target, const void* data, VkDeviceSize bytes, const std::string& what);
   void make_slot(Slot& slot, int index);
   void write_descriptors(Slot& slot);
@@ -108,8 +119,10 @@ void GpuDeformer::Impl::plan_chunks(SplitLimits limits) {
   std::uint64_t chunk_vertices = device.max_storage_buffer_range / kVertexBytes;
   if (limits.max_chunk_vertices > 0)
     chunk_vertices = std::min<std::uint64_t>(chunk_vertices, limits.max_chunk_vertices);
-  // Chunk offsets in bytes must respect the binding alignment.
-  chunk_vertices = std::max(alignment, chunk_vertices / alignment * alignment);
+  // Chunk offsets in bytes must respect the binding alignment, and start at a
+  // whole vec4 (a multiple of 4 vertices); both are powers of two.
+  const std::uint64_t multiple = std::max<std::uint64_t>(alignment, 4);
+  chunk_vertices = std::max(multiple, chunk_vertices / multiple * multiple);
   groups_per_dispatch = device.max_workgroups_x;
   if (limits.max_groups_per_dispatch > 0)
     groups_per_dispatch = std::min(groups_per_dispatch, limits.max_groups_per_dispatch);
@@ -151,28 +164,32 @@ void GpuDeformer::Impl::submit_and_wait(VkCommandBuffer command, VkFence fence) 
 
 void GpuDeformer::Impl::upload(const Buffer& target, const void* data, VkDeviceSize bytes,
                                const std::string& what) {
+  auto fill = [&](void* mapped) {
+    std::memcpy(mapped, data, bytes);
+    std::memset(static_cast<char*>(mapped) + bytes, 0, target.bytes - bytes);
+  };
   if (target.mapped != nullptr) {
-    std::memcpy(target.mapped, data, bytes);
+    fill(target.mapped);
     flush(vk, target);
     return;
   }
-  const Buffer staging = make_buffer(vk, bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, Placement::upload,
-                                     "staging for " + what);
-  std::memcpy(staging.mapped, data, bytes);
+  const Buffer staging = make_buffer(vk, target.bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
+                                     Placement::upload, "staging for " + what);
+  fill(staging.mapped);
   const VkCommandBuffer command = make_command_buffer();
   const DeviceObject<VkFence> fence(vk.device.get(), make_fence(), vk.api->vkDestroyFence);
   VkCommandBufferBeginInfo begin{};
   begin.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO;
   begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
   check(vk.api->vkBeginCommandBuffer(command, &begin), "vkBeginCommandBuffer");
-  const VkBufferCopy region{0, 0, bytes};
+  const VkBufferCopy region{0, 0, target.bytes};
   vk.api->vkCmdCopyBuffer(command, staging.get(), target.get(), 1, &region);
   check(vk.api->vkEndCommandBuffer(command), "vkEndCommandBuffer");
   submit_and_wait(command, fence.get());
 }
 
 void GpuDeformer::Impl::make_slot(Slot& slot, int index) {
-  const VkDeviceSize bytes = vertices * kVertexBytes;
+  const VkDeviceSize bytes = stream_bytes(vertices);
   const std::string name = "frame slot " + std::to_string(index);
   const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT |
                                      VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
@@ -201,7 +218,6 @@ void GpuDeformer::Impl::write_descriptors(Slot& slot) {
   const VulkanApi& api = *vk.api;
   std::vector<VkDescriptorSetLayout> layouts;
   for (std::size_t c = 0; c < chunks.size(); ++c) layouts.push_back(deform.set_layout.get());
-  for (std::size_t c = 0; c < chunks.size(); ++c) layouts.push_back(quantize.set_layout.get());
   if (normals_fit) layouts.push_back(normals.set_layout.get());
   std::vector<VkDescriptorSet> sets(layouts.size());
   VkDescriptorSetAllocateInfo info{};
@@ -212,12 +228,10 @@ void GpuDeformer::Impl::write_descriptors(Slot& slot) {
   check(api.vkAllocateDescriptorSets(vk.device.get(), &info, sets.data()),
         "vkAllocateDescriptorSets");
   slot.deform_sets.assign(sets.begin(), sets.begin() + long(chunks.size()));
-  slot.quantize_sets.assign(sets.begin() + long(chunks.size()),
-                            sets.begin() + long(2 * chunks.size()));
   if (normals_fit) slot.normals_set = sets.back();
 
   std::vector<VkDescriptorBufferInfo> buffers;
-  buffers.reserve(chunks.size() * 9 + 5);  // no reallocation: the writes point into it
+  buffers.reserve(chunks.size() * 8 + 5);  // no reallocation: the writes point into it
   std::vector<VkWriteDescriptorSet> writes;
   auto bind = [&](VkDescriptorSet set, std::uint32_t binding, const Buffer& buffer,
                   VkDeviceSize offset, VkDeviceSize range) {
@@ -232,15 +246,15 @@ void GpuDeformer::Impl::write_descriptors(Slot& slot) {
     writes.push_back(write);
   };
   for (std::size_t c = 0; c < chunks.size(); ++c) {
+    // The last chunk's range ends in the padding of its final vec4.
     const VkDeviceSize offset = chunks[c].first * kVertexBytes,
-                       range = chunks[c].count * kVertexBytes;
+                       range = items_of(chunks[c].count) * kItemBytes;
     bind(slot.deform_sets[c], 0, base, offset, range);
     for (std::uint32_t k = 0; k < kMaxFields; ++k)  // unused fields alias the first
       bind(slot.deform_sets[c], 1 + k, field_buffers[k < fields ? k : 0], offset, range);
     bind(slot.deform_sets[c], 5, slot.positions, offset, range);
-    bind(slot.quantize_sets[c], 0, slot.positions, offset, range);
-    bind(slot.quantize_sets[c], 1, slot.quantized, offset, range);
-    bind(slot.quantize_sets[c], 2, slot.flags, 0, VK_WHOLE_SIZE);
+    bind(slot.deform_sets[c], 6, slot.quantized, offset, range);
+    bind(slot.deform_sets[c], 7, slot.flags, 0, VK_WHOLE_SIZE);
   }
   if (normals_fit) {
     bind(slot.normals_set, 0, slot.positions, 0, VK_WHOLE_SIZE);
@@ -262,8 +276,8 @@ void GpuDeformer::Impl::dispatch_chunk(VkCommandBuffer command, const ComputePip
                               &set, 0, nullptr);
   const std::uint64_t per_dispatch = std::uint64_t{groups_per_dispatch} * kGroupSize;
   for (std::uint64_t first = 0; first < count; first += per_dispatch) {
-    push.vertex_count = static_cast<std::uint32_t>(count);
-    push.first_vertex = static_cast<std::uint32_t>(first);
+    push.count = static_cast<std::uint32_t>(count);
+    push.first = static_cast<std::uint32_t>(first);
     api.vkCmdPushConstants(command, pipeline.layout.get(), VK_SHADER_STAGE_COMPUTE_BIT, 0,
                            sizeof(Push), &push);
     const std::uint64_t left = std::min(per_dispatch, count - first);
@@ -299,16 +313,14 @@ void GpuDeformer::Impl::record_frame(Slot& slot, std::span<const float> scalars)
   barrier(api, command, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
           VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
           VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
-  DeformPush deform_push{0, 0, static_cast<std::uint32_t>(fields), 0, {0, 0, 0, 0}};
-  std::copy(scalars.begin(), scalars.end(), deform_push.scalars);
-  for (std::size_t c = 0; c < chunks.size(); ++c)
-    dispatch_chunk(command, deform, slot.deform_sets[c], deform_push, chunks[c].count);
-  barrier(api, command, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
-          VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
-  const QuantizePush quantize_push{
-      grid.origin[0], grid.origin[1], grid.origin[2], grid.step_mm, 1.0 / grid.step_mm, 0, 0};
-  for (std::size_t c = 0; c < chunks.size(); ++c)
-    dispatch_chunk(command, quantize, slot.quantize_sets[c], quantize_push, chunks[c].count);
+  DeformPush push{0, 0, 0, static_cast<std::uint32_t>(fields), {0, 0, 0, 0},
+                  grid.origin[0], grid.origin[1], grid.origin[2], grid.step_mm,
+                  1.0 / grid.step_mm};
+  std::copy(scalars.begin(), scalars.end(), push.scalars);
+  for (std::size_t c = 0; c < chunks.size(); ++c) {
+    push.float_count = static_cast<std::uint32_t>(3 * chunks[c].count);
+    dispatch_chunk(command, deform, slot.deform_sets[c], push, items_of(chunks[c].count));
+  }
   if (staged) {
     barrier(api, command, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
             VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
@@ -342,9 +354,8 @@ void GpuDeformer::Impl::setup(const Inputs& inputs, SplitLimits limits) {
   staged = vk.info.kind == DeviceKind::discrete;
   plan_chunks(limits);
   const std::uint64_t range = vk.info.max_storage_buffer_range;
-  normals_fit = triangles > 0 && vertices * kVertexBytes <= range && triangles * 12 <= range;
-  deform = make_compute_pipeline(vk, shaders::deform_spirv(), 6, sizeof(DeformPush));
-  quantize = make_compute_pipeline(vk, shaders::quantize_spirv(), 3, sizeof(QuantizePush));
+  normals_fit = triangles > 0 && stream_bytes(vertices) <= range && triangles * 12 <= range;
+  deform = make_compute_pipeline(vk, shaders::deform_spirv(), 8, sizeof(DeformPush));
   normals = make_compute_pipeline(vk, shaders::normals_spirv(), 5, sizeof(NormalsPush));
 
   VkCommandPoolCreateInfo pool{};
@@ -357,15 +368,15 @@ void GpuDeformer::Impl::setup(const Inputs& inputs, SplitLimits limits) {
   commands =
       DeviceObject<VkCommandPool>(vk.device.get(), command_pool, vk.api->vkDestroyCommandPool);
 
-  const VkDeviceSize bytes = vertices * kVertexBytes;
+  const VkDeviceSize bytes = stream_bytes(vertices), data_bytes = vertices * kVertexBytes;
   const VkBufferUsageFlags input_usage =
       VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
   base = make_buffer(vk, bytes, input_usage, inputs_placement(), "base positions");
-  upload(base, inputs.base.data(), bytes, "base positions");
+  upload(base, inputs.base.data(), data_bytes, "base positions");
   for (std::size_t k = 0; k < fields; ++k) {
     const std::string name = "displacement field " + std::to_string(k);
     field_buffers.push_back(make_buffer(vk, bytes, input_usage, inputs_placement(), name));
-    upload(field_buffers.back(), inputs.fields[k].data(), bytes, name);
+    upload(field_buffers.back(), inputs.fields[k].data(), data_bytes, name);
   }
   if (normals_fit) {
     // Vertex -> triangles in compressed rows, for the normals gather.
@@ -394,8 +405,8 @@ void GpuDeformer::Impl::setup(const Inputs& inputs, SplitLimits limits) {
     normals_command = make_command_buffer();
   }
 
-  const auto sets_per_slot = static_cast<std::uint32_t>(2 * chunks.size() + (normals_fit ? 1 : 0));
-  const auto buffers_per_slot = static_cast<std::uint32_t>(9 * chunks.size() + 5);
+  const auto sets_per_slot = static_cast<std::uint32_t>(chunks.size() + (normals_fit ? 1 : 0));
+  const auto buffers_per_slot = static_cast<std::uint32_t>(8 * chunks.size() + 5);
   const VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2 * buffers_per_slot};
   VkDescriptorPoolCreateInfo descriptor_pool{};
   descriptor_pool.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO;
@@ -464,7 +475,7 @@ std::size_t GpuDeformer::chunk_count() const { return impl_->chunks.size(); }
 std::size_t GpuDeformer::dispatches_per_frame() const {
   const std::uint64_t per_dispatch = std::uint64_t{impl_->groups_per_dispatch} * kGroupSize;
   std::size_t total = 0;
-  for (const Chunk& c : impl_->chunks) total += (c.count + per_dispatch - 1) / per_dispatch;
+  for (const Chunk& c : impl_->chunks) total += (items_of(c.count) + per_dispatch - 1) / per_dispatch;
   return total;
 }
 

@@ -139,12 +139,13 @@ Result<Measurement> measure_vulkan(std::shared_ptr<deform::DeformationModel> mod
   if (auto last = gpu.wait(previous); !last) return last.error();
   m.pipelined_ms = ms_since(start) / options.frames;
 
-  // Deform reads base and field and writes positions (36 B), quantize reads
-  // positions and writes integers (24 B): 60 B of GPU memory traffic, which a
-  // copy of 30 B moves; a discrete GPU then sends 24 B to the host.
+  // The one pass reads base and field (24 B: the GPU holds the field as
+  // floats) and writes positions and integers (24 B): 48 B of GPU memory
+  // traffic, which a copy of 24 B moves; a discrete GPU then sends 24 B to
+  // the host.
   const bool discrete = (*context)->device().kind == vulkan::DeviceKind::discrete;
-  m.bytes_per_frame = 60ull * n + (discrete ? 24ull * n : 0);
-  auto on_device = vulkan::copy_time_ms(**context, 30ull * n, false);
+  m.bytes_per_frame = 48ull * n + (discrete ? 24ull * n : 0);
+  auto on_device = vulkan::copy_time_ms(**context, 24ull * n, false);
   if (!on_device) return on_device.error();
   m.floor_ms = *on_device;
   if (discrete) {

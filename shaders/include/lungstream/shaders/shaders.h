@@ -8,10 +8,9 @@
 
 namespace lungstream::shaders {
 
-// base + sum_k scalar_k * field_k (up to four fields), bit-identical to the CPU.
+// base + sum_k scalar_k * field_k (up to four fields), bit-identical to the CPU,
+// and the same positions on the codec's int32 grid, exactly as codec::quantize.
 std::span<const std::uint32_t> deform_spirv();
-// floor((p - origin) / step + 0.5) as int32, with the step given as its inverse.
-std::span<const std::uint32_t> quantize_spirv();
 // Area-weighted vertex normals from the triangles around each vertex.
 std::span<const std::uint32_t> normals_spirv();
 

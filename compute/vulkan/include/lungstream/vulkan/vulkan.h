@@ -1,5 +1,6 @@
 // The Vulkan compute path: a context (instance, device, compute queue) and the
-// GPU deformer that runs shaders/deform.comp, quantize.comp and normals.comp.
+// GPU deformer that runs shaders/deform.comp (deform and quantize in one pass)
+// and normals.comp.
 //
 // Contract: nothing here throws. Every function that can fail returns an
 // Error whose message names the Vulkan call and what its result means
@@ -114,7 +115,7 @@ class GpuDeformer {
   std::size_t vertex_count() const;
   std::size_t field_count() const;
   std::size_t chunk_count() const;           // storage-binding pieces the mesh is split into
-  std::size_t dispatches_per_frame() const;  // deform dispatches (quantize has as many)
+  std::size_t dispatches_per_frame() const;  // deform (and quantize) dispatches
 
   // Starts a frame for `scalars` (one per field) and returns its ticket. When
   // two frames are in flight, waits for the older first (its views expire).
