@@ -270,12 +270,11 @@ TEST(GpuDeformer, PositionsNearHalfStepsRoundAsTheCodecRoundsThem) {
   }
 }
 
-TEST(GpuDeformer, TheFloatEstimateLeavesNearTiesAndLargeValuesToTheExactPath) {
-  // grid.glsl rounds a float estimate unless a half step lies within its error
-  // bound. Here, for origins floats cannot hold and several steps: floats
-  // nearest to (k + 1/2) steps and their neighbours, at small k, around 2^21
-  // and 2^22 steps (where floats lose the fraction) and near the int32 edge,
-  // each on its own axis. Every integer must equal codec::quantize's.
+TEST(GpuDeformer, QuantizesLikeTheCodecNearHalfStepsAtAnyOriginUpToTheInt32Edge) {
+  // For origins floats cannot hold and several steps: floats nearest to
+  // (k + 1/2) steps and their neighbours, at small k, around 2^21 and 2^22
+  // steps (where floats lose the fraction) and near the int32 edge, each on
+  // its own axis. Every integer must equal codec::quantize's.
   auto ctx = context();
   ASSERT_TRUE(ctx);
   const std::array<double, 3> origins[] = {{-200.5, -190.25, -210.1},
