@@ -58,7 +58,7 @@ GpuDeformer::Inputs inputs_of(const Mesh& m) {
   return in;
 }
 
-void expect_matches_cpu(std::size_t vertices, std::size_t fields, SplitLimits limits = {},
+void expect_matches_cpu(std::size_t vertices, std::size_t fields, DeviceOverrides limits = {},
                         int frames = 3) {
   auto ctx = context();
   ASSERT_TRUE(ctx) << "no Vulkan device";
@@ -106,7 +106,7 @@ TEST(GpuDeformer, SplitsIntoDispatchesAndChunksAndStillWritesEveryVertex) {
   // output must still be written (outputs start poisoned).
   auto ctx = context();
   ASSERT_TRUE(ctx);
-  const SplitLimits dispatch_limit{0, 2};
+  const DeviceOverrides dispatch_limit{0, 2};
   const std::size_t past_one_dispatch = 2 * 256 * 4 / 3 + 1;
   {
     const Mesh m = random_mesh(past_one_dispatch, 1, 1);
@@ -117,7 +117,7 @@ TEST(GpuDeformer, SplitsIntoDispatchesAndChunksAndStillWritesEveryVertex) {
   expect_matches_cpu(past_one_dispatch, 2, dispatch_limit);
   expect_matches_cpu(past_one_dispatch - 1, 1, dispatch_limit);  // one dispatch, exactly full
   const std::uint64_t chunk = 4096;
-  const SplitLimits chunk_limit{chunk, 0};
+  const DeviceOverrides chunk_limit{chunk, 0};
   {
     const Mesh m = random_mesh(chunk + 1, 1, 2);
     auto gpu = GpuDeformer::create(ctx, inputs_of(m), {}, chunk_limit);
@@ -125,7 +125,7 @@ TEST(GpuDeformer, SplitsIntoDispatchesAndChunksAndStillWritesEveryVertex) {
     EXPECT_EQ((*gpu)->chunk_count(), 2u);
   }
   expect_matches_cpu(chunk + 1, 3, chunk_limit);
-  expect_matches_cpu(3 * chunk + 700, 2, SplitLimits{chunk, 3});
+  expect_matches_cpu(3 * chunk + 700, 2, DeviceOverrides{chunk, 3});
 }
 
 TEST(GpuDeformer, OnePastWhatTheDevicesOwnLimitsLetOneDispatchReach) {
@@ -141,11 +141,28 @@ TEST(GpuDeformer, OnePastWhatTheDevicesOwnLimitsLetOneDispatchReach) {
   expect_matches_cpu(reach + 1, 1, {}, 1);
 }
 
-TEST(GpuDeformer, TwoFramesInFlightKeepTheirOwnResults) {
+TEST(GpuDeformer, TheDiscreteGpuMemoryPathMatchesTheCpuToo) {
+  // Device-local buffers, staging uploads and readback copies, as on a
+  // discrete GPU, forced here on lavapipe: uploads with padding, the copies
+  // back (and their barriers) and the poison the GPU itself writes.
+  const DeviceOverrides staged{0, 0, true};
+  for (std::size_t n : {1u, 65u, 257u}) expect_matches_cpu(n, 1, staged);
+  expect_matches_cpu(100'000, 3, staged);
+  expect_matches_cpu(3 * 4096 + 700, 2, DeviceOverrides{4096, 3, true});
+}
+
+class GpuDeformerMemory : public ::testing::TestWithParam<bool> {
+ protected:
+  DeviceOverrides overrides() const { return {0, 0, GetParam()}; }
+};
+INSTANTIATE_TEST_SUITE_P(SharedAndStaged, GpuDeformerMemory, ::testing::Values(false, true),
+                         [](const auto& test) { return test.param ? "staged" : "shared"; });
+
+TEST_P(GpuDeformerMemory, TwoFramesInFlightKeepTheirOwnResults) {
   auto ctx = context();
   ASSERT_TRUE(ctx);
   const Mesh m = random_mesh(10'000, 1, 9);
-  auto gpu = GpuDeformer::create(ctx, inputs_of(m), {});
+  auto gpu = GpuDeformer::create(ctx, inputs_of(m), {}, overrides());
   ASSERT_TRUE(gpu.ok());
   const float a[] = {0.5f}, b[] = {1.5f};
   const auto first = (*gpu)->submit(a), second = (*gpu)->submit(b);
@@ -167,14 +184,14 @@ TEST(GpuDeformer, TwoFramesInFlightKeepTheirOwnResults) {
   EXPECT_FALSE((*gpu)->wait(99).ok());
 }
 
-TEST(GpuDeformer, NormalsPointOutOfATetrahedron) {
+TEST_P(GpuDeformerMemory, NormalsPointOutOfATetrahedron) {
   auto ctx = context();
   ASSERT_TRUE(ctx);
   const std::vector<float> base{0, 0, 0, 10, 0, 0, 0, 10, 0, 0, 0, 10};
   const std::vector<float> field(12, 0.25f);
   const std::vector<std::uint32_t> indices{0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3};
   GpuDeformer::Inputs in{base, {field}, indices};
-  auto gpu = GpuDeformer::create(ctx, in, {});
+  auto gpu = GpuDeformer::create(ctx, in, {}, overrides());
   ASSERT_TRUE(gpu.ok()) << gpu.error().message;
   const float s[] = {1.0f};
   auto ticket = (*gpu)->submit(s);

@@ -56,7 +56,9 @@ Buffer make_buffer(const Context::Impl& context, VkDeviceSize bytes, VkBufferUsa
 
   const VkMemoryPropertyFlags flags =
       context.memory.memoryTypes[static_cast<std::uint32_t>(type)].propertyFlags;
-  if (flags & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT) {
+  // Device buffers stay unmapped even where the memory is host-visible, so the
+  // host reaches them only through copies, the same on every device.
+  if ((flags & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT) && placement != Placement::device) {
     check(vk.vkMapMemory(device, memory, 0, VK_WHOLE_SIZE, 0, &buffer.mapped),
           ("vkMapMemory for " + what).c_str());
     buffer.coherent = (flags & VK_MEMORY_PROPERTY_HOST_COHERENT_BIT) != 0;

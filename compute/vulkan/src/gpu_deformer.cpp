@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstring>
+#include <functional>
 #include <string>
 
 #include "buffers.h"
@@ -60,7 +61,7 @@ struct GpuDeformer::Impl {
   std::size_t vertices = 0, fields = 0, triangles = 0;
   bool normals_fit = false;  // the mesh fits one storage binding, as the normals gather needs
   QuantizationGrid grid;
-  bool staged = false;  // device-local buffers and copies (discrete GPUs)
+  bool staged = false;  // device-local buffers and copies (discrete GPUs, or forced)
   std::uint32_t groups_per_dispatch = 0;
   std::vector<Chunk> chunks;
 
@@ -96,8 +97,8 @@ struct GpuDeformer::Impl {
   Placement inputs_placement() const { return staged ? Placement::device : Placement::shared; }
   Placement outputs_placement() const { return staged ? Placement::device : Placement::shared; }
 
-  void setup(const Inputs& inputs, SplitLimits limits);
-  void plan_chunks(SplitLimits limits);
+  void setup(const Inputs& inputs, DeviceOverrides overrides);
+  void plan_chunks(DeviceOverrides overrides);
   // Copies `bytes` of `data` to the start of `target` and zeroes the rest (padding).
   void upload(const Buffer& target, const void* data, VkDeviceSize bytes, const std::string& what);
   void make_slot(Slot& slot, int index);
@@ -107,25 +108,27 @@ struct GpuDeformer::Impl {
   VkFence make_fence();
   VkCommandBuffer make_command_buffer();
   void submit_and_wait(VkCommandBuffer command, VkFence fence);
+  // Records commands into a fresh command buffer, submits them and waits (setup only).
+  void run_once(const std::function<void(VkCommandBuffer)>& record);
 
   template <typename Push>
   void dispatch_chunk(VkCommandBuffer command, const ComputePipeline& pipeline, VkDescriptorSet set,
                       Push push, std::uint64_t count);
 };
 
-void GpuDeformer::Impl::plan_chunks(SplitLimits limits) {
+void GpuDeformer::Impl::plan_chunks(DeviceOverrides overrides) {
   const DeviceInfo& device = vk.info;
   const std::uint64_t alignment = std::max<std::uint64_t>(1, device.storage_offset_alignment);
   std::uint64_t chunk_vertices = device.max_storage_buffer_range / kVertexBytes;
-  if (limits.max_chunk_vertices > 0)
-    chunk_vertices = std::min<std::uint64_t>(chunk_vertices, limits.max_chunk_vertices);
+  if (overrides.max_chunk_vertices > 0)
+    chunk_vertices = std::min<std::uint64_t>(chunk_vertices, overrides.max_chunk_vertices);
   // Chunk offsets in bytes must respect the binding alignment, and start at a
   // whole vec4 (a multiple of 4 vertices); both are powers of two.
   const std::uint64_t multiple = std::max<std::uint64_t>(alignment, 4);
   chunk_vertices = std::max(multiple, chunk_vertices / multiple * multiple);
   groups_per_dispatch = device.max_workgroups_x;
-  if (limits.max_groups_per_dispatch > 0)
-    groups_per_dispatch = std::min(groups_per_dispatch, limits.max_groups_per_dispatch);
+  if (overrides.max_groups_per_dispatch > 0)
+    groups_per_dispatch = std::min(groups_per_dispatch, overrides.max_groups_per_dispatch);
   for (std::uint64_t first = 0; first < vertices; first += chunk_vertices)
     chunks.push_back({first, std::min<std::uint64_t>(chunk_vertices, vertices - first)});
 }
@@ -176,14 +179,20 @@ void GpuDeformer::Impl::upload(const Buffer& target, const void* data, VkDeviceS
   const Buffer staging = make_buffer(vk, target.bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
                                      Placement::upload, "staging for " + what);
   fill(staging.mapped);
+  run_once([&](VkCommandBuffer command) {
+    const VkBufferCopy region{0, 0, target.bytes};
+    vk.api->vkCmdCopyBuffer(command, staging.get(), target.get(), 1, &region);
+  });
+}
+
+void GpuDeformer::Impl::run_once(const std::function<void(VkCommandBuffer)>& record) {
   const VkCommandBuffer command = make_command_buffer();
   const DeviceObject<VkFence> fence(vk.device.get(), make_fence(), vk.api->vkDestroyFence);
   VkCommandBufferBeginInfo begin{};
   begin.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO;
   begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
   check(vk.api->vkBeginCommandBuffer(command, &begin), "vkBeginCommandBuffer");
-  const VkBufferCopy region{0, 0, target.bytes};
-  vk.api->vkCmdCopyBuffer(command, staging.get(), target.get(), 1, &region);
+  record(command);
   check(vk.api->vkEndCommandBuffer(command), "vkEndCommandBuffer");
   submit_and_wait(command, fence.get());
 }
@@ -209,6 +218,12 @@ void GpuDeformer::Impl::make_slot(Slot& slot, int index) {
   for (const Buffer* b :
        {&slot.positions, &slot.quantized, &slot.positions_readback, &slot.quantized_readback}) {
     if (b->mapped != nullptr) poison(*b);
+  }
+  if (staged) {  // device-local memory: the GPU poisons it
+    run_once([&](VkCommandBuffer command) {
+      for (const Buffer* b : {&slot.positions, &slot.quantized})
+        vk.api->vkCmdFillBuffer(command, b->get(), 0, VK_WHOLE_SIZE, kPoison);
+    });
   }
   slot.fence = DeviceObject<VkFence>(vk.device.get(), make_fence(), vk.api->vkDestroyFence);
   slot.command = make_command_buffer();
@@ -349,10 +364,10 @@ void GpuDeformer::Impl::wait_slot(Slot& slot) {
   invalidate(vk, staged ? slot.flags_readback : slot.flags);
 }
 
-void GpuDeformer::Impl::setup(const Inputs& inputs, SplitLimits limits) {
+void GpuDeformer::Impl::setup(const Inputs& inputs, DeviceOverrides overrides) {
   // A discrete GPU reads its own memory far faster than the host's.
-  staged = vk.info.kind == DeviceKind::discrete;
-  plan_chunks(limits);
+  staged = vk.info.kind == DeviceKind::discrete || overrides.staged_memory;
+  plan_chunks(overrides);
   const std::uint64_t range = vk.info.max_storage_buffer_range;
   normals_fit = triangles > 0 && stream_bytes(vertices) <= range && triangles * 12 <= range;
   deform = make_compute_pipeline(vk, shaders::deform_spirv(), 8, sizeof(DeformPush));
@@ -427,7 +442,7 @@ void GpuDeformer::Impl::setup(const Inputs& inputs, SplitLimits limits) {
 Result<std::unique_ptr<GpuDeformer>> GpuDeformer::create(std::shared_ptr<Context> context,
                                                          const Inputs& inputs,
                                                          const QuantizationGrid& grid,
-                                                         SplitLimits limits) {
+                                                         DeviceOverrides overrides) {
   if (!context) return invalid_argument("GPU deformer: no Vulkan context");
   if (inputs.base.empty() || inputs.base.size() % 3 != 0)
     return invalid_argument("GPU deformer: base positions must be a non-empty list of xyz triples");
@@ -460,7 +475,7 @@ Result<std::unique_ptr<GpuDeformer>> GpuDeformer::create(std::shared_ptr<Context
   impl->triangles = inputs.indices.size() / 3;
   impl->grid = grid;
   try {
-    impl->setup(inputs, limits);
+    impl->setup(inputs, overrides);
   } catch (const VulkanError& e) {
     return to_error(e);
   }

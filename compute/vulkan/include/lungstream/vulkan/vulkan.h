@@ -82,11 +82,13 @@ struct QuantizationGrid {
   double step_mm = 0.1;
 };
 
-// Limits below the device's own, so tests can reach the splitting paths with
-// small meshes. 0 keeps the device limit.
-struct SplitLimits {
-  std::uint64_t max_chunk_vertices = 0;       // vertices one storage binding covers
-  std::uint32_t max_groups_per_dispatch = 0;  // workgroups (256 vertices) per dispatch
+// Limits below the device's own and a memory layout the device would not
+// choose, so tests reach paths this machine does not take on its own: the
+// splitting with small meshes, and a discrete GPU's memory on lavapipe.
+struct DeviceOverrides {
+  std::uint64_t max_chunk_vertices = 0;       // vertices one storage binding covers; 0: device's
+  std::uint32_t max_groups_per_dispatch = 0;  // workgroups (256 vec4s) per dispatch; 0: device's
+  bool staged_memory = false;  // device-local buffers, staging uploads, readback copies
 };
 
 // Positions = base + sum_k scalar_k * field_k on the GPU, quantized to the grid,
@@ -109,7 +111,7 @@ class GpuDeformer {
   static Result<std::unique_ptr<GpuDeformer>> create(std::shared_ptr<Context> context,
                                                      const Inputs& inputs,
                                                      const QuantizationGrid& grid,
-                                                     SplitLimits limits = {});
+                                                     DeviceOverrides overrides = {});
   ~GpuDeformer();
 
   std::size_t vertex_count() const;
