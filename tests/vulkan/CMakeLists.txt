@@ -14,3 +14,12 @@ foreach(deformer cpu vulkan)
   set_tests_properties(bench_deform_${deformer} PROPERTIES LABELS vulkan
     PASS_REGULAR_EXPRESSION "\"bytes_per_frame\":[0-9]+,\"deformer\":\"${deformer}\",\"device\":\"[^\"]+\",\"floor_ms\":[0-9.e+-]+,\"frame_ms_median\":[0-9.e+-]+,\"max_rel_error_vs_cpu\":0\\.0,\"pipelined_frame_ms\":[0-9.e+-]+,\"ratio_to_floor\":[0-9.e+-]+,\"vertices\":5000")
 endforeach()
+
+# The packed benchmark a GPU machine without our libraries runs
+# (tests/bench/gpu-bundle.sh): it must start with only the bundle on the
+# library path and still agree with the CPU.
+set(_bundle ${CMAKE_CURRENT_BINARY_DIR}/gpu-bundle)
+add_test(NAME bench_gpu_bundle
+  COMMAND bash -c "bash '${PROJECT_SOURCE_DIR}/tests/bench/gpu-bundle.sh' '${CMAKE_BINARY_DIR}' '${_bundle}' && LD_LIBRARY_PATH='${_bundle}/lib' '${_bundle}/lungstream-bench' deform --vertices 5000 --frames 3 --json -q --deformer vulkan")
+set_tests_properties(bench_gpu_bundle PROPERTIES LABELS vulkan
+  PASS_REGULAR_EXPRESSION "\"max_rel_error_vs_cpu\":0\\.0,.*\"vertices\":5000")
