@@ -96,23 +96,54 @@ Status FramePipeline::check_patient(const pv::Patient& patient) const {
   return check_reachable(*model_->model, *timeline);
 }
 
-Status FramePipeline::deform_and_quantize(double scalar, StageTimes& times) {
-  auto t0 = Clock::now();
-  if (vulkan_ != nullptr) {
-    vulkan::GpuDeformer& gpu = vulkan_->gpu();
-    const float scalars[] = {vulkan_->scalar_for(scalar)};
-    auto ticket = gpu.submit(scalars);
-    if (!ticket) return ticket.error();
-    auto frame = gpu.wait(*ticket);
-    if (!frame) return frame.error();
-    times.deform_ms = ms_since(t0);
-    t0 = Clock::now();
-    // The GPU's views expire two submits later; the codec needs this frame
-    // as the next one's reference, so it is copied out.
-    std::copy(frame->quantized.begin(), frame->quantized.end(), quantized_.begin());
-    times.quantize_ms = ms_since(t0);
-    return Ok{};
+Result<double> FramePipeline::scalar_at(double time_s) const {
+  const pv::BreathingSample sample =
+      timeline_->sample(time_s - breath_origin_s_ + breath_offset_s_);
+  return model_->model->scalar_for_breath(sample.volume_ml, timeline_->patient().pv.frc_ml);
+}
+
+Status FramePipeline::gpu_deform_and_quantize(double scalar, StageTimes& times) {
+  const auto t0 = Clock::now();
+  vulkan::GpuDeformer& gpu = vulkan_->gpu();
+  const float wanted = vulkan_->scalar_for(scalar);
+  std::uint64_t ticket = 0;
+  // The deformation depends on the scalar alone, so an equal one is this frame.
+  if (started_ticket_ != 0 && started_scalar_ == wanted) {
+    ticket = started_ticket_;
+    times.prefetched = true;
+  } else {
+    const float scalars[] = {wanted};
+    auto submitted = gpu.submit(scalars);
+    if (!submitted) return submitted.error();
+    ticket = *submitted;
   }
+  started_ticket_ = 0;
+  auto frame = gpu.wait(ticket);
+  if (!frame) return frame.error();
+  times.deform_ms = ms_since(t0);
+  const auto t1 = Clock::now();
+  // The GPU's views expire two submits later; the codec needs this frame
+  // as the next one's reference, so it is copied out.
+  std::copy(frame->quantized.begin(), frame->quantized.end(), quantized_.begin());
+  times.quantize_ms = ms_since(t1);
+  return Ok{};
+}
+
+Status FramePipeline::start_ahead(double time_s) {
+  if (vulkan_ == nullptr) return Ok{};
+  Result<double> scalar = scalar_at(time_s);
+  if (!scalar) return scalar.error();
+  const float scalars[] = {vulkan_->scalar_for(*scalar)};
+  auto ticket = vulkan_->gpu().submit(scalars);
+  if (!ticket) return ticket.error();
+  started_ticket_ = *ticket;
+  started_scalar_ = scalars[0];
+  return Ok{};
+}
+
+Status FramePipeline::deform_and_quantize(double scalar, StageTimes& times) {
+  if (vulkan_ != nullptr) return gpu_deform_and_quantize(scalar, times);
+  auto t0 = Clock::now();
   deformer_->deform(scalar, positions_);
   times.deform_ms = ms_since(t0);
   t0 = Clock::now();
@@ -126,8 +157,7 @@ Result<ProducedFrame> FramePipeline::produce(std::uint64_t seq, double time_s, b
   const pv::BreathingSample sample =
       timeline_->sample(time_s - breath_origin_s_ + breath_offset_s_);
   const auto server_time = std::chrono::system_clock::now();
-  const pv::Patient& patient = timeline_->patient();
-  Result<double> scalar = model_->model->scalar_for_breath(sample.volume_ml, patient.pv.frc_ml);
+  Result<double> scalar = scalar_at(time_s);
   if (!scalar) return scalar.error();
   if (auto status = deform_and_quantize(*scalar, out.times); !status) return status.error();
 

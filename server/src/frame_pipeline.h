@@ -6,7 +6,10 @@
 // The deformer comes from vulkan::make_deformer (cpu, vulkan or auto). On the
 // Vulkan backend the GPU's own quantized integers are used (the shaders
 // quantize exactly, in float64); on the CPU the positions go through
-// codec::quantize.
+// codec::quantize. On the GPU, start_ahead() lets the next frame's
+// deformation run while the server waits for that frame's slot; a frame whose
+// scalar differs from the one started (a skipped slot, a breathing change) is
+// deformed afresh.
 //
 // Contract: create returns the factory's or the timeline's Error, or
 // invalid_argument when the breathing reaches volumes the model cannot
@@ -40,7 +43,10 @@ struct DeformerSettings {
 };
 
 struct StageTimes {
+  // deform_ms: how long this frame waited for its deformation (on the GPU,
+  // near 0 when it was started during the previous frame).
   double deform_ms = 0, quantize_ms = 0, encode_ms = 0;
+  bool prefetched = false;  // its GPU work was started by the previous produce()
 };
 
 struct ProducedFrame {
@@ -72,13 +78,21 @@ class FramePipeline {
   // otherwise predicted from the last frame produced. Errors: a failing
   // codec or deformer (broken invariants of our own pipeline).
   Result<ProducedFrame> produce(std::uint64_t seq, double time_s, bool keyframe);
+  // Starts the GPU on the frame expected at time_s, so it is ready when
+  // produce() asks for it; nothing on the CPU backend. Called once this frame
+  // is out, it never competes with encoding (which matters where the "GPU"
+  // shares the CPU, as lavapipe does). Errors: the GPU's.
+  Status start_ahead(double time_s);
   // Forgets the reference, so the next frame is a keyframe (after a frame
   // that did not reach the clients).
   void drop_reference() { has_reference_ = false; }
 
  private:
   FramePipeline() = default;
+  // The model's scalar at time_s on the breathing clock.
+  Result<double> scalar_at(double time_s) const;
   Status deform_and_quantize(double scalar, StageTimes& times);
+  Status gpu_deform_and_quantize(double scalar, StageTimes& times);
 
   const StreamModel* model_ = nullptr;
   std::unique_ptr<deform::Deformer> deformer_;
@@ -91,6 +105,8 @@ class FramePipeline {
   std::vector<std::int32_t> quantized_, reference_;
   std::uint64_t reference_seq_ = 0;
   bool has_reference_ = false;
+  std::uint64_t started_ticket_ = 0;  // a GPU frame started ahead, 0 for none
+  float started_scalar_ = 0.0f;       // the shader scalar it was started with
 };
 
 }  // namespace lungstream::server

@@ -35,8 +35,9 @@ struct RunStats {
   std::uint64_t bytes_published = 0, keyframe_bytes = 0;
   LatencyHistogram deform_ms, quantize_ms, encode_ms, publish_ms, total_ms;
   // The process's CPU time (all threads: the deformer's team, DDS) from a
-  // frame's start to its publication: the cost of a frame whatever else
-  // the machine runs, where the stage times are wall-clock.
+  // frame's start (on the GPU: when its deformation was started ahead of its
+  // slot) to its publication: the cost of a frame whatever else the machine
+  // runs, where the stage times are wall-clock.
   LatencyHistogram cpu_ms;
   // |interval between frame starts - the scheduled interval|, in ms.
   LatencyHistogram frame_interval_jitter_ms;

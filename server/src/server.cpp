@@ -113,6 +113,8 @@ class Server {
   bool keyframe_pending_ = true;  // the first frame, or after a failed write or a change
   std::optional<std::uint64_t> previous_slot_;
   Clock::time_point previous_start_{};
+  // Process CPU time when the GPU was started on the next frame ahead of its slot.
+  std::optional<double> ahead_cpu_start_ms_;
   Clock::time_point last_publish_error_log_{};
 };
 
@@ -214,7 +216,9 @@ void Server::apply_breathing_changes(std::uint64_t slot) {
 }
 
 void Server::produce_frame(std::uint64_t slot, Clock::time_point frame_start) {
-  const double cpu_start = process_cpu_ms();
+  // A frame's CPU time starts with any work started ahead for it.
+  const double cpu_start = ahead_cpu_start_ms_.value_or(process_cpu_ms());
+  ahead_cpu_start_ms_.reset();
   handle_control();
   apply_breathing_changes(slot);
   const bool requested = control_->take_keyframe_request();
@@ -352,6 +356,14 @@ int Server::loop() {
     const Clock::time_point done = Clock::now();
     if (done - interval_start_ >= metrics_every) log_interval(done);
     scheduler_->advance(done);
+    // The GPU deforms the next slot's frame while the loop sleeps until it
+    // (the slot after any skipped ones, so no work is thrown away).
+    if (scheduler_->slot() < end_slot) {
+      if (pipeline_->gpu_quantizes()) ahead_cpu_start_ms_ = process_cpu_ms();
+      if (auto started = pipeline_->start_ahead(scheduler_->time_s(scheduler_->slot())); !started)
+        throw std::runtime_error("frame " + std::to_string(next_seq_) + ": " +
+                                 started.error().message);
+    }
   }
   return program::kExitOk;
 }

@@ -1,12 +1,13 @@
 # lungstream-server's tests. Pure logic (scheduler on a fake clock, config
-# precedence, --pv-fit, histograms) in lungstream_server_tests; everything
+# precedence, --pv-fit, histograms, the frame pipeline on CPU and Vulkan) in
+# lungstream_server_tests; everything
 # that reads bytes from the network (control messages, HTTP requests) in
 # lungstream_server_untrusted_tests, which CI runs again under ASan/UBSan; the
 # real binary over real Cyclone DDS on the loopback profile in
 # lungstream_server_process_tests (each test its own domain, 101-119).
 add_executable(lungstream_server_tests
   scheduler_test.cpp config_test.cpp pv_fit_test.cpp latency_histogram_test.cpp
-  stop_signal_test.cpp)
+  stop_signal_test.cpp frame_pipeline_test.cpp)
 target_link_libraries(lungstream_server_tests
   PRIVATE lungstream_server_core GTest::gtest_main lungstream::warnings)
 target_compile_definitions(lungstream_server_tests
