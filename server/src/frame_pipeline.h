@@ -46,7 +46,7 @@ struct StageTimes {
   // deform_ms: how long this frame waited for its deformation (on the GPU,
   // near 0 when it was started during the previous frame).
   double deform_ms = 0, quantize_ms = 0, encode_ms = 0;
-  bool prefetched = false;  // its GPU work was started by the previous produce()
+  bool prefetched = false;  // its GPU work was started by start_ahead()
 };
 
 struct ProducedFrame {

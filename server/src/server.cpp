@@ -357,12 +357,12 @@ int Server::loop() {
     if (done - interval_start_ >= metrics_every) log_interval(done);
     scheduler_->advance(done);
     // The GPU deforms the next slot's frame while the loop sleeps until it
-    // (the slot after any skipped ones, so no work is thrown away).
+    // (the slot after any skipped ones, so skips waste no GPU work). If that
+    // fails, produce() deforms the frame itself and reports what is wrong.
     if (scheduler_->slot() < end_slot) {
       if (pipeline_->gpu_quantizes()) ahead_cpu_start_ms_ = process_cpu_ms();
       if (auto started = pipeline_->start_ahead(scheduler_->time_s(scheduler_->slot())); !started)
-        throw std::runtime_error("frame " + std::to_string(next_seq_) + ": " +
-                                 started.error().message);
+        spdlog::warn("frame {}: GPU not started ahead: {}", next_seq_, started.error().message);
     }
   }
   return program::kExitOk;

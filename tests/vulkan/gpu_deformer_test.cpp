@@ -143,9 +143,20 @@ TEST(GpuDeformer, OnePastWhatTheDevicesOwnLimitsLetOneDispatchReach) {
 
 TEST(GpuDeformer, TheDiscreteGpuMemoryPathMatchesTheCpuToo) {
   // Device-local buffers, staging uploads and readback copies, as on a
-  // discrete GPU, forced here on lavapipe: uploads with padding, the copies
-  // back (and their barriers) and the poison the GPU itself writes.
+  // discrete GPU, forced here on lavapipe: the uploads with their padding,
+  // the copies back and the poison the GPU itself writes. (Lavapipe's memory
+  // is coherent and its queue in order, so a missing barrier would not show.)
   const DeviceOverrides staged{0, 0, true};
+  {
+    auto ctx = context();
+    ASSERT_TRUE(ctx);
+    const Mesh m = random_mesh(10, 1, 3);
+    auto forced = GpuDeformer::create(ctx, inputs_of(m), {}, staged);
+    auto plain = GpuDeformer::create(ctx, inputs_of(m), {});
+    ASSERT_TRUE(forced.ok() && plain.ok());
+    EXPECT_TRUE((*forced)->staged_memory());
+    EXPECT_EQ((*plain)->staged_memory(), ctx->device().kind == DeviceKind::discrete);
+  }
   for (std::size_t n : {1u, 65u, 257u}) expect_matches_cpu(n, 1, staged);
   expect_matches_cpu(100'000, 3, staged);
   expect_matches_cpu(3 * 4096 + 700, 2, DeviceOverrides{4096, 3, true});
@@ -164,6 +175,7 @@ TEST_P(GpuDeformerMemory, TwoFramesInFlightKeepTheirOwnResults) {
   const Mesh m = random_mesh(10'000, 1, 9);
   auto gpu = GpuDeformer::create(ctx, inputs_of(m), {}, overrides());
   ASSERT_TRUE(gpu.ok());
+  EXPECT_EQ((*gpu)->staged_memory(), GetParam() || ctx->device().kind == DeviceKind::discrete);
   const float a[] = {0.5f}, b[] = {1.5f};
   const auto first = (*gpu)->submit(a), second = (*gpu)->submit(b);
   ASSERT_TRUE(first.ok() && second.ok());

@@ -10,7 +10,7 @@ namespace lungstream::vulkan::detail {
 struct Buffer {
   DeviceObject<VkBuffer> buffer;
   DeviceObject<VkDeviceMemory> memory;
-  void* mapped = nullptr;  // non-null for host-visible memory, mapped for life
+  void* mapped = nullptr;  // non-null for host-visible memory other than Placement::device
   VkDeviceSize bytes = 0;
   bool coherent = true;
   VkBuffer get() const { return buffer.get(); }

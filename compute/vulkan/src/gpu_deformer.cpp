@@ -195,6 +195,7 @@ void GpuDeformer::Impl::run_once(const std::function<void(VkCommandBuffer)>& rec
   record(command);
   check(vk.api->vkEndCommandBuffer(command), "vkEndCommandBuffer");
   submit_and_wait(command, fence.get());
+  vk.api->vkFreeCommandBuffers(vk.device.get(), commands.get(), 1, &command);
 }
 
 void GpuDeformer::Impl::make_slot(Slot& slot, int index) {
@@ -217,7 +218,10 @@ void GpuDeformer::Impl::make_slot(Slot& slot, int index) {
   // Poison every output, so a vertex no dispatch covers cannot pass for a result.
   for (const Buffer* b :
        {&slot.positions, &slot.quantized, &slot.positions_readback, &slot.quantized_readback}) {
-    if (b->mapped != nullptr) poison(*b);
+    if (b->mapped != nullptr) {
+      poison(*b);
+      flush(vk, *b);
+    }
   }
   if (staged) {  // device-local memory: the GPU poisons it
     run_once([&](VkCommandBuffer command) {
@@ -487,6 +491,7 @@ GpuDeformer::~GpuDeformer() = default;
 std::size_t GpuDeformer::vertex_count() const { return impl_->vertices; }
 std::size_t GpuDeformer::field_count() const { return impl_->fields; }
 std::size_t GpuDeformer::chunk_count() const { return impl_->chunks.size(); }
+bool GpuDeformer::staged_memory() const { return impl_->staged; }
 std::size_t GpuDeformer::dispatches_per_frame() const {
   const std::uint64_t per_dispatch = std::uint64_t{impl_->groups_per_dispatch} * kGroupSize;
   std::size_t total = 0;
@@ -567,6 +572,9 @@ Status GpuDeformer::normals(std::uint64_t ticket, std::span<float> out) {
     begin.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO;
     begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
     check(api.vkBeginCommandBuffer(command, &begin), "vkBeginCommandBuffer");
+    // The frame's submission wrote the positions; make them visible to this one.
+    barrier(api, command, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+            VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
     impl.dispatch_chunk(command, impl.normals, slot.normals_set, NormalsPush{0, 0}, impl.vertices);
     if (impl.staged) {
       barrier(api, command, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,

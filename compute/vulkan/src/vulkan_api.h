@@ -53,6 +53,7 @@ namespace lungstream::vulkan::detail {
   X(vkCreateCommandPool)                      \
   X(vkDestroyCommandPool)                     \
   X(vkAllocateCommandBuffers)                 \
+  X(vkFreeCommandBuffers)                     \
   X(vkBeginCommandBuffer)                     \
   X(vkEndCommandBuffer)                       \
   X(vkResetCommandBuffer)                     \

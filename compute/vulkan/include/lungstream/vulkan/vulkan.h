@@ -118,6 +118,9 @@ class GpuDeformer {
   std::size_t field_count() const;
   std::size_t chunk_count() const;           // storage-binding pieces the mesh is split into
   std::size_t dispatches_per_frame() const;  // deform (and quantize) dispatches
+  // Device-local buffers reached through staging and readback copies (a
+  // discrete GPU, or DeviceOverrides::staged_memory), not shared memory.
+  bool staged_memory() const;
 
   // Starts a frame for `scalars` (one per field) and returns its ticket. When
   // two frames are in flight, waits for the older first (its views expire).
