@@ -299,6 +299,10 @@ TEST(Streams, ThroughTheProtocolMessages) {
   EXPECT_EQ(decoder->vertex_count(), s.vertex_count());
   EXPECT_TRUE(same_triangles(decoder->indices(), s.indices));
   ASSERT_NE(decoder->basis(), nullptr);
+  // A client keeps the indices itself; the frames below decode without them.
+  const std::vector<std::uint32_t> taken = decoder->take_indices();
+  EXPECT_TRUE(same_triangles(taken, s.indices));
+  EXPECT_TRUE(decoder->indices().empty());
 
   StreamEncoder encoder("patient-7", s.vertex_count(), &basis);
   std::vector<std::int32_t> previous, out(s.rest.size()), out_previous;

@@ -173,7 +173,7 @@ void Client::Impl::adopt(v1::StreamInfo info) {
   auto d = std::make_shared<StreamDescription>();
   d->stream_id = info.stream_id();
   d->vertex_count = next->vertex_count();
-  d->indices.assign(next->indices().begin(), next->indices().end());
+  d->indices = next->take_indices();
   d->grid = next->grid();
   d->frame_rate_hz = info.frame_rate_hz();
   d->stream_start_time_ns = info.stream_start_time_ns();

@@ -65,7 +65,7 @@ class FrameChain {
   codec::StreamDecoder* decoder_ = nullptr;
   std::map<std::uint64_t, v1::Frame> pending_;
   std::optional<Clock::time_point> waiting_since_;  // when the head frame started waiting
-  std::vector<std::int32_t> reference_, scratch_;
+  HugePageVector<std::int32_t> reference_, scratch_;
   bool has_reference_ = false;       // reference_ holds frame last_seq_
   bool ever_reconstructed_ = false;  // last_seq_ means something (this stream)
   std::uint64_t last_seq_ = 0;

@@ -66,7 +66,7 @@ Result<Basis> make_basis(const Grid& grid, std::span<const float> anchor_mm,
     }
     // Only the direction matters: the coefficient carries the magnitude.
     const double scale = fmax > 0.0 ? kFieldScale / fmax : 0.0;
-    std::vector<std::int32_t> fixed(n);
+    HugePageVector<std::int32_t> fixed(n);
     for (std::size_t i = 0; i < n; ++i)
       fixed[i] = static_cast<std::int32_t>(std::round(static_cast<double>(f[i]) * scale));
     basis.fields_.push_back(std::move(fixed));
@@ -131,7 +131,7 @@ Result<Basis> decode_basis(std::span<const std::uint8_t> data,
   if (Status s = detail::read_positions(r, basis.anchor_, scratch, dctx.get(), "basis anchor"); !s)
     return s.error();
   for (std::uint32_t k = 0; k < field_count; ++k) {
-    std::vector<std::int32_t> field(n);
+    HugePageVector<std::int32_t> field(n);
     if (Status s = detail::read_positions(r, field, scratch, dctx.get(), "basis field"); !s)
       return s.error();
     for (std::int32_t v : field)

@@ -31,6 +31,7 @@
 #include <string>
 #include <vector>
 
+#include "lungstream/huge_pages.h"
 #include "lungstream/proto/proto.h"
 #include "lungstream/result.h"
 
@@ -139,8 +140,8 @@ class Basis {
   friend Result<Basis> decode_basis(std::span<const std::uint8_t>, std::uint32_t);
   std::uint32_t vertex_count_ = 0;
   std::uint32_t fraction_bits_ = 0;
-  std::vector<std::int32_t> anchor_;
-  std::vector<std::vector<std::int32_t>> fields_;
+  HugePageVector<std::int32_t> anchor_;
+  std::vector<HugePageVector<std::int32_t>> fields_;
 };
 
 // The largest field value a basis may hold (keeps the int64 sums exact).
@@ -287,6 +288,10 @@ class StreamDecoder {
   std::uint32_t vertex_count() const { return vertex_count_; }
   const Grid& grid() const { return grid_; }
   std::span<const std::uint32_t> indices() const { return indices_; }
+  // Moves the indices out, for a caller that keeps them (frames decode
+  // without them); indices() is empty afterwards. Saves a copy of 12 bytes a
+  // triangle, and its page faults, at a client's join.
+  std::vector<std::uint32_t> take_indices() { return std::move(indices_); }
   const Basis* basis() const { return basis_.get(); }
 
   struct Decoded {
