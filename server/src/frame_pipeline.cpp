@@ -96,9 +96,11 @@ Status FramePipeline::check_patient(const pv::Patient& patient) const {
   return check_reachable(*model_->model, *timeline);
 }
 
-Result<double> FramePipeline::scalar_at(double time_s) const {
-  const pv::BreathingSample sample =
-      timeline_->sample(time_s - breath_origin_s_ + breath_offset_s_);
+pv::BreathingSample FramePipeline::sample_at(double time_s) const {
+  return timeline_->sample(time_s - breath_origin_s_ + breath_offset_s_);
+}
+
+Result<double> FramePipeline::scalar_for(const pv::BreathingSample& sample) const {
   return model_->model->scalar_for_breath(sample.volume_ml, timeline_->patient().pv.frc_ml);
 }
 
@@ -131,7 +133,7 @@ Status FramePipeline::gpu_deform_and_quantize(double scalar, StageTimes& times) 
 
 Status FramePipeline::start_ahead(double time_s) {
   if (vulkan_ == nullptr) return Ok{};
-  Result<double> scalar = scalar_at(time_s);
+  Result<double> scalar = scalar_for(sample_at(time_s));
   if (!scalar) return scalar.error();
   const float scalars[] = {vulkan_->scalar_for(*scalar)};
   auto ticket = vulkan_->gpu().submit(scalars);
@@ -154,10 +156,9 @@ Status FramePipeline::deform_and_quantize(double scalar, StageTimes& times) {
 
 Result<ProducedFrame> FramePipeline::produce(std::uint64_t seq, double time_s, bool keyframe) {
   ProducedFrame out;
-  const pv::BreathingSample sample =
-      timeline_->sample(time_s - breath_origin_s_ + breath_offset_s_);
+  const pv::BreathingSample sample = sample_at(time_s);
   const auto server_time = std::chrono::system_clock::now();
-  Result<double> scalar = scalar_at(time_s);
+  Result<double> scalar = scalar_for(sample);
   if (!scalar) return scalar.error();
   if (auto status = deform_and_quantize(*scalar, out.times); !status) return status.error();
 

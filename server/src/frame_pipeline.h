@@ -89,8 +89,9 @@ class FramePipeline {
 
  private:
   FramePipeline() = default;
-  // The model's scalar at time_s on the breathing clock.
-  Result<double> scalar_at(double time_s) const;
+  // The breathing at time_s on the stream's clock, and the model's scalar for it.
+  pv::BreathingSample sample_at(double time_s) const;
+  Result<double> scalar_for(const pv::BreathingSample& sample) const;
   Status deform_and_quantize(double scalar, StageTimes& times);
   Status gpu_deform_and_quantize(double scalar, StageTimes& times);
 
