@@ -340,7 +340,7 @@ TEST(Hostile, StreamInfo) {
   ASSERT_TRUE(StreamDecoder::create(good).ok());
   const auto refused = [](const v1::StreamInfo& info) { return !StreamDecoder::create(info).ok(); };
   v1::StreamInfo m = good;
-  m.set_protocol_version(2);
+  m.set_protocol_version(proto::kProtocolVersion + 1);
   EXPECT_TRUE(refused(m));
   EXPECT_FALSE(proto::parse_stream_info(bytes_of(m.SerializeAsString())).ok());
   m = good;

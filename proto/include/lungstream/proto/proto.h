@@ -23,7 +23,7 @@ namespace lungstream::proto {
 
 // The protocol version of this schema. Every message carries it in
 // protocol_version and the Envelope repeats it; a reader refuses any other.
-inline constexpr std::uint32_t kProtocolVersion = 1;
+inline constexpr std::uint32_t kProtocolVersion = 2;
 
 // The largest serialized message a parser accepts. A StreamInfo of a
 // 16M-vertex mesh with a basis stays well below it.
