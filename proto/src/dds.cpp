@@ -174,6 +174,7 @@ std::size_t Reader::take(const std::function<void(const EnvelopeView&)>& visit,
       view.protocol_version = e->protocol_version;
       view.payload = {e->payload._buffer, e->payload._length};
       view.source_timestamp_ns = infos[i].source_timestamp;
+      view.publication_handle = infos[i].publication_handle;
       visit(view);
     }
     taken += static_cast<std::size_t>(n);
@@ -187,6 +188,38 @@ std::uint32_t Reader::matched_writers() const {
   check(dds_get_subscription_matched_status(reader_.handle(), &status),
         "subscription matched status");
   return status.current_count;
+}
+
+std::string Reader::writer_participant(std::uint64_t publication_handle) const {
+  dds_builtintopic_endpoint_t* writer =
+      dds_get_matched_publication_data(reader_.handle(), publication_handle);
+  if (writer == nullptr) return {};
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string id;
+  for (const std::uint8_t byte : writer->participant_key.v) {
+    id += kHex[byte >> 4];
+    id += kHex[byte & 0xf];
+  }
+  dds_builtintopic_free_endpoint(writer);
+  return id;
+}
+
+std::vector<std::string> Reader::matched_writer_participants() const {
+  std::vector<dds_instance_handle_t> handles(16);
+  for (;;) {
+    const dds_return_t n =
+        dds_get_matched_publications(reader_.handle(), handles.data(), handles.size());
+    check(n, "matched publications of " + name_);
+    if (static_cast<std::size_t>(n) <= handles.size()) {
+      handles.resize(static_cast<std::size_t>(n));
+      break;
+    }
+    handles.resize(static_cast<std::size_t>(n));
+  }
+  std::vector<std::string> participants;
+  for (const dds_instance_handle_t h : handles)
+    if (std::string id = writer_participant(h); !id.empty()) participants.push_back(std::move(id));
+  return participants;
 }
 
 Result<WaitSet> WaitSet::create(const Participant& participant) {

@@ -1,130 +1,436 @@
-// The C API over lungstream::sdk::Client: handles own C++ objects, errors
-// become codes and one-line messages, and no exception crosses into C.
+// The C API over lungstream::sdk: handles own C++ objects, errors become
+// codes and a per-thread message, and no exception crosses into C.
 #include <cstdio>
+#include <cstring>
 #include <exception>
-#include <mutex>
+#include <new>
 
 #include "lungstream/sdk/client.h"
 #include "lungstream/sdk/lungstream_sdk.h"
+#include "struct_size.h"
 
 using lungstream::sdk::Client;
+using lungstream::sdk::ConnectionState;
 using lungstream::sdk::Frame;
 using lungstream::sdk::StreamDescription;
+using lungstream::sdk::StreamSummary;
 
 struct lungstream_client {
   std::unique_ptr<Client> client;
-  // Keeps the topology handed out by lungstream_client_topology alive.
-  std::mutex topology_mutex;
-  std::shared_ptr<const StreamDescription> topology_holder;
 };
-
 struct lungstream_frame {
   std::shared_ptr<const Frame> frame;
+  ConnectionState state;
+};
+struct lungstream_stream {
+  std::shared_ptr<const StreamDescription> stream;
+};
+struct lungstream_stream_list {
+  std::vector<StreamSummary> streams;
 };
 
 namespace {
 
-int fail(char* error, std::size_t size, int code, const std::string& message) {
-  if (error != nullptr && size > 0) std::snprintf(error, size, "%s", message.c_str());
+// A fixed buffer: recording an out-of-memory error must not allocate.
+thread_local char last_error[512] = "";
+
+lungstream_result fail(lungstream_result code, const char* message) noexcept {
+  std::snprintf(last_error, sizeof last_error, "%s", message);
   return code;
 }
 
-void fill(const Frame& f, lungstream_frame_info* info) {
-  info->seq = f.seq;
-  info->server_time_ns = f.server_time_ns;
-  info->decoded_time_ns = f.decoded_time_ns;
-  info->phase = static_cast<int32_t>(f.phase);
-  info->phase_fraction = f.phase_fraction;
-  info->volume_ml = f.volume_ml;
-  info->pressure_cmh2o = f.pressure_cmh2o;
-  info->vertex_count = static_cast<uint32_t>(f.positions_mm.size() / 3);
-  info->positions_mm = f.positions_mm.data();
+lungstream_result fail(const lungstream::sdk::Error& e) noexcept {
+  using lungstream::sdk::ErrorCode;
+  const lungstream_result code = e.code == ErrorCode::io                 ? LUNGSTREAM_ERROR_IO
+                                 : e.code == ErrorCode::invalid_argument ? LUNGSTREAM_ERROR_INVALID_ARGUMENT
+                                                                         : LUNGSTREAM_ERROR_INTERNAL;
+  return fail(code, e.message.c_str());
+}
+
+// Runs body; whatever it throws becomes a code and a message.
+template <class Body>
+lungstream_result guarded(Body&& body) noexcept {
+  try {
+    return body();
+  } catch (const std::bad_alloc&) {
+    return fail(LUNGSTREAM_ERROR_OUT_OF_MEMORY, "out of memory");
+  } catch (const std::exception& e) {
+    return fail(LUNGSTREAM_ERROR_INTERNAL, e.what());
+  } catch (...) {
+    return fail(LUNGSTREAM_ERROR_INTERNAL, "an unknown C++ exception inside the SDK");
+  }
+}
+
+lungstream_result null_argument(const char* name) {
+  char message[128];
+  std::snprintf(message, sizeof message, "%s is NULL", name);
+  return fail(LUNGSTREAM_ERROR_INVALID_ARGUMENT, message);
+}
+
+lungstream_breathing_phase to_c(lungstream::sdk::BreathingPhase p) {
+  return static_cast<lungstream_breathing_phase>(p);
+}
+lungstream_connection_state to_c(ConnectionState s) {
+  return static_cast<lungstream_connection_state>(s);
+}
+
+lungstream_frame_info info_of(const Frame& f, ConnectionState state) {
+  lungstream_frame_info info{};
+  info.struct_size = sizeof info;
+  info.seq = f.seq;
+  info.generation = f.generation;
+  info.depicts_time_ns = f.depicts_time_ns;
+  info.published_time_ns = f.published_time_ns;
+  info.decoded_time_ns = f.decoded_time_ns;
+  info.phase = to_c(f.phase);
+  info.phase_fraction = f.phase_fraction;
+  info.volume_ml = f.volume_ml;
+  info.pressure_cmh2o = f.pressure_cmh2o;
+  info.keyframe = f.keyframe ? 1 : 0;
+  info.state = to_c(state);
+  info.vertex_count = static_cast<uint32_t>(f.positions_mm.size() / 3);
+  info.positions_mm = f.positions_mm.data();
+  return info;
+}
+
+lungstream_stream_info info_of(const StreamSummary& s, std::uint64_t generation) {
+  lungstream_stream_info info{};
+  info.struct_size = sizeof info;
+  info.stream_id = s.stream_id.c_str();
+  info.vertex_count = s.vertex_count;
+  info.triangle_count = s.triangle_count;
+  info.frame_rate_hz = s.frame_rate_hz;
+  for (std::size_t axis = 0; axis < 3; ++axis) info.grid_origin_mm[axis] = s.grid.origin_mm[axis];
+  info.grid_step_mm = s.grid.step_mm;
+  info.fiducial_count = static_cast<uint32_t>(s.fiducials.size());
+  info.breaths_per_min = s.breathing.breaths_per_min;
+  info.ie_ratio = s.breathing.ie_ratio;
+  info.functional_residual_capacity_ml = s.breathing.functional_residual_capacity_ml;
+  info.tidal_volume_ml = s.breathing.tidal_volume_ml;
+  info.stream_start_time_ns = s.stream_start_time_ns;
+  info.server_id = s.server_id.c_str();
+  info.generation = generation;
+  return info;
+}
+
+lungstream_result fiducial_of(const StreamSummary& s, uint32_t index, lungstream_fiducial* out) {
+  if (out == nullptr) return null_argument("out");
+  if (index >= s.fiducials.size())
+    return fail(LUNGSTREAM_ERROR_INVALID_ARGUMENT, "fiducial index past fiducial_count");
+  lungstream_fiducial f{};
+  f.struct_size = sizeof f;
+  f.name = s.fiducials[index].name.c_str();
+  for (std::size_t axis = 0; axis < 3; ++axis) f.position_mm[axis] = s.fiducials[index].position_mm[axis];
+  return lungstream::sdk::copy_out(f, out) ? LUNGSTREAM_OK
+                                           : fail(LUNGSTREAM_ERROR_STRUCT_SIZE,
+                                                  "lungstream_fiducial: struct_size too small");
+}
+
+template <class Out>
+lungstream_result give(const Out& full, Out* out, const char* name) {
+  if (lungstream::sdk::copy_out(full, out)) return LUNGSTREAM_OK;
+  char message[128];
+  std::snprintf(message, sizeof message, "%s: struct_size %u is smaller than any version's", name,
+                static_cast<unsigned>(out->struct_size));
+  return fail(LUNGSTREAM_ERROR_STRUCT_SIZE, message);
 }
 
 }  // namespace
 
 extern "C" {
 
-int lungstream_client_create(const lungstream_client_options* options, lungstream_client** out,
-                             char* error, size_t error_size) {
-  if (out == nullptr) return fail(error, error_size, LUNGSTREAM_EINVAL, "out is NULL");
-  *out = nullptr;
-  try {
+const char* lungstream_result_name(lungstream_result result) {
+  switch (result) {
+    case LUNGSTREAM_OK: return "LUNGSTREAM_OK";
+    case LUNGSTREAM_ERROR_INVALID_ARGUMENT: return "LUNGSTREAM_ERROR_INVALID_ARGUMENT";
+    case LUNGSTREAM_ERROR_IO: return "LUNGSTREAM_ERROR_IO";
+    case LUNGSTREAM_ERROR_NO_DATA: return "LUNGSTREAM_ERROR_NO_DATA";
+    case LUNGSTREAM_ERROR_STRUCT_SIZE: return "LUNGSTREAM_ERROR_STRUCT_SIZE";
+    case LUNGSTREAM_ERROR_OUT_OF_MEMORY: return "LUNGSTREAM_ERROR_OUT_OF_MEMORY";
+    case LUNGSTREAM_ERROR_INTERNAL: return "LUNGSTREAM_ERROR_INTERNAL";
+  }
+  return "LUNGSTREAM_ERROR_UNKNOWN";
+}
+
+const char* lungstream_last_error(void) { return last_error; }
+
+lungstream_result lungstream_set_log_callback(lungstream_log_callback callback, void* user,
+                                              lungstream_log_level min_level) {
+  return guarded([&] {
+    if (min_level < LUNGSTREAM_LOG_TRACE || min_level > LUNGSTREAM_LOG_OFF)
+      return fail(LUNGSTREAM_ERROR_INVALID_ARGUMENT, "min_level is not a lungstream_log_level");
+    if (callback == nullptr) {
+      lungstream::sdk::set_log_handler(nullptr);
+      return LUNGSTREAM_OK;
+    }
+    lungstream::sdk::set_log_handler(
+        [callback, user](lungstream::sdk::LogLevel level, const std::string& message) {
+          callback(static_cast<lungstream_log_level>(level), message.c_str(), user);
+        },
+        static_cast<lungstream::sdk::LogLevel>(min_level));
+    return LUNGSTREAM_OK;
+  });
+}
+
+void lungstream_discovery_options_init(lungstream_discovery_options* options) {
+  if (options == nullptr) return;
+  *options = {};
+  options->struct_size = sizeof *options;
+  options->domain = LUNGSTREAM_DEFAULT_DOMAIN;
+  options->wait_ms = 1000;
+}
+
+lungstream_result lungstream_discover(const lungstream_discovery_options* options,
+                                      lungstream_stream_list** list) {
+  return guarded([&] {
+    if (list == nullptr) return null_argument("list");
+    *list = nullptr;
+    lungstream_discovery_options o;
+    lungstream_discovery_options_init(&o);
+    if (options != nullptr && !lungstream::sdk::copy_in(options, &o))
+      return fail(LUNGSTREAM_ERROR_STRUCT_SIZE,
+                  "lungstream_discovery_options: struct_size unknown to this library (set it "
+                  "with lungstream_discovery_options_init)");
+    lungstream::sdk::DiscoveryOptions d;
+    d.domain = o.domain;
+    if (o.dds_config != nullptr) d.dds_config = o.dds_config;
+    d.wait = std::chrono::milliseconds(o.wait_ms == 0 ? 1000 : o.wait_ms);
+    auto found = lungstream::sdk::discover_streams(d);
+    if (!found) return fail(found.error());
+    *list = new lungstream_stream_list{std::move(found).value()};
+    return LUNGSTREAM_OK;
+  });
+}
+
+size_t lungstream_stream_list_count(const lungstream_stream_list* list) {
+  return list != nullptr ? list->streams.size() : 0;
+}
+
+lungstream_result lungstream_stream_list_get(const lungstream_stream_list* list, size_t index,
+                                             lungstream_stream_info* info) {
+  return guarded([&] {
+    if (list == nullptr) return null_argument("list");
+    if (info == nullptr) return null_argument("info");
+    if (index >= list->streams.size())
+      return fail(LUNGSTREAM_ERROR_INVALID_ARGUMENT, "index past lungstream_stream_list_count");
+    return give(info_of(list->streams[index], 0), info, "lungstream_stream_info");
+  });
+}
+
+lungstream_result lungstream_stream_list_fiducial(const lungstream_stream_list* list, size_t index,
+                                                  uint32_t fiducial, lungstream_fiducial* out) {
+  return guarded([&] {
+    if (list == nullptr) return null_argument("list");
+    if (index >= list->streams.size())
+      return fail(LUNGSTREAM_ERROR_INVALID_ARGUMENT, "index past lungstream_stream_list_count");
+    return fiducial_of(list->streams[index], fiducial, out);
+  });
+}
+
+void lungstream_stream_list_free(lungstream_stream_list* list) { delete list; }
+
+void lungstream_client_options_init(lungstream_client_options* options) {
+  if (options == nullptr) return;
+  *options = {};
+  options->struct_size = sizeof *options;
+  options->domain = LUNGSTREAM_DEFAULT_DOMAIN;
+}
+
+lungstream_result lungstream_client_create(const lungstream_client_options* options,
+                                           lungstream_client** out) {
+  return guarded([&] {
+    if (out == nullptr) return null_argument("out");
+    *out = nullptr;
+    lungstream_client_options c;
+    lungstream_client_options_init(&c);
+    if (options != nullptr && !lungstream::sdk::copy_in(options, &c))
+      return fail(LUNGSTREAM_ERROR_STRUCT_SIZE,
+                  "lungstream_client_options: struct_size unknown to this library (set it with "
+                  "lungstream_client_options_init)");
     lungstream::sdk::ClientOptions o;
-    if (options != nullptr) {
-      if (options->stream_id != nullptr) o.stream_id = options->stream_id;
-      o.domain = options->domain;
-      if (options->dds_config != nullptr) o.dds_config = options->dds_config;
-      if (options->client_id != nullptr) o.client_id = options->client_id;
-    }
+    if (c.stream_id != nullptr) o.stream_id = c.stream_id;
+    o.domain = c.domain;
+    if (c.dds_config != nullptr) o.dds_config = c.dds_config;
+    if (c.client_id != nullptr) o.client_id = c.client_id;
+    if (c.max_vertices != 0) o.max_vertices = c.max_vertices;
+    if (c.stale_after_ms != 0) o.stale_after = std::chrono::milliseconds(c.stale_after_ms);
+    if (c.lost_after_ms != 0) o.lost_after = std::chrono::milliseconds(c.lost_after_ms);
     auto client = Client::create(o);
-    if (!client) {
-      const bool io = client.error().code == lungstream::Error::Code::io;
-      return fail(error, error_size, io ? LUNGSTREAM_EIO : LUNGSTREAM_EINVAL,
-                  client.error().message);
-    }
+    if (!client) return fail(client.error());
     auto handle = std::make_unique<lungstream_client>();
     handle->client = std::move(client).value();
     *out = handle.release();
     return LUNGSTREAM_OK;
-  } catch (const std::exception& e) {
-    return fail(error, error_size, LUNGSTREAM_EIO, e.what());
+  });
+}
+
+void lungstream_client_destroy(lungstream_client* client) {
+  // ~Client catches what it can; a failure to stop is not the caller's to handle.
+  try {
+    delete client;
+  } catch (...) {
   }
 }
 
-void lungstream_client_destroy(lungstream_client* client) { delete client; }
+lungstream_result lungstream_client_acquire_latest(lungstream_client* client, uint64_t generation,
+                                                   uint64_t seq, lungstream_frame** frame,
+                                                   lungstream_frame_info* info) {
+  return guarded([&] {
+    if (client == nullptr) return null_argument("client");
+    if (frame == nullptr) return null_argument("frame");
+    *frame = nullptr;
+    std::shared_ptr<const Frame> latest = client->client->latest();
+    if (!latest) return fail(LUNGSTREAM_ERROR_NO_DATA, "no verified frame yet");
+    if (latest->generation == generation && latest->seq == seq)
+      return fail(LUNGSTREAM_ERROR_NO_DATA, "no frame newer than the one held");
+    const ConnectionState state = client->client->state();
+    if (info != nullptr) {
+      if (const lungstream_result r = give(info_of(*latest, state), info, "lungstream_frame_info");
+          r != LUNGSTREAM_OK)
+        return r;
+    }
+    *frame = new lungstream_frame{std::move(latest), state};
+    return LUNGSTREAM_OK;
+  });
+}
 
-int lungstream_client_acquire_latest(lungstream_client* client, uint64_t newer_than,
-                                     lungstream_frame** frame, lungstream_frame_info* info) {
-  if (client == nullptr || frame == nullptr || info == nullptr) return LUNGSTREAM_EINVAL;
-  *frame = nullptr;
-  std::shared_ptr<const Frame> latest = client->client->latest();
-  // "Not the frame the application holds": a restarted server counts from 1
-  // again, so a smaller seq is a newer frame too.
-  if (!latest || (newer_than != 0 && latest->seq == newer_than)) return LUNGSTREAM_ENODATA;
-  fill(*latest, info);
-  *frame = new lungstream_frame{std::move(latest)};
-  return LUNGSTREAM_OK;
+lungstream_result lungstream_frame_get_info(const lungstream_frame* frame,
+                                            lungstream_frame_info* info) {
+  return guarded([&] {
+    if (frame == nullptr) return null_argument("frame");
+    if (info == nullptr) return null_argument("info");
+    return give(info_of(*frame->frame, frame->state), info, "lungstream_frame_info");
+  });
+}
+
+lungstream_result lungstream_frame_acquire_stream(const lungstream_frame* frame,
+                                                  lungstream_stream** stream) {
+  return guarded([&] {
+    if (frame == nullptr) return null_argument("frame");
+    if (stream == nullptr) return null_argument("stream");
+    *stream = new lungstream_stream{frame->frame->stream};
+    return LUNGSTREAM_OK;
+  });
 }
 
 void lungstream_frame_release(lungstream_frame* frame) { delete frame; }
 
-int lungstream_client_topology(lungstream_client* client, const uint32_t** indices,
-                               size_t* index_count, uint32_t* vertex_count) {
-  if (client == nullptr || indices == nullptr || index_count == nullptr || vertex_count == nullptr)
-    return LUNGSTREAM_EINVAL;
-  std::shared_ptr<const StreamDescription> stream = client->client->stream();
-  if (!stream) return LUNGSTREAM_ENODATA;
-  const std::lock_guard lock(client->topology_mutex);
-  client->topology_holder = stream;
-  *indices = stream->indices.data();
-  *index_count = stream->indices.size();
-  *vertex_count = stream->vertex_count;
-  return LUNGSTREAM_OK;
-}
-
-int lungstream_client_stats(lungstream_client* client, lungstream_stats* stats) {
-  if (client == nullptr || stats == nullptr) return LUNGSTREAM_EINVAL;
-  const lungstream::sdk::Stats s = client->client->stats();
-  *stats = {s.frames_received, s.frames_decoded,    s.frames_verified,
-            s.checksum_failures, s.gaps,           s.keyframe_requests,
-            s.rejected_messages, s.stream_changes, s.bytes_received, s.internal_errors};
-  return LUNGSTREAM_OK;
-}
-
-int lungstream_client_set_frame_callback(lungstream_client* client,
-                                         lungstream_frame_callback callback, void* user) {
-  if (client == nullptr) return LUNGSTREAM_EINVAL;
-  if (callback == nullptr) {
-    client->client->on_frame(nullptr);
+lungstream_result lungstream_client_acquire_stream(lungstream_client* client,
+                                                   lungstream_stream** stream) {
+  return guarded([&] {
+    if (client == nullptr) return null_argument("client");
+    if (stream == nullptr) return null_argument("stream");
+    *stream = nullptr;
+    std::shared_ptr<const StreamDescription> s = client->client->stream();
+    if (!s) return fail(LUNGSTREAM_ERROR_NO_DATA, "no StreamInfo yet");
+    *stream = new lungstream_stream{std::move(s)};
     return LUNGSTREAM_OK;
-  }
-  client->client->on_frame([callback, user](const std::shared_ptr<const Frame>& f) {
-    lungstream_frame_info info{};
-    fill(*f, &info);
-    callback(&info, user);
   });
-  return LUNGSTREAM_OK;
+}
+
+lungstream_result lungstream_stream_get_info(const lungstream_stream* stream,
+                                             lungstream_stream_info* info) {
+  return guarded([&] {
+    if (stream == nullptr) return null_argument("stream");
+    if (info == nullptr) return null_argument("info");
+    return give(info_of(*stream->stream, stream->stream->generation), info,
+                "lungstream_stream_info");
+  });
+}
+
+lungstream_result lungstream_stream_topology(const lungstream_stream* stream,
+                                             const uint32_t** indices, size_t* index_count) {
+  return guarded([&] {
+    if (stream == nullptr) return null_argument("stream");
+    if (indices == nullptr) return null_argument("indices");
+    if (index_count == nullptr) return null_argument("index_count");
+    *indices = stream->stream->indices.data();
+    *index_count = stream->stream->indices.size();
+    return LUNGSTREAM_OK;
+  });
+}
+
+lungstream_result lungstream_stream_fiducial(const lungstream_stream* stream, uint32_t index,
+                                             lungstream_fiducial* out) {
+  return guarded([&] {
+    if (stream == nullptr) return null_argument("stream");
+    return fiducial_of(*stream->stream, index, out);
+  });
+}
+
+void lungstream_stream_release(lungstream_stream* stream) { delete stream; }
+
+lungstream_result lungstream_client_stats(lungstream_client* client, lungstream_stats* stats) {
+  return guarded([&] {
+    if (client == nullptr) return null_argument("client");
+    if (stats == nullptr) return null_argument("stats");
+    const lungstream::sdk::Stats s = client->client->stats();
+    lungstream_stats c{};
+    c.struct_size = sizeof c;
+    c.frames_received = s.frames_received;
+    c.frames_decoded = s.frames_decoded;
+    c.frames_verified = s.frames_verified;
+    c.checksum_failures = s.checksum_failures;
+    c.decode_errors = s.decode_errors;
+    c.gaps = s.gaps;
+    c.keyframe_requests = s.keyframe_requests;
+    c.rejected_messages = s.rejected_messages;
+    c.stream_changes = s.stream_changes;
+    c.bytes_received = s.bytes_received;
+    c.internal_errors = s.internal_errors;
+    c.foreign_samples = s.foreign_samples;
+    c.stale_periods = s.stale_periods;
+    return give(c, stats, "lungstream_stats");
+  });
+}
+
+lungstream_result lungstream_client_state(lungstream_client* client,
+                                          lungstream_connection_state* state) {
+  return guarded([&] {
+    if (client == nullptr) return null_argument("client");
+    if (state == nullptr) return null_argument("state");
+    *state = to_c(client->client->state());
+    return LUNGSTREAM_OK;
+  });
+}
+
+lungstream_result lungstream_client_set_frame_callback(lungstream_client* client,
+                                                       lungstream_frame_callback callback,
+                                                       void* user) {
+  return guarded([&] {
+    if (client == nullptr) return null_argument("client");
+    if (callback == nullptr) {
+      client->client->on_frame(nullptr);
+      return LUNGSTREAM_OK;
+    }
+    client->client->on_frame([callback, user](const std::shared_ptr<const Frame>& f) {
+      const lungstream_frame_info info = info_of(*f, ConnectionState::following);
+      callback(&info, user);
+    });
+    return LUNGSTREAM_OK;
+  });
+}
+
+lungstream_result lungstream_client_set_state_callback(lungstream_client* client,
+                                                       lungstream_state_callback callback,
+                                                       void* user) {
+  return guarded([&] {
+    if (client == nullptr) return null_argument("client");
+    if (callback == nullptr) {
+      client->client->on_state(nullptr);
+      return LUNGSTREAM_OK;
+    }
+    client->client->on_state([callback, user](const lungstream::sdk::StateEvent& e) {
+      lungstream_state_event event{};
+      event.struct_size = sizeof event;
+      event.state = to_c(e.state);
+      event.previous = to_c(e.previous);
+      event.generation = e.generation;
+      event.reason = e.reason.c_str();
+      callback(&event, user);
+    });
+    return LUNGSTREAM_OK;
+  });
 }
 
 }  // extern "C"

@@ -1,16 +1,24 @@
-// The client's worker: DDS samples in, verified frames out.
+// The client's worker: DDS samples in, verified frames and state changes out.
 #include "lungstream/sdk/client.h"
 
-#include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
+#include <map>
 #include <mutex>
+#include <optional>
 #include <thread>
 
+#include "connection.h"
+#include "description.h"
 #include "frame_chain.h"
 #include "frame_pool.h"
+#include "log.h"
+#include "lungstream/codec/codec.h"
+#include "lungstream/proto/dds.h"
+#include "lungstream/proto/stream_codec.h"
+#include "thread_name.h"
 
 namespace lungstream::sdk {
 namespace {
@@ -33,6 +41,26 @@ std::span<const std::uint8_t> bytes_of(const std::string& s) {
   return {reinterpret_cast<const std::uint8_t*>(s.data()), s.size()};
 }
 
+// The stream topic, with room for the StreamInfos of several servers of one
+// stream id (keep-last is per instance, not per writer): a second server's
+// must not push the first's out before it is taken.
+constexpr proto::TopicSpec kStreamInfos{proto::kStreamTopic.name, proto::kStreamTopic.reliability,
+                                        proto::kStreamTopic.durability, 8};
+
+Error io_failure(const lungstream::Error& e, const log::CycloneCapture& capture) {
+  std::string message = e.message;
+  if (!capture.text().empty()) message += " (Cyclone DDS: " + capture.text() + ")";
+  return {ErrorCode::io, std::move(message)};
+}
+
+BreathingPhase phase_of(v1::BreathingPhase p) {
+  switch (p) {
+    case v1::BREATHING_PHASE_INHALATION: return BreathingPhase::inhalation;
+    case v1::BREATHING_PHASE_EXHALATION: return BreathingPhase::exhalation;
+    default: return BreathingPhase::unknown;
+  }
+}
+
 // The endpoints a client needs, created together so a failure leaves nothing.
 struct Endpoints {
   dds::Participant participant;
@@ -42,20 +70,24 @@ struct Endpoints {
 };
 
 Result<Endpoints> open_endpoints(const ClientOptions& o) {
-  Result<dds::Participant> participant = dds::Participant::create({o.domain, o.dds_config});
-  if (!participant) return participant.error();
-  Result<dds::Reader> stream = dds::Reader::create(*participant, proto::kStreamTopic);
-  if (!stream) return stream.error();
-  Result<dds::Reader> keyframe = dds::Reader::create(*participant, proto::kKeyframeTopic);
-  if (!keyframe) return keyframe.error();
-  Result<dds::Reader> frame = dds::Reader::create(*participant, proto::kFrameTopic);
-  if (!frame) return frame.error();
-  Result<dds::Writer> control = dds::Writer::create(*participant, proto::kControlTopic);
-  if (!control) return control.error();
-  Result<dds::Writer> status = dds::Writer::create(*participant, proto::kStatusTopic);
-  if (!status) return status.error();
-  Result<dds::WaitSet> waitset = dds::WaitSet::create(*participant);
-  if (!waitset) return waitset.error();
+  log::CycloneCapture capture;
+  lungstream::Result<dds::Participant> participant =
+      dds::Participant::create({o.domain, o.dds_config});
+  if (!participant) return io_failure(participant.error(), capture);
+  lungstream::Result<dds::Reader> stream = dds::Reader::create(*participant, kStreamInfos);
+  if (!stream) return io_failure(stream.error(), capture);
+  lungstream::Result<dds::Reader> keyframe =
+      dds::Reader::create(*participant, proto::kKeyframeTopic);
+  if (!keyframe) return io_failure(keyframe.error(), capture);
+  lungstream::Result<dds::Reader> frame = dds::Reader::create(*participant, proto::kFrameTopic);
+  if (!frame) return io_failure(frame.error(), capture);
+  lungstream::Result<dds::Writer> control =
+      dds::Writer::create(*participant, proto::kControlTopic);
+  if (!control) return io_failure(control.error(), capture);
+  lungstream::Result<dds::Writer> status = dds::Writer::create(*participant, proto::kStatusTopic);
+  if (!status) return io_failure(status.error(), capture);
+  lungstream::Result<dds::WaitSet> waitset = dds::WaitSet::create(*participant);
+  if (!waitset) return io_failure(waitset.error(), capture);
   Endpoints e{std::move(participant).value(), std::move(stream).value(),
               std::move(keyframe).value(),    std::move(frame).value(),
               std::move(control).value(),     std::move(status).value(),
@@ -66,75 +98,110 @@ Result<Endpoints> open_endpoints(const ClientOptions& o) {
   return e;
 }
 
+// A StreamInfo from a server other than the one followed, kept until that
+// one may be replaced.
+struct Candidate {
+  v1::StreamInfo info;
+  std::string server_id;
+};
+
 }  // namespace
 
-struct Client::Impl {
+// Hidden although Client is exported: nothing outside the library may see it.
+struct __attribute__((visibility("hidden"))) Client::Impl {
   Impl(ClientOptions o, Endpoints e)
-      : options(std::move(o)), dds(std::move(e)), chain(options.reorder_wait) {
+      : options(std::move(o)),
+        dds(std::move(e)),
+        chain(options.reorder_wait),
+        connection(options.stale_after, options.lost_after) {
     if (options.client_id.empty()) options.client_id = default_client_id();
     followed_id = options.stream_id;
   }
 
   void run();
-  void take_stream_infos();
+  void step();
+  void take_stream_infos(Clock::time_point now);
   void take_frames(dds::Reader& reader);
-  void adopt(v1::StreamInfo info);
+  void adopt(v1::StreamInfo info, std::string server_id, Clock::time_point now);
   void update(v1::StreamInfo info);
   void deliver(const v1::Frame& frame, std::span<const std::int32_t> q);
+  void check_server(Clock::time_point now);
   void maybe_request_keyframe(Clock::time_point now);
   void maybe_publish_status(Clock::time_point now);
   void reject(const std::string& what);
+  void foreign(const std::string& what);
   void publish_stats();
+  void changed(const std::optional<StateEvent>& event);
+  // The participant that wrote a sample, cached per writer.
+  const std::string& writer_of(const dds::Reader& reader, std::uint64_t publication_handle);
 
   ClientOptions options;
   Endpoints dds;
   std::string followed_id;  // empty until a stream is chosen
   FrameChain chain;
-  std::unique_ptr<codec::StreamDecoder> decoder;
+  Connection connection;
+  std::unique_ptr<proto::StreamDecoder> decoder;
   std::shared_ptr<const StreamDescription> description;
   std::shared_ptr<FramePool> pool = std::make_shared<FramePool>();
+  std::optional<Candidate> candidate;
+  // Frames that came before the first StreamInfo (a late joiner's keyframe
+  // may), with the server that wrote them.
+  std::vector<std::pair<std::string, v1::Frame>> early_frames;
+  std::map<std::uint64_t, std::string> writers;  // publication handle -> participant
 
   // Worker-only counters, copied into `stats` under the lock.
   Stats counting;
   std::uint64_t request_seq = 0, status_seq = 0;  // +1 per message, per topic
   std::optional<Clock::time_point> need_since, last_request;
-  Clock::time_point last_status{}, last_reject_log{};
-  std::uint64_t unlogged_rejects = 0;
+  Clock::time_point last_status{}, last_reject_log{}, last_foreign_log{}, last_server_check{};
+  std::uint64_t unlogged_rejects = 0, unlogged_foreign = 0;
 
-  mutable std::mutex mutex;  // guards latest_frame, stream_shared, stats
+  mutable std::mutex mutex;  // guards latest_frame, stream_shared, stats, state
   std::shared_ptr<const Frame> latest_frame;
   std::shared_ptr<const StreamDescription> stream_shared;
   Stats stats;
+  ConnectionState state = ConnectionState::waiting;
 
-  // Held while the callback runs, so on_frame() returns only once the old
-  // callback is done; recursive so the callback may call on_frame() itself.
+  // Held while a callback runs, so on_frame()/on_state() return only once
+  // the old callback is done; recursive so a callback may call them itself.
   std::recursive_mutex callback_mutex;
-  FrameCallback callback;
+  FrameCallback frame_callback;
+  StateCallback state_callback;
 
   std::atomic<bool> stop{false};
-  std::thread worker;  // last: starts after everything above exists
+  std::thread worker;
 };
 
 void Client::Impl::run() {
+  name_this_thread("lungstream-sdk");
   while (!stop.load(std::memory_order_relaxed)) {
     // Nothing may escape this thread: it would end the host application.
     try {
-      dds.waitset.wait(std::chrono::milliseconds(20));
-      take_stream_infos();
-      take_frames(dds.keyframe);
-      take_frames(dds.frame);
-      const auto now = Clock::now();
-      chain.drain(now,
-                  [this](const v1::Frame& f, std::span<const std::int32_t> q) { deliver(f, q); });
-      maybe_request_keyframe(now);
-      maybe_publish_status(now);
-      publish_stats();
+      step();
     } catch (const std::exception& e) {
       ++counting.internal_errors;
-      spdlog::error("client worker: {} (continuing)", e.what());
+      log::error("client worker: {} (continuing)", e.what());
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    } catch (...) {
+      ++counting.internal_errors;
+      log::error("client worker: an unknown exception (continuing)");
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
   }
+}
+
+void Client::Impl::step() {
+  dds.waitset.wait(std::chrono::milliseconds(20));
+  const auto now = Clock::now();
+  take_stream_infos(now);
+  take_frames(dds.keyframe);
+  take_frames(dds.frame);
+  chain.drain(Clock::now(),
+              [this](const v1::Frame& f, std::span<const std::int32_t> q) { deliver(f, q); });
+  check_server(Clock::now());
+  maybe_request_keyframe(Clock::now());
+  maybe_publish_status(Clock::now());
+  publish_stats();
 }
 
 void Client::Impl::reject(const std::string& what) {
@@ -142,64 +209,117 @@ void Client::Impl::reject(const std::string& what) {
   ++unlogged_rejects;
   const auto now = Clock::now();
   if (now - last_reject_log >= std::chrono::seconds(1)) {
-    spdlog::warn("rejected {} message(s); latest: {}", unlogged_rejects, what);
+    log::warn("rejected {} message(s); latest: {}", unlogged_rejects, what);
     unlogged_rejects = 0;
     last_reject_log = now;
   }
 }
 
-void Client::Impl::take_stream_infos() {
-  dds.stream.take([this](const dds::EnvelopeView& e) {
+void Client::Impl::foreign(const std::string& what) {
+  ++counting.foreign_samples;
+  ++unlogged_foreign;
+  const auto now = Clock::now();
+  if (now - last_foreign_log >= std::chrono::seconds(1)) {
+    log::warn("ignored {} sample(s) of stream '{}' from another server; latest: {}",
+              unlogged_foreign, followed_id, what);
+    unlogged_foreign = 0;
+    last_foreign_log = now;
+  }
+}
+
+const std::string& Client::Impl::writer_of(const dds::Reader& reader,
+                                           std::uint64_t publication_handle) {
+  if (const auto it = writers.find(publication_handle); it != writers.end()) return it->second;
+  if (writers.size() >= 256) writers.clear();  // hostile churn of writers stays bounded
+  return writers[publication_handle] = reader.writer_participant(publication_handle);
+}
+
+void Client::Impl::changed(const std::optional<StateEvent>& event) {
+  if (!event) return;
+  {
+    const std::lock_guard lock(mutex);
+    state = event->state;
+  }
+  log::info("stream '{}': {} ({})", followed_id, to_string(event->state), event->reason);
+  const std::lock_guard lock(callback_mutex);
+  if (state_callback && !stop.load(std::memory_order_relaxed)) {
+    try {
+      state_callback(*event);
+    } catch (const std::exception& e) {
+      ++counting.internal_errors;
+      log::error("state callback threw: {}", e.what());
+    } catch (...) {
+      ++counting.internal_errors;
+      log::error("state callback threw");
+    }
+  }
+}
+
+void Client::Impl::take_stream_infos(Clock::time_point now) {
+  dds.stream.take([&](const dds::EnvelopeView& e) {
     if (!followed_id.empty() && e.stream_id != followed_id) return;  // another stream's
     if (e.protocol_version != proto::kProtocolVersion)
       return reject("StreamInfo envelope of protocol version " + std::to_string(e.protocol_version));
-    Result<v1::StreamInfo> info = proto::parse_stream_info(e.payload, e.stream_id);
+    lungstream::Result<v1::StreamInfo> info = proto::parse_stream_info(e.payload, e.stream_id);
     if (!info) return reject(info.error().message);
-    if (description && info->stream_start_time_ns() == description->stream_start_time_ns)
-      return update(std::move(info).value());  // the same stream, republished
-    adopt(std::move(info).value());
+    std::string server = writer_of(dds.stream, e.publication_handle);
+    if (server.empty()) return;  // its writer left already
+    if (description && server == description->server_id) {
+      if (info->stream_start_time_ns() == description->stream_start_time_ns)
+        return update(std::move(info).value());  // the same stream, republished
+      return adopt(std::move(info).value(), std::move(server), now);
+    }
+    if (description && !connection.may_be_replaced(now)) {
+      foreign("a StreamInfo from server " + server + " while " + description->server_id +
+              " is live");
+      candidate = Candidate{std::move(info).value(), std::move(server)};
+      return;
+    }
+    adopt(std::move(info).value(), std::move(server), now);
   });
 }
 
-void Client::Impl::adopt(v1::StreamInfo info) {
+void Client::Impl::adopt(v1::StreamInfo info, std::string server_id, Clock::time_point now) {
   if (info.vertex_count() > options.max_vertices)
     return reject("StreamInfo of " + std::to_string(info.vertex_count()) +
                   " vertices, more than this client's limit of " +
                   std::to_string(options.max_vertices));
   const auto started = Clock::now();
-  Result<codec::StreamDecoder> created = codec::StreamDecoder::create(info);
+  lungstream::Result<proto::StreamDecoder> created = proto::StreamDecoder::create(info);
   if (!created) return reject(created.error().message);
-  auto next = std::make_unique<codec::StreamDecoder>(std::move(created).value());
+  auto next = std::make_unique<proto::StreamDecoder>(std::move(created).value());
   auto d = std::make_shared<StreamDescription>();
-  d->stream_id = info.stream_id();
-  d->vertex_count = next->vertex_count();
+  static_cast<StreamSummary&>(*d) = summarize(info, std::move(server_id));
   d->indices = next->take_indices();
-  d->grid = next->grid();
-  d->frame_rate_hz = info.frame_rate_hz();
-  d->stream_start_time_ns = info.stream_start_time_ns();
-  info.clear_topology();
-  info.mutable_codec()->clear_basis();
-  d->info = std::move(info);
+  d->generation = counting.stream_changes + 1;
   const bool restart = description != nullptr;
   chain.reset(next.get());
   decoder = std::move(next);
   description = d;
   followed_id = d->stream_id;
+  candidate.reset();
   ++counting.stream_changes;
   need_since.reset();
-  spdlog::info(
-      "{} stream '{}': {} vertices, {} triangles, {:g} Hz, grid step {:g} mm (StreamInfo "
-      "decoded in {:.0f} ms)",
-      restart ? "restarted" : "following", d->stream_id, d->vertex_count, d->indices.size() / 3,
-      d->frame_rate_hz, d->grid.step_mm,
+  log::info(
+      "{} stream '{}' (generation {}, server {}): {} vertices, {} triangles, {:g} Hz, grid step "
+      "{:g} mm (StreamInfo decoded in {:.0f} ms)",
+      restart ? "restarted" : "following", d->stream_id, d->generation, d->server_id,
+      d->vertex_count, d->indices.size() / 3, d->frame_rate_hz, d->grid.step_mm,
       std::chrono::duration<double, std::milli>(Clock::now() - started).count());
-  const std::lock_guard lock(mutex);
-  stream_shared = d;
+  {
+    const std::lock_guard lock(mutex);
+    stream_shared = d;
+  }
+  // Frames that came first from this server join the chain now.
+  for (auto& [server, frame] : early_frames)
+    if (server == d->server_id) chain.offer(std::move(frame));
+  early_frames.clear();
+  changed(connection.adopted(d->generation, now));
 }
 
 // A republished StreamInfo of the stream being followed (a breathing
-// change): the description gains the new message; topology, grid and basis
-// must not change, or it is refused.
+// change): the description gains the new parameters; topology, grid and
+// basis must not change, or it is refused.
 void Client::Impl::update(v1::StreamInfo info) {
   if (info.vertex_count() != description->vertex_count ||
       info.grid().step_mm() != description->grid.step_mm ||
@@ -207,13 +327,10 @@ void Client::Impl::update(v1::StreamInfo info) {
     return reject("StreamInfo republished for stream '" + followed_id +
                   "' with another mesh, grid or basis and the same start time");
   auto d = std::make_shared<StreamDescription>(*description);
-  info.clear_topology();
-  info.mutable_codec()->clear_basis();
-  d->info = std::move(info);
-  d->frame_rate_hz = d->info.frame_rate_hz();
+  static_cast<StreamSummary&>(*d) = summarize(info, description->server_id);
   description = d;
-  spdlog::info("stream '{}' republished its description (breathing {:g} breaths/min)",
-               followed_id, d->info.breathing().breaths_per_min());
+  log::info("stream '{}' republished its description (breathing {:g} breaths/min)", followed_id,
+            d->breathing.breaths_per_min);
   const std::lock_guard lock(mutex);
   stream_shared = d;
 }
@@ -223,11 +340,19 @@ void Client::Impl::take_frames(dds::Reader& reader) {
     if (followed_id.empty() || e.stream_id != followed_id) return;  // not (yet) ours
     if (e.protocol_version != proto::kProtocolVersion)
       return reject("Frame envelope of protocol version " + std::to_string(e.protocol_version));
-    Result<v1::Frame> frame = proto::parse_frame(e.payload, followed_id);
+    lungstream::Result<v1::Frame> frame = proto::parse_frame(e.payload, followed_id);
     if (!frame) return reject(frame.error().message);
     if (frame->seq() != e.seq)
       return reject("Frame " + std::to_string(frame->seq()) + " in an envelope of seq " +
                     std::to_string(e.seq));
+    const std::string& server = writer_of(reader, e.publication_handle);
+    if (!description) {
+      if (early_frames.size() >= FrameChain::kMaxPending) early_frames.erase(early_frames.begin());
+      early_frames.emplace_back(server, std::move(frame).value());
+      return;
+    }
+    if (server != description->server_id)
+      return foreign("frame " + std::to_string(e.seq) + " from server " + server);
     ++counting.frames_received;
     counting.bytes_received += frame->payload().size();
     chain.offer(std::move(frame).value());
@@ -238,8 +363,10 @@ void Client::Impl::deliver(const v1::Frame& f, std::span<const std::int32_t> q) 
   std::shared_ptr<Frame> frame = pool->acquire(q.size());
   codec::dequantize(decoder->grid(), q, frame->positions_mm);
   frame->seq = f.seq();
-  frame->server_time_ns = f.server_time_ns();
-  frame->phase = f.phase();
+  frame->generation = description->generation;
+  frame->depicts_time_ns = f.depicts_time_ns();
+  frame->published_time_ns = f.server_time_ns();
+  frame->phase = phase_of(f.phase());
   frame->phase_fraction = f.phase_fraction();
   frame->volume_ml = f.volume_ml();
   frame->pressure_cmh2o = f.pressure_cmh2o();
@@ -253,8 +380,38 @@ void Client::Impl::deliver(const v1::Frame& f, std::span<const std::int32_t> q) 
     const std::lock_guard lock(mutex);
     latest_frame = shared;
   }
+  changed(connection.frame_verified(Clock::now()));
   const std::lock_guard lock(callback_mutex);
-  if (callback) callback(shared);
+  if (!frame_callback || stop.load(std::memory_order_relaxed)) return;
+  try {
+    frame_callback(shared);
+  } catch (const std::exception& e) {
+    ++counting.internal_errors;
+    log::error("frame callback threw: {}", e.what());
+  } catch (...) {
+    ++counting.internal_errors;
+    log::error("frame callback threw");
+  }
+}
+
+// Stale and lost by time; lost when the server's stream writer left; and a
+// waiting candidate adopted once the followed server may be replaced.
+void Client::Impl::check_server(Clock::time_point now) {
+  changed(connection.tick(now));
+  if (description && now - last_server_check >= std::chrono::milliseconds(250)) {
+    last_server_check = now;
+    const std::vector<std::string> live = dds.stream.matched_writer_participants();
+    if (std::find(live.begin(), live.end(), description->server_id) == live.end())
+      changed(connection.server_gone());
+    if (candidate &&
+        std::find(live.begin(), live.end(), candidate->server_id) == live.end())
+      candidate.reset();  // it left too
+  }
+  if (candidate && connection.may_be_replaced(now)) {
+    Candidate c = std::move(*candidate);
+    candidate.reset();
+    adopt(std::move(c.info), std::move(c.server_id), now);
+  }
 }
 
 void Client::Impl::maybe_request_keyframe(Clock::time_point now) {
@@ -276,11 +433,11 @@ void Client::Impl::maybe_request_keyframe(Clock::time_point now) {
   control.mutable_keyframe_request()->set_reason(*need);
   control.mutable_keyframe_request()->set_last_good_seq(chain.last_seq());
   const std::string bytes = control.SerializeAsString();
-  if (Status s = dds.control.write(followed_id, request_seq, bytes_of(bytes)); !s)
-    spdlog::warn("keyframe request: {}", s.error().message);
+  if (lungstream::Status s = dds.control.write(followed_id, request_seq, bytes_of(bytes)); !s)
+    log::warn("keyframe request: {}", s.error().message);
   ++counting.keyframe_requests;
   last_request = now;
-  spdlog::debug("asked for a keyframe ({})", v1::KeyframeRequest::Reason_Name(*need));
+  log::debug("asked for a keyframe ({})", v1::KeyframeRequest::Reason_Name(*need));
 }
 
 void Client::Impl::maybe_publish_status(Clock::time_point now) {
@@ -301,8 +458,8 @@ void Client::Impl::maybe_publish_status(Clock::time_point now) {
   status.set_gaps(c.gaps);
   status.set_keyframe_requests(counting.keyframe_requests);
   const std::string bytes = status.SerializeAsString();
-  if (Status s = dds.status.write(followed_id, ++status_seq, bytes_of(bytes)); !s)
-    spdlog::debug("status: {}", s.error().message);
+  if (lungstream::Status s = dds.status.write(followed_id, ++status_seq, bytes_of(bytes)); !s)
+    log::debug("status: {}", s.error().message);
 }
 
 void Client::Impl::publish_stats() {
@@ -314,32 +471,60 @@ void Client::Impl::publish_stats() {
   s.decode_errors = c.decode_errors;
   s.gaps = c.gaps;
   s.rejected_messages += c.decode_errors + c.too_far_ahead;
+  s.stale_periods = connection.stale_periods();
   const std::lock_guard lock(mutex);
   stats = s;
 }
 
-Client::Client(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+const char* to_string(ConnectionState state) {
+  switch (state) {
+    case ConnectionState::waiting: return "waiting";
+    case ConnectionState::following: return "following";
+    case ConnectionState::stale: return "stale";
+    case ConnectionState::restarted: return "restarted";
+    case ConnectionState::lost: return "lost";
+  }
+  return "unknown";
+}
 
 Client::~Client() {
   impl_->stop = true;
+  // Destroyed from one of its own callbacks: the worker cannot wait for
+  // itself, so it finishes the callback, leaves its loop and frees the
+  // client (it holds the last reference).
+  if (std::this_thread::get_id() == impl_->worker.get_id()) {
+    impl_->worker.detach();
+    return;
+  }
   try {
     impl_->dds.waitset.wake();
   } catch (const std::exception& e) {
-    spdlog::warn("client: {}; stopping within 20 ms instead", e.what());
+    log::warn("client: {}; stopping within 20 ms instead", e.what());
   }
   if (impl_->worker.joinable()) impl_->worker.join();
 }
 
 Result<std::unique_ptr<Client>> Client::create(const ClientOptions& options) {
   if (options.max_vertices == 0 || options.max_vertices > codec::kMaxVertexCount)
-    return invalid_argument("max_vertices must be in [1, " +
-                            std::to_string(codec::kMaxVertexCount) + "]");
+    return Error{ErrorCode::invalid_argument, "max_vertices must be in [1, " +
+                                                  std::to_string(codec::kMaxVertexCount) + "]"};
+  if (options.stale_after.count() <= 0 || options.lost_after < options.stale_after)
+    return Error{ErrorCode::invalid_argument,
+                 "stale_after must be positive and lost_after at least stale_after"};
+  log::route_library_logs();
   Result<Endpoints> endpoints = open_endpoints(options);
   if (!endpoints) return endpoints.error();
-  auto impl = std::make_unique<Impl>(options, std::move(endpoints).value());
-  Impl* raw = impl.get();
-  std::unique_ptr<Client> client(new Client(std::move(impl)));
-  raw->worker = std::thread([raw] { raw->run(); });
+  auto impl = std::make_shared<Impl>(options, std::move(endpoints).value());
+  std::unique_ptr<Client> client(new Client(impl));
+  try {
+    impl->worker = std::thread([impl] { impl->run(); });
+  } catch (const std::system_error& e) {
+    return Error{ErrorCode::internal, std::string("cannot start the worker thread: ") + e.what()};
+  }
+  log::info("client '{}' joined domain {}{}", impl->options.client_id,
+            options.domain == kDefaultDomain ? std::string("(default)")
+                                             : std::to_string(options.domain),
+            options.stream_id.empty() ? "" : ", stream '" + options.stream_id + "'");
   return client;
 }
 
@@ -353,6 +538,11 @@ std::shared_ptr<const StreamDescription> Client::stream() const {
   return impl_->stream_shared;
 }
 
+ConnectionState Client::state() const {
+  const std::lock_guard lock(impl_->mutex);
+  return impl_->state;
+}
+
 Stats Client::stats() const {
   const std::lock_guard lock(impl_->mutex);
   return impl_->stats;
@@ -360,34 +550,12 @@ Stats Client::stats() const {
 
 void Client::on_frame(FrameCallback callback) {
   const std::lock_guard lock(impl_->callback_mutex);
-  impl_->callback = std::move(callback);
+  impl_->frame_callback = std::move(callback);
 }
 
-Result<std::vector<StreamSummary>> discover_streams(std::uint32_t domain,
-                                                    std::chrono::milliseconds wait,
-                                                    const std::string& dds_config) {
-  Result<dds::Participant> participant = dds::Participant::create({domain, dds_config});
-  if (!participant) return participant.error();
-  Result<dds::Reader> reader = dds::Reader::create(*participant, proto::kStreamTopic);
-  if (!reader) return reader.error();
-  Result<dds::WaitSet> waitset = dds::WaitSet::create(*participant);
-  if (!waitset) return waitset.error();
-  waitset->attach(*reader);
-  std::vector<StreamSummary> found;
-  const auto deadline = Clock::now() + wait;
-  while (Clock::now() < deadline) {
-    const auto left =
-        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
-    waitset->wait(std::max(left, std::chrono::milliseconds(0)));
-    reader->take([&](const dds::EnvelopeView& e) {
-      Result<v1::StreamInfo> info = proto::parse_stream_info(e.payload, e.stream_id);
-      if (!info || e.protocol_version != proto::kProtocolVersion) return;
-      for (const StreamSummary& s : found)
-        if (s.stream_id == info->stream_id()) return;
-      found.push_back({info->stream_id(), info->vertex_count(), info->frame_rate_hz()});
-    });
-  }
-  return found;
+void Client::on_state(StateCallback callback) {
+  const std::lock_guard lock(impl_->callback_mutex);
+  impl_->state_callback = std::move(callback);
 }
 
 }  // namespace lungstream::sdk

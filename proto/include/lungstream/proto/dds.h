@@ -96,6 +96,8 @@ struct EnvelopeView {
   std::uint32_t protocol_version = 0;
   std::span<const std::uint8_t> payload;
   std::int64_t source_timestamp_ns = 0;  // DDS source timestamp of the write
+  // The writer of the sample, for Reader::writer_participant.
+  std::uint64_t publication_handle = 0;
 };
 
 class Writer {
@@ -138,6 +140,13 @@ class Reader {
 
   // Writers matched now (subscription-matched status).
   std::uint32_t matched_writers() const;
+  // The DDS participant of a matched writer (its GUID as 32 hex digits), from
+  // an EnvelopeView's publication_handle; empty once that writer is gone.
+  // Samples of one participant come from one process, so this tells two
+  // servers apart.
+  std::string writer_participant(std::uint64_t publication_handle) const;
+  // The participants of the writers matched now, one entry per writer.
+  std::vector<std::string> matched_writer_participants() const;
   std::string_view topic_name() const { return name_; }
   dds_entity_t handle() const { return reader_.handle(); }
 

@@ -1,21 +1,26 @@
-// lungstream::sdk: the library a headset application links to receive a
-// breathing lung. It discovers streams on a DDS domain, subscribes to one,
-// decodes and verifies every frame, asks the server for a keyframe when the
-// chain of frames breaks, and hands the application the newest complete
-// vertex buffer. It depends on the codec and the wire only (no Vulkan, no
-// assimp); a C API for engines is in lungstream_sdk.h.
+// lungstream::sdk, C++ API: follow a breathing-lung stream on a DDS domain.
+// A Client discovers the stream, subscribes, decodes and verifies every
+// frame, asks the server for a keyframe when the chain of frames breaks, and
+// hands the application the newest complete vertex buffer. The C API in
+// lungstream_sdk.h is the same library for engines.
 //
-// Threads: a Client owns one worker thread. It waits on the DDS readers,
-// takes samples, decodes them and publishes the newest frame; DDS's own
-// threads are never blocked by decoding or by the application. The frame
-// callback runs on the worker thread: a slow callback delays decoding, never
-// DDS. latest(), stream() and stats() may be called from any thread at any
-// time and never block on DDS (they take a short lock).
+// Self-contained: this header needs only the standard library and the other
+// lungstream/sdk headers, compiles as C++17, and links with
+// liblungstream_sdk.so alone (docs/client-sdk.md has the compile line).
+//
+// Threads: a Client owns one worker thread. It waits on DDS, takes samples,
+// decodes them and calls the callbacks; DDS's own threads are never blocked
+// by decoding or by the application. Every member function may be called
+// from any thread at any time and never blocks on the network (they take a
+// short lock). Destroying a Client from one of its own callbacks is allowed:
+// no callback runs after that, and the worker frees the client once the
+// callback returns.
 //
 // Untrusted input: every sample is checked before it is used (protocol
-// version, stream id, sizes against the limits below, the codec's own checks,
-// the frame checksum). A bad sample is counted in Stats::rejected_messages
-// and logged at most once a second; it never ends the client.
+// version, stream id, the server it comes from, sizes against the limits
+// below, the codec's own checks, the frame checksum). A bad sample is
+// counted in Stats::rejected_messages and logged at most once a second; it
+// never ends the client.
 #pragma once
 
 #include <chrono>
@@ -23,61 +28,59 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
-#include "lungstream/codec/codec.h"
-#include "lungstream/proto/dds.h"
-#include "lungstream/result.h"
+#include "lungstream/sdk/lungstream_sdk.h"
+#include "lungstream/sdk/result.h"
+#include "lungstream/sdk/stream.h"
 
 namespace lungstream::sdk {
+
+// Cyclone's default domain (0, or the one its configuration names).
+inline constexpr std::uint32_t kDefaultDomain = LUNGSTREAM_DEFAULT_DOMAIN;
 
 struct ClientOptions {
   // The stream to follow; empty follows the first stream that appears.
   std::string stream_id;
-  std::uint32_t domain = dds::kDefaultDomain;
-  // Cyclone configuration for the domain (see dds::ParticipantOptions);
-  // empty: CYCLONEDDS_URI or Cyclone's defaults.
+  std::uint32_t domain = kDefaultDomain;
+  // Cyclone configuration for the domain (XML text, file://PATH, or a comma
+  // list of them); empty: CYCLONEDDS_URI or Cyclone's defaults. A process
+  // configures a domain once: later configs for the same domain are ignored.
   std::string dds_config;
   // Names this client in keyframe requests and status; empty: host-pid.
   std::string client_id;
   // A StreamInfo that describes more vertices than this is refused before
-  // anything is allocated for it (the codec's own limit is 16M).
+  // anything is allocated for it (at most 16M).
   std::uint32_t max_vertices = 1u << 22;
   // Keyframe requests are sent at most this often while the chain is broken.
   std::chrono::milliseconds keyframe_request_interval{200};
-  // How long a frame waits for the frame it is predicted from (samples of
-  // the keyframe and frame topics may arrive out of order) before the chain
+  // How long a frame waits for the frame it is predicted from (the keyframe
+  // and frame topics are not ordered with each other) before the chain
   // counts as broken.
   std::chrono::milliseconds reorder_wait{60};
   // ClientStatus is published this often on the status topic (0: never).
   std::chrono::milliseconds status_interval{1000};
+  // No verified frame for this long: the state becomes stale.
+  std::chrono::milliseconds stale_after{500};
+  // No verified frame for this long, or the server's writers gone: lost.
+  std::chrono::milliseconds lost_after{5000};
 };
 
-// What the stream is, from its StreamInfo.
-struct StreamDescription {
-  std::string stream_id;
-  std::uint32_t vertex_count = 0;
-  std::vector<std::uint32_t> indices;  // triangle list
-  codec::Grid grid;
-  double frame_rate_hz = 0.0;
-  std::int64_t stream_start_time_ns = 0;  // changes when the server restarts
-  v1::StreamInfo info;                    // the message itself, topology and basis cleared
+enum class ConnectionState {
+  waiting = LUNGSTREAM_STATE_WAITING,      // no stream adopted yet
+  following = LUNGSTREAM_STATE_FOLLOWING,  // verified frames arrive
+  stale = LUNGSTREAM_STATE_STALE,          // none for stale_after: latest() is the past
+  restarted = LUNGSTREAM_STATE_RESTARTED,  // a new server run adopted; its first frame is due
+  lost = LUNGSTREAM_STATE_LOST,            // the server's writers are gone, or none for lost_after
 };
+LUNGSTREAM_SDK_API const char* to_string(ConnectionState state);
 
-// One reconstructed, verified frame. Immutable once handed out.
-struct Frame {
-  std::uint64_t seq = 0;
-  std::int64_t server_time_ns = 0;   // server clock when the breathing model was sampled
-  std::int64_t decoded_time_ns = 0;  // this machine's clock when the frame was ready
-  v1::BreathingPhase phase = v1::BREATHING_PHASE_UNSPECIFIED;
-  double phase_fraction = 0.0;
-  double volume_ml = 0.0;
-  double pressure_cmh2o = 0.0;
-  bool keyframe = false;
-  std::uint64_t checksum = 0;       // verified against the frame's
-  std::size_t payload_bytes = 0;    // coded size of this frame
-  std::vector<float> positions_mm;  // 3 per vertex, x y z, on the stream's grid
-  std::shared_ptr<const StreamDescription> stream;
+struct StateEvent {
+  ConnectionState state = ConnectionState::waiting;
+  ConnectionState previous = ConnectionState::waiting;
+  std::uint64_t generation = 0;  // of the stream followed (0 before one)
+  std::string reason;            // one line
 };
 
 struct Stats {
@@ -89,51 +92,82 @@ struct Stats {
   std::uint64_t gaps = 0;               // resumptions after one or more missing frames
   std::uint64_t keyframe_requests = 0;
   std::uint64_t rejected_messages = 0;  // samples that failed any check (incl. decode errors)
-  std::uint64_t stream_changes = 0;     // StreamInfos adopted (1 + server restarts)
+  std::uint64_t stream_changes = 0;     // StreamInfos adopted (the generation)
   std::uint64_t bytes_received = 0;     // Frame payload bytes of this stream
   std::uint64_t internal_errors = 0;    // failures inside the worker (logged; it goes on)
+  // Samples of the followed stream id from another server than the one
+  // followed (a second server, or an impostor); never decoded.
+  std::uint64_t foreign_samples = 0;
+  std::uint64_t stale_periods = 0;      // times the state became stale
 };
 
-// A stream seen on the domain.
-struct StreamSummary {
-  std::string stream_id;
-  std::uint32_t vertex_count = 0;
-  double frame_rate_hz = 0.0;
-};
-
-class Client {
+class LUNGSTREAM_SDK_API Client {
  public:
   using FrameCallback = std::function<void(const std::shared_ptr<const Frame>&)>;
+  using StateCallback = std::function<void(const StateEvent&)>;
 
-  // Joins the domain and starts the worker thread. Errors (io): DDS cannot
-  // create the participant or the endpoints.
+  // Joins the domain and starts the worker thread. Errors: invalid_argument
+  // for options out of range; io when DDS cannot create the participant or
+  // the endpoints (the message names the setting or file Cyclone refused).
   static Result<std::unique_ptr<Client>> create(const ClientOptions& options);
   ~Client();  // stops the worker thread and leaves the domain
   Client(const Client&) = delete;
   Client& operator=(const Client&) = delete;
 
-  // The newest verified frame, or null before the first.
+  // The newest verified frame, or null before the first. After a restart it
+  // stays the old generation's until the new one's first frame.
   std::shared_ptr<const Frame> latest() const;
-  // The stream being followed, or null before its StreamInfo arrived.
+  // The stream being followed (its newest generation), or null before its
+  // StreamInfo arrived.
   std::shared_ptr<const StreamDescription> stream() const;
+  ConnectionState state() const;
   Stats stats() const;
+
   // Called on the worker thread for every verified frame, in seq order.
   // Set it before frames flow or any time later; null removes it. Returns
-  // once a callback in progress has finished, so what the old callback uses
-  // may be freed afterwards. An exception from the callback is logged and
-  // counted in Stats::internal_errors.
+  // once a callback in progress has finished (unless called from that
+  // callback), so what the old callback uses may be freed afterwards. An
+  // exception from the callback is logged and counted in
+  // Stats::internal_errors.
   void on_frame(FrameCallback callback);
+  // Called on the worker thread on every change of state; the same rules.
+  void on_state(StateCallback callback);
 
  private:
   struct Impl;
-  explicit Client(std::unique_ptr<Impl> impl);
-  std::unique_ptr<Impl> impl_;
+  explicit Client(std::shared_ptr<Impl> impl) : impl_(std::move(impl)) {}
+  std::shared_ptr<Impl> impl_;
 };
 
-// Streams that announce themselves on the domain within `wait`, by id.
-// Errors (io): DDS cannot create the participant or reader.
-Result<std::vector<StreamSummary>> discover_streams(std::uint32_t domain,
-                                                    std::chrono::milliseconds wait,
-                                                    const std::string& dds_config = {});
+struct DiscoveryOptions {
+  std::uint32_t domain = kDefaultDomain;
+  std::string dds_config;  // as ClientOptions::dds_config
+  std::chrono::milliseconds wait{1000};
+};
+
+// The streams that announce themselves on the domain within options.wait,
+// one entry per stream id and server, without following any. Blocks for
+// options.wait. Errors: io when DDS cannot create the participant or reader.
+LUNGSTREAM_SDK_API Result<std::vector<StreamSummary>> discover_streams(
+    const DiscoveryOptions& options);
+
+enum class LogLevel {
+  trace = LUNGSTREAM_LOG_TRACE,
+  debug = LUNGSTREAM_LOG_DEBUG,
+  info = LUNGSTREAM_LOG_INFO,
+  warn = LUNGSTREAM_LOG_WARN,
+  error = LUNGSTREAM_LOG_ERROR,
+  off = LUNGSTREAM_LOG_OFF,
+};
+using LogHandler = std::function<void(LogLevel, const std::string&)>;
+
+// Where the SDK's messages go, process-wide, at min_level and above: never to
+// stdout or stderr. Cyclone DDS's and protobuf's own messages are routed to
+// the same handler once one is set. null drops every message (the default).
+// The handler may run on any thread; an exception from it is swallowed.
+LUNGSTREAM_SDK_API void set_log_handler(LogHandler handler, LogLevel min_level = LogLevel::info);
+
+// The library's version, as LUNGSTREAM_SDK_VERSION.
+LUNGSTREAM_SDK_API std::uint32_t version();
 
 }  // namespace lungstream::sdk

@@ -1,85 +1,270 @@
-/* lungstream SDK, C API: the client library for engines (Unity, Unreal, ...)
- * that cannot use the C++ API. It wraps lungstream::sdk::Client (client.h);
- * the same threads and guarantees apply: a worker thread decodes and verifies,
- * the calls here never block on the network.
+/* lungstream SDK, C API: the client library a headset application or an
+ * engine plugin (Unity, Unreal, native OpenXR) links to follow a breathing
+ * lung streamed over DDS. This header and liblungstream_sdk.so are all it
+ * needs: the header includes only <stddef.h> and <stdint.h> and compiles as
+ * C99 and as C++.
  *
- * Errors: functions that can fail return 0 on success and a negative
- * LUNGSTREAM_E* code otherwise, and write a one-line message into the
- * caller's buffer when one is given. Frames handed out by
- * lungstream_client_acquire_latest stay valid until lungstream_frame_release,
- * whatever the client receives meanwhile. */
+ * Errors: every call that can fail returns a lungstream_result (0 on
+ * success, a negative code otherwise) and leaves a one-line message for the
+ * calling thread in lungstream_last_error(). No C++ exception ever leaves
+ * this API.
+ *
+ * Growing structs: every struct a caller hands in starts with struct_size,
+ * which the caller sets to sizeof the struct it was compiled with (the
+ * *_init functions do). The library reads and writes only the fields that fit
+ * in struct_size, so a program built against an older header keeps working
+ * with a newer library.
+ *
+ * Threads: each client runs one worker thread that takes samples from DDS,
+ * decodes and verifies frames and calls the callbacks; every other call here
+ * may be made from any thread and never blocks on the network. */
 #ifndef LUNGSTREAM_SDK_H
 #define LUNGSTREAM_SDK_H
 
 #include <stddef.h>
 #include <stdint.h>
 
+#define LUNGSTREAM_SDK_VERSION_MAJOR 0
+#define LUNGSTREAM_SDK_VERSION_MINOR 2
+#define LUNGSTREAM_SDK_VERSION_PATCH 0
+/* MAJOR * 10000 + MINOR * 100 + PATCH, as lungstream_version() returns it. */
+#define LUNGSTREAM_SDK_VERSION                                                 \
+  (LUNGSTREAM_SDK_VERSION_MAJOR * 10000 + LUNGSTREAM_SDK_VERSION_MINOR * 100 + \
+   LUNGSTREAM_SDK_VERSION_PATCH)
+
+#if defined(LUNGSTREAM_SDK_BUILDING)
+#define LUNGSTREAM_SDK_API __attribute__((visibility("default")))
+#else
+#define LUNGSTREAM_SDK_API
+#endif
+
 #ifdef __cplusplus
 extern "C" {
 #endif
 
-#define LUNGSTREAM_OK 0
-#define LUNGSTREAM_EINVAL (-1) /* a bad argument */
-#define LUNGSTREAM_EIO (-2)    /* DDS could not join the domain */
-#define LUNGSTREAM_ENODATA (-3) /* nothing yet (no stream, no frame) */
+typedef enum lungstream_result {
+  LUNGSTREAM_OK = 0,
+  LUNGSTREAM_ERROR_INVALID_ARGUMENT = -1, /* a NULL handle, an option out of range */
+  LUNGSTREAM_ERROR_IO = -2,               /* DDS could not join the domain */
+  LUNGSTREAM_ERROR_NO_DATA = -3,          /* nothing yet (no stream, no new frame) */
+  LUNGSTREAM_ERROR_STRUCT_SIZE = -4,      /* struct_size unknown to this library */
+  LUNGSTREAM_ERROR_OUT_OF_MEMORY = -5,
+  LUNGSTREAM_ERROR_INTERNAL = -6 /* a broken invariant inside the SDK (please report) */
+} lungstream_result;
+
+/* "LUNGSTREAM_ERROR_IO" and so on; never NULL. */
+LUNGSTREAM_SDK_API const char* lungstream_result_name(lungstream_result result);
+/* The message of the calling thread's latest failing call ("" if none). Valid
+ * until that thread's next call into the SDK. */
+LUNGSTREAM_SDK_API const char* lungstream_last_error(void);
+
+/* The library's version, MAJOR * 10000 + MINOR * 100 + PATCH; compare with
+ * LUNGSTREAM_SDK_VERSION to find a header/library mismatch. */
+LUNGSTREAM_SDK_API uint32_t lungstream_version(void);
+LUNGSTREAM_SDK_API const char* lungstream_version_string(void);
+
+/* ---- Logging ----------------------------------------------------------
+ * The SDK never writes to stdout or stderr. Its messages (and Cyclone DDS's
+ * and protobuf's, which are process-wide and are routed here once a
+ * callback is set) go to the log callback, at min_level and above. Without a
+ * callback they are dropped. The callback may run on any thread, also
+ * during lungstream_set_log_callback; message is valid during the call. */
+typedef enum lungstream_log_level {
+  LUNGSTREAM_LOG_TRACE = 0,
+  LUNGSTREAM_LOG_DEBUG = 1,
+  LUNGSTREAM_LOG_INFO = 2,
+  LUNGSTREAM_LOG_WARN = 3,
+  LUNGSTREAM_LOG_ERROR = 4,
+  LUNGSTREAM_LOG_OFF = 5
+} lungstream_log_level;
+
+typedef void (*lungstream_log_callback)(lungstream_log_level level, const char* message,
+                                        void* user);
+/* callback NULL: drop every message. */
+LUNGSTREAM_SDK_API lungstream_result lungstream_set_log_callback(lungstream_log_callback callback,
+                                                                 void* user,
+                                                                 lungstream_log_level min_level);
+
+/* ---- What a stream is -------------------------------------------------- */
+typedef enum lungstream_breathing_phase {
+  LUNGSTREAM_PHASE_UNKNOWN = 0,
+  LUNGSTREAM_PHASE_INHALATION = 1,
+  LUNGSTREAM_PHASE_EXHALATION = 2
+} lungstream_breathing_phase;
+
+/* A named landmark of the model (LPS millimetres), for registration. */
+typedef struct lungstream_fiducial {
+  uint32_t struct_size;
+  const char* name;
+  double position_mm[3];
+} lungstream_fiducial;
+
+/* A stream as its server describes it. Strings stay valid as long as the
+ * object they came from (a stream list or a lungstream_stream). */
+typedef struct lungstream_stream_info {
+  uint32_t struct_size;
+  const char* stream_id;
+  uint32_t vertex_count;
+  uint32_t triangle_count;
+  double frame_rate_hz;
+  double grid_origin_mm[3]; /* positions lie on origin + k * step */
+  double grid_step_mm;
+  uint32_t fiducial_count;
+  double breaths_per_min;
+  double ie_ratio; /* inhalation time over exhalation time */
+  double functional_residual_capacity_ml;
+  double tidal_volume_ml;
+  /* Which server run publishes it: its start time (server clock, ns since
+   * the Unix epoch) and its DDS participant, so two servers claiming one
+   * stream id are told apart. */
+  int64_t stream_start_time_ns;
+  const char* server_id;
+  /* Counts the streams a client adopted (1, 2 after a restart, ...); 0 in a
+   * discovery list. */
+  uint64_t generation;
+} lungstream_stream_info;
+
+/* ---- Discovery --------------------------------------------------------- */
+typedef struct lungstream_discovery_options {
+  uint32_t struct_size;
+  uint32_t domain;        /* LUNGSTREAM_DEFAULT_DOMAIN: Cyclone's default */
+  const char* dds_config; /* NULL: CYCLONEDDS_URI or Cyclone's defaults */
+  uint32_t wait_ms;       /* how long to listen; 0: 1000 ms */
+} lungstream_discovery_options;
 
 #define LUNGSTREAM_DEFAULT_DOMAIN 0xFFFFFFFFu
 
+typedef struct lungstream_stream_list lungstream_stream_list;
+
+LUNGSTREAM_SDK_API void lungstream_discovery_options_init(lungstream_discovery_options* options);
+/* Lists the streams that announce themselves within wait_ms, without
+ * following any. Blocks for wait_ms. *list must be freed with
+ * lungstream_stream_list_free. */
+LUNGSTREAM_SDK_API lungstream_result lungstream_discover(const lungstream_discovery_options* options,
+                                                         lungstream_stream_list** list);
+LUNGSTREAM_SDK_API size_t lungstream_stream_list_count(const lungstream_stream_list* list);
+LUNGSTREAM_SDK_API lungstream_result lungstream_stream_list_get(const lungstream_stream_list* list,
+                                                                size_t index,
+                                                                lungstream_stream_info* info);
+LUNGSTREAM_SDK_API lungstream_result lungstream_stream_list_fiducial(
+    const lungstream_stream_list* list, size_t index, uint32_t fiducial,
+    lungstream_fiducial* out);
+LUNGSTREAM_SDK_API void lungstream_stream_list_free(lungstream_stream_list* list);
+
+/* ---- Following a stream ------------------------------------------------ */
 typedef struct lungstream_client lungstream_client;
 typedef struct lungstream_frame lungstream_frame;
+typedef struct lungstream_stream lungstream_stream;
+
+typedef enum lungstream_connection_state {
+  LUNGSTREAM_STATE_WAITING = 0,   /* no stream adopted yet */
+  LUNGSTREAM_STATE_FOLLOWING = 1, /* verified frames arrive */
+  LUNGSTREAM_STATE_STALE = 2,     /* no verified frame for stale_after_ms */
+  LUNGSTREAM_STATE_RESTARTED = 3, /* a new server run adopted (new generation); its first frame is due */
+  LUNGSTREAM_STATE_LOST = 4       /* the server's writers are gone, or no frame for lost_after_ms */
+} lungstream_connection_state;
 
 typedef struct lungstream_client_options {
+  uint32_t struct_size;
   const char* stream_id;  /* NULL or "": the first stream that appears */
-  uint32_t domain;        /* LUNGSTREAM_DEFAULT_DOMAIN for Cyclone's default */
+  uint32_t domain;        /* LUNGSTREAM_DEFAULT_DOMAIN: Cyclone's default */
   const char* dds_config; /* NULL: CYCLONEDDS_URI or Cyclone's defaults */
   const char* client_id;  /* NULL: host-pid */
+  uint32_t max_vertices;  /* a larger StreamInfo is refused; 0: 4194304 */
+  uint32_t stale_after_ms; /* 0: 500 */
+  uint32_t lost_after_ms;  /* 0: 5000 */
 } lungstream_client_options;
 
+LUNGSTREAM_SDK_API void lungstream_client_options_init(lungstream_client_options* options);
+/* Joins the domain and starts following. options may be NULL (defaults). */
+LUNGSTREAM_SDK_API lungstream_result lungstream_client_create(const lungstream_client_options* options,
+                                                              lungstream_client** out);
+/* Stops the worker and leaves the domain; frames and streams still acquired
+ * stay valid. Called from one of this client's own callbacks, it returns at
+ * once: no callback runs after it, and the worker finishes and frees the
+ * client when the callback returns. NULL is a no-op. */
+LUNGSTREAM_SDK_API void lungstream_client_destroy(lungstream_client* client);
+
 typedef struct lungstream_frame_info {
-  uint64_t seq;
-  int64_t server_time_ns;  /* server clock when the breathing was sampled */
-  int64_t decoded_time_ns; /* this machine's clock when the frame was ready */
-  int32_t phase;           /* 1 inhalation, 2 exhalation */
-  double phase_fraction;
+  uint32_t struct_size;
+  uint64_t seq;        /* from 1 per server run */
+  uint64_t generation; /* the stream generation this frame belongs to */
+  int64_t depicts_time_ns;   /* server clock: the breathing instant it shows */
+  int64_t published_time_ns; /* server clock: when it was published */
+  int64_t decoded_time_ns;   /* this machine's clock: when it was ready */
+  lungstream_breathing_phase phase;
+  double phase_fraction; /* 0..1 through the phase */
   double volume_ml;
   double pressure_cmh2o;
+  int32_t keyframe;
+  /* The client's state when the frame was acquired: STALE or LOST say that
+   * this is no longer the stream's present. */
+  lungstream_connection_state state;
   uint32_t vertex_count;
-  const float* positions_mm; /* 3 * vertex_count floats, x y z */
+  const float* positions_mm; /* 3 * vertex_count floats, x y z, LPS mm */
 } lungstream_frame_info;
 
+/* The newest verified frame, unless its (generation, seq) equals the pair
+ * given (pass those of the frame you hold, or 0, 0 for any). Returns
+ * LUNGSTREAM_ERROR_NO_DATA when there is no newer one; otherwise *frame must
+ * be released with lungstream_frame_release, and stays valid until then
+ * whatever the client receives meanwhile. info may be NULL. */
+LUNGSTREAM_SDK_API lungstream_result lungstream_client_acquire_latest(
+    lungstream_client* client, uint64_t generation, uint64_t seq, lungstream_frame** frame,
+    lungstream_frame_info* info);
+LUNGSTREAM_SDK_API lungstream_result lungstream_frame_get_info(const lungstream_frame* frame,
+                                                               lungstream_frame_info* info);
+/* The stream this frame belongs to, whose topology matches its positions. */
+LUNGSTREAM_SDK_API lungstream_result lungstream_frame_acquire_stream(const lungstream_frame* frame,
+                                                                     lungstream_stream** stream);
+LUNGSTREAM_SDK_API void lungstream_frame_release(lungstream_frame* frame);
+
+/* The stream being followed (its newest generation); NO_DATA before its
+ * StreamInfo. Release with lungstream_stream_release. */
+LUNGSTREAM_SDK_API lungstream_result lungstream_client_acquire_stream(lungstream_client* client,
+                                                                      lungstream_stream** stream);
+LUNGSTREAM_SDK_API lungstream_result lungstream_stream_get_info(const lungstream_stream* stream,
+                                                                lungstream_stream_info* info);
+/* The triangle list (3 * triangle_count indices), valid until released. */
+LUNGSTREAM_SDK_API lungstream_result lungstream_stream_topology(const lungstream_stream* stream,
+                                                                const uint32_t** indices,
+                                                                size_t* index_count);
+LUNGSTREAM_SDK_API lungstream_result lungstream_stream_fiducial(const lungstream_stream* stream,
+                                                                uint32_t index,
+                                                                lungstream_fiducial* out);
+LUNGSTREAM_SDK_API void lungstream_stream_release(lungstream_stream* stream);
+
 typedef struct lungstream_stats {
-  uint64_t frames_received, frames_decoded, frames_verified, checksum_failures, gaps,
-      keyframe_requests, rejected_messages, stream_changes, bytes_received, internal_errors;
+  uint32_t struct_size;
+  uint64_t frames_received, frames_decoded, frames_verified, checksum_failures, decode_errors,
+      gaps, keyframe_requests, rejected_messages, stream_changes, bytes_received,
+      internal_errors, foreign_samples, stale_periods;
 } lungstream_stats;
 
-/* Joins the domain and starts following a stream. options may be NULL. */
-int lungstream_client_create(const lungstream_client_options* options, lungstream_client** out,
-                             char* error, size_t error_size);
-/* Stops the worker and leaves the domain; frames still acquired stay valid. */
-void lungstream_client_destroy(lungstream_client* client);
+LUNGSTREAM_SDK_API lungstream_result lungstream_client_stats(lungstream_client* client,
+                                                             lungstream_stats* stats);
+LUNGSTREAM_SDK_API lungstream_result lungstream_client_state(lungstream_client* client,
+                                                             lungstream_connection_state* state);
 
-/* The newest verified frame, unless its seq equals newer_than (pass the seq
- * of the frame you hold, or 0 for any; after a server restart seqs start at
- * 1 again, so a smaller seq is a new frame too). Returns LUNGSTREAM_ENODATA
- * when there is none; otherwise *frame must be released with
- * lungstream_frame_release. */
-int lungstream_client_acquire_latest(lungstream_client* client, uint64_t newer_than,
-                                     lungstream_frame** frame, lungstream_frame_info* info);
-void lungstream_frame_release(lungstream_frame* frame);
-
-/* The triangle list of the stream (valid until the client is destroyed or the
- * stream restarts; copy it). LUNGSTREAM_ENODATA before the StreamInfo. */
-int lungstream_client_topology(lungstream_client* client, const uint32_t** indices,
-                               size_t* index_count, uint32_t* vertex_count);
-
-int lungstream_client_stats(lungstream_client* client, lungstream_stats* stats);
-
-/* Called on the SDK's worker thread for each verified frame; info and its
- * positions are valid during the call only. NULL removes it; once this
- * returns, the previous callback is not running and will not be called. */
+/* ---- Callbacks (on the client's worker thread) ------------------------- */
+/* For each verified frame, in seq order; info and its positions are valid
+ * during the call only. NULL removes it; once this returns, the previous
+ * callback is not running and will not be called again. */
 typedef void (*lungstream_frame_callback)(const lungstream_frame_info* info, void* user);
-int lungstream_client_set_frame_callback(lungstream_client* client,
-                                         lungstream_frame_callback callback, void* user);
+LUNGSTREAM_SDK_API lungstream_result lungstream_client_set_frame_callback(
+    lungstream_client* client, lungstream_frame_callback callback, void* user);
+
+typedef struct lungstream_state_event {
+  uint32_t struct_size;
+  lungstream_connection_state state;
+  lungstream_connection_state previous;
+  uint64_t generation;
+  const char* reason; /* one line, valid during the call */
+} lungstream_state_event;
+typedef void (*lungstream_state_callback)(const lungstream_state_event* event, void* user);
+/* Called on every change of state; the same rules as the frame callback. */
+LUNGSTREAM_SDK_API lungstream_result lungstream_client_set_state_callback(
+    lungstream_client* client, lungstream_state_callback callback, void* user);
 
 #ifdef __cplusplus
 }

@@ -1,0 +1,48 @@
+// The connection state of a client (waiting, following, stale, restarted,
+// lost) from what the worker sees: streams adopted, frames verified, the
+// server's writers leaving, and time passing. No DDS and no threads here, so
+// the rules are tested on their own with a made-up clock.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <optional>
+
+#include "lungstream/sdk/client.h"
+
+namespace lungstream::sdk {
+
+class Connection {
+ public:
+  using Clock = std::chrono::steady_clock;
+
+  Connection(std::chrono::milliseconds stale_after, std::chrono::milliseconds lost_after)
+      : stale_after_(stale_after), lost_after_(lost_after) {}
+
+  // Each returns the change of state it causes, if any.
+  // A stream adopted: the first (generation 1) or a new server run.
+  std::optional<StateEvent> adopted(std::uint64_t generation, Clock::time_point now);
+  std::optional<StateEvent> frame_verified(Clock::time_point now);
+  // The followed server's writers are no longer matched.
+  std::optional<StateEvent> server_gone();
+  // Stale and lost by the passing of time.
+  std::optional<StateEvent> tick(Clock::time_point now);
+
+  ConnectionState state() const { return state_; }
+  // Whether another server may take over the stream id: the followed one is
+  // stale, lost, or has not produced a frame since it was adopted for longer
+  // than stale_after.
+  bool may_be_replaced(Clock::time_point now) const;
+  std::uint64_t stale_periods() const { return stale_periods_; }
+
+ private:
+  std::optional<StateEvent> become(ConnectionState next, const char* reason);
+
+  std::chrono::milliseconds stale_after_, lost_after_;
+  ConnectionState state_ = ConnectionState::waiting;
+  std::uint64_t generation_ = 0;
+  Clock::time_point last_progress_{};  // the newest verified frame, or the adoption
+  std::uint64_t stale_periods_ = 0;
+};
+
+}  // namespace lungstream::sdk

@@ -1,0 +1,61 @@
+// The struct_size rule of the C API: a caller compiled against an older
+// header passes a smaller struct, one compiled against a newer header a
+// larger one. The library reads and writes only the fields both know;
+// unknown trailing fields of an input must be zero (unset), as Linux's
+// copy_struct_from_user demands, so a caller never silently loses a setting.
+#pragma once
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+
+#include "lungstream/sdk/lungstream_sdk.h"
+
+namespace lungstream::sdk {
+
+// The size each struct had in SDK 0.2, the first version with struct_size:
+// the smallest struct_size ever valid. These stay as they are when fields
+// are added at the end.
+template <class T>
+struct FirstSize;
+#define LUNGSTREAM_FIRST_SIZE(T, last) \
+  template <>                          \
+  struct FirstSize<T> {                \
+    static constexpr std::size_t value = offsetof(T, last) + sizeof(T::last); \
+  }
+LUNGSTREAM_FIRST_SIZE(lungstream_client_options, lost_after_ms);
+LUNGSTREAM_FIRST_SIZE(lungstream_discovery_options, wait_ms);
+LUNGSTREAM_FIRST_SIZE(lungstream_frame_info, positions_mm);
+LUNGSTREAM_FIRST_SIZE(lungstream_stream_info, generation);
+LUNGSTREAM_FIRST_SIZE(lungstream_fiducial, position_mm);
+LUNGSTREAM_FIRST_SIZE(lungstream_stats, stale_periods);
+#undef LUNGSTREAM_FIRST_SIZE
+
+// Reads the caller's struct into *out (which holds the defaults). False when
+// struct_size is too small, or names fields this library does not know that
+// are set.
+template <class T>
+bool copy_in(const T* in, T* out) {
+  const std::size_t size = in->struct_size;
+  if (size < FirstSize<T>::value) return false;
+  const auto* bytes = reinterpret_cast<const unsigned char*>(in);
+  for (std::size_t i = sizeof(T); i < size; ++i)
+    if (bytes[i] != 0) return false;
+  std::memcpy(static_cast<void*>(out), in, std::min(size, sizeof(T)));
+  out->struct_size = sizeof(T);
+  return true;
+}
+
+// Writes the fields of `full` that fit the caller's struct_size. False when
+// struct_size is too small.
+template <class T>
+bool copy_out(const T& full, T* out) {
+  const std::size_t size = out->struct_size;
+  if (size < FirstSize<T>::value) return false;
+  std::memcpy(static_cast<void*>(out), &full, std::min(size, sizeof(T)));
+  out->struct_size = static_cast<std::uint32_t>(size);
+  return true;
+}
+
+}  // namespace lungstream::sdk
