@@ -46,10 +46,21 @@ struct Observed {
   std::uint32_t vertices = 0;
   std::optional<std::uint64_t> first_seq;
   std::uint64_t last_seq = 0;
-  // Verified frames per stream followed, by the stream's start time (a
-  // restarted server starts a new one).
-  std::vector<std::pair<std::int64_t, std::uint64_t>> streams;
+  // Verified frames per stream generation followed (a restarted server
+  // starts a new one).
+  struct Generation {
+    std::uint64_t generation = 0;
+    std::int64_t stream_start_time_ns = 0;
+    std::string server_id;
+    std::uint64_t frames_verified = 0;
+  };
+  std::vector<Generation> streams;
 };
+
+Error as_error(const sdk::Error& e) {
+  return e.code == sdk::ErrorCode::invalid_argument ? invalid_argument(e.message)
+                                                     : io_error(e.message);
+}
 
 double ms_between(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
@@ -75,13 +86,18 @@ nlohmann::ordered_json summary(const sdk::Stats& s, Observed& seen, double secon
   j["first_seq"] = seen.first_seq ? nlohmann::json(*seen.first_seq) : nullptr;
   j["last_seq"] = seen.last_seq;
   j["streams"] = nlohmann::json::array();
-  for (const auto& [start_ns, verified] : seen.streams)
-    j["streams"].push_back({{"stream_start_time_ns", start_ns}, {"frames_verified", verified}});
+  for (const Observed::Generation& g : seen.streams)
+    j["streams"].push_back({{"stream_start_time_ns", g.stream_start_time_ns},
+                            {"frames_verified", g.frames_verified},
+                            {"generation", g.generation},
+                            {"server_id", g.server_id}});
   // Beyond the keys: what else a test or an operator wants to see.
   j["decode_errors"] = s.decode_errors;
   j["rejected_messages"] = s.rejected_messages;
   j["stream_changes"] = s.stream_changes;
   j["internal_errors"] = s.internal_errors;
+  j["foreign_samples"] = s.foreign_samples;
+  j["stale_periods"] = s.stale_periods;
   j["seconds"] = seconds;
   return j;
 }
@@ -108,19 +124,24 @@ int run(const Options& o) {
     std::filesystem::create_directories(o.record_dir, ec);
     if (ec) return program::report(io_error("cannot create " + o.record_dir + ": " + ec.message()));
   }
-  proto::route_protobuf_log_to_debug();  // hostile strings are counted, not printed
+  // The SDK's messages join the program's log (the SDK never prints itself).
+  sdk::set_log_handler(
+      [](sdk::LogLevel level, const std::string& message) {
+        spdlog::log(static_cast<spdlog::level::level_enum>(level), "sdk: {}", message);
+      },
+      static_cast<sdk::LogLevel>(std::min<int>(spdlog::get_level(), static_cast<int>(sdk::LogLevel::off))));
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
 
   sdk::ClientOptions co;
   co.stream_id = o.stream_id;
-  co.domain = o.domain < 0 ? dds::kDefaultDomain : static_cast<std::uint32_t>(o.domain);
+  co.domain = o.domain < 0 ? sdk::kDefaultDomain : static_cast<std::uint32_t>(o.domain);
   co.dds_config = o.dds_config;
   co.client_id = o.client_id;
   const auto start = Clock::now();
   Observed seen;  // before the client: its callback writes here until the client is gone
-  Result<std::unique_ptr<sdk::Client>> client = sdk::Client::create(co);
-  if (!client) return program::report(client.error());
+  sdk::Result<std::unique_ptr<sdk::Client>> client = sdk::Client::create(co);
+  if (!client) return program::report(as_error(client.error()));
   spdlog::info("waiting for stream {} on domain {}", o.stream_id.empty() ? "(any)" : o.stream_id,
                o.domain < 0 ? std::string("(default)") : std::to_string(o.domain));
 
@@ -130,20 +151,23 @@ int run(const Options& o) {
                                     std::chrono::system_clock::now().time_since_epoch())
                                     .count();
   (*client)->on_frame([&seen, start, start_ns](const std::shared_ptr<const sdk::Frame>& f) {
-    const double latency = static_cast<double>(f->decoded_time_ns - f->server_time_ns) / 1e6;
+    const double latency = static_cast<double>(f->decoded_time_ns - f->published_time_ns) / 1e6;
     const std::lock_guard lock(seen.mutex);
     if (!seen.first_frame_ms) seen.first_frame_ms = ms_between(start, Clock::now());
-    if (f->server_time_ns >= start_ns) seen.latency_ms.push_back(latency);
+    if (f->published_time_ns >= start_ns) seen.latency_ms.push_back(latency);
     if (!seen.first_verified_ns) seen.first_verified_ns = f->decoded_time_ns;
-    if (f->server_time_ns >= *seen.first_verified_ns + 1'000'000'000)
+    if (f->published_time_ns >= *seen.first_verified_ns + 1'000'000'000)
       seen.steady_latency_ms.push_back(latency);
     seen.vertices = static_cast<std::uint32_t>(f->positions_mm.size() / 3);
     if (!seen.first_seq) seen.first_seq = f->seq;
     seen.last_seq = f->seq;
-    const std::int64_t stream_start_ns = f->stream->stream_start_time_ns;
-    if (seen.streams.empty() || seen.streams.back().first != stream_start_ns)
-      seen.streams.emplace_back(stream_start_ns, 0);
-    ++seen.streams.back().second;
+    if (seen.streams.empty() || seen.streams.back().generation != f->generation)
+      seen.streams.push_back({f->generation, f->stream->stream_start_time_ns, f->stream->server_id, 0});
+    ++seen.streams.back().frames_verified;
+  });
+  (*client)->on_state([](const sdk::StateEvent& e) {
+    spdlog::info("connection {} -> {} (generation {}: {})", sdk::to_string(e.previous),
+                 sdk::to_string(e.state), e.generation, e.reason);
   });
 
   auto next_line = start + std::chrono::seconds(1);

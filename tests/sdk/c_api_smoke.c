@@ -1,27 +1,40 @@
-/* The C API from C: the header compiles as C99 and the shared library links
- * and answers bad arguments with codes, not crashes. */
+/* The C API from C: the header compiles as C99 on its own, the shared
+ * library links, its version matches the header's, and bad arguments get
+ * codes and messages, not crashes. */
 #include <stdio.h>
 #include <string.h>
 
 #include "lungstream/sdk/lungstream_sdk.h"
 
 int main(void) {
-  char error[128] = {0};
   lungstream_stats stats;
   lungstream_frame* frame = NULL;
-  lungstream_frame_info info;
-  if (lungstream_client_create(NULL, NULL, error, sizeof error) != LUNGSTREAM_EINVAL ||
-      strlen(error) == 0) {
+  lungstream_client* client = NULL;
+  lungstream_client_options options;
+  if (lungstream_version() != LUNGSTREAM_SDK_VERSION) {
+    fprintf(stderr, "library %s, header %d\n", lungstream_version_string(), LUNGSTREAM_SDK_VERSION);
+    return 1;
+  }
+  if (lungstream_client_create(NULL, NULL) != LUNGSTREAM_ERROR_INVALID_ARGUMENT ||
+      strlen(lungstream_last_error()) == 0) {
     fprintf(stderr, "create(NULL, NULL) did not refuse\n");
     return 1;
   }
-  if (lungstream_client_stats(NULL, &stats) != LUNGSTREAM_EINVAL ||
-      lungstream_client_acquire_latest(NULL, 0, &frame, &info) != LUNGSTREAM_EINVAL) {
+  memset(&options, 0, sizeof options); /* struct_size left 0 */
+  if (lungstream_client_create(&options, &client) != LUNGSTREAM_ERROR_STRUCT_SIZE || client != NULL) {
+    fprintf(stderr, "a struct_size of 0 was accepted\n");
+    return 1;
+  }
+  stats.struct_size = sizeof stats;
+  if (lungstream_client_stats(NULL, &stats) != LUNGSTREAM_ERROR_INVALID_ARGUMENT ||
+      lungstream_client_acquire_latest(NULL, 0, 0, &frame, NULL) != LUNGSTREAM_ERROR_INVALID_ARGUMENT) {
     fprintf(stderr, "NULL client accepted\n");
     return 1;
   }
   lungstream_client_destroy(NULL);
   lungstream_frame_release(NULL);
-  printf("C API: %s\n", error);
+  lungstream_stream_release(NULL);
+  lungstream_stream_list_free(NULL);
+  printf("C API %s: %s\n", lungstream_version_string(), lungstream_last_error());
   return 0;
 }

@@ -11,7 +11,7 @@ namespace lungstream::testing {
 
 // The client, once it holds a frame or `limit` has passed (then latest() is
 // null). Errors: those of sdk::Client::create.
-Result<std::unique_ptr<sdk::Client>> watch_stream(const sdk::ClientOptions& options,
-                                                   std::chrono::seconds limit);
+sdk::Result<std::unique_ptr<sdk::Client>> watch_stream(const sdk::ClientOptions& options,
+                                                        std::chrono::seconds limit);
 
 }  // namespace lungstream::testing

@@ -5,7 +5,7 @@ add_executable(lungstream-bench main.cpp codec_command.cpp deform_command.cpp st
 target_link_libraries(lungstream-bench PRIVATE
   lungstream::codec lungstream::deform lungstream::vulkan lungstream::mesh lungstream::pv lungstream::cli
   CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json zstd::libzstd_shared draco::draco
-  lungstream::sdk lungstream_test_support lungstream::warnings)
+  lungstream_test_support lungstream::warnings)
 # The stream benchmark runs the real programs.
 target_compile_definitions(lungstream-bench PRIVATE
   LUNGSTREAM_SERVER_BIN="$<TARGET_FILE:lungstream-server>"

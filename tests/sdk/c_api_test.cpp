@@ -1,0 +1,173 @@
+// The C API over real DDS: frames that outlive newer ones, the stream and
+// its topology, discovery, errors with codes and messages.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstring>
+
+#include "lungstream/sdk/lungstream_sdk.h"
+#include "publisher.h"
+
+namespace lungstream::sdk {
+namespace {
+
+class CApi : public ::testing::Test {
+ protected:
+  void SetUp() override { setenv("CYCLONEDDS_URI", loopback_config().c_str(), 1); }
+};
+
+lungstream_client* create_client(std::uint32_t domain) {
+  lungstream_client_options o;
+  lungstream_client_options_init(&o);
+  o.stream_id = "lung";
+  o.domain = domain;
+  o.client_id = "c-api-test";
+  lungstream_client* client = nullptr;
+  EXPECT_EQ(lungstream_client_create(&o, &client), LUNGSTREAM_OK) << lungstream_last_error();
+  return client;
+}
+
+TEST_F(CApi, HandsOutFramesThatOutliveNewerOnes) {
+  Publisher p(217, "lung");
+  lungstream_client* client = create_client(217);
+  ASSERT_NE(client, nullptr);
+  std::atomic<int> calls{0};
+  ASSERT_EQ(lungstream_client_set_frame_callback(
+                client,
+                [](const lungstream_frame_info* info, void* user) {
+                  if (info->vertex_count == Publisher::kVertices)
+                    ++*static_cast<std::atomic<int>*>(user);
+                },
+                &calls),
+            LUNGSTREAM_OK);
+  run_frames(p, 10);
+  lungstream_frame* frame = nullptr;
+  lungstream_frame_info info{};
+  info.struct_size = sizeof info;
+  ASSERT_TRUE(eventually([&] {
+    return lungstream_client_acquire_latest(client, 0, 0, &frame, &info) == LUNGSTREAM_OK;
+  }));
+  EXPECT_EQ(info.generation, 1u);
+  EXPECT_EQ(info.state, LUNGSTREAM_STATE_FOLLOWING);
+  EXPECT_EQ(info.depicts_time_ns, static_cast<std::int64_t>(info.seq) * 16'666'667);
+  EXPECT_GT(info.published_time_ns, 0);
+  const std::vector<float> held(info.positions_mm, info.positions_mm + 3 * info.vertex_count);
+  run_frames(p, 10);
+  ASSERT_TRUE(eventually([&] { return calls >= 15; }));
+  EXPECT_TRUE(std::equal(held.begin(), held.end(), info.positions_mm));  // unchanged under the app
+
+  lungstream_frame* newer = nullptr;
+  lungstream_frame_info newer_info{};
+  newer_info.struct_size = sizeof newer_info;
+  ASSERT_EQ(lungstream_client_acquire_latest(client, info.generation, info.seq, &newer, &newer_info),
+            LUNGSTREAM_OK);
+  EXPECT_GT(newer_info.seq, info.seq);
+  EXPECT_GT(newer_info.depicts_time_ns, info.depicts_time_ns);
+  lungstream_frame* same = nullptr;
+  // Asking with the frame one holds: nothing new until another frame arrives.
+  if (lungstream_client_acquire_latest(client, newer_info.generation, newer_info.seq, &same,
+                                       nullptr) == LUNGSTREAM_OK) {
+    lungstream_frame_info same_info{};
+    same_info.struct_size = sizeof same_info;
+    ASSERT_EQ(lungstream_frame_get_info(same, &same_info), LUNGSTREAM_OK);
+    EXPECT_NE(same_info.seq, newer_info.seq);
+    lungstream_frame_release(same);
+  }
+
+  // The frame's stream: its topology matches its positions.
+  lungstream_stream* stream = nullptr;
+  ASSERT_EQ(lungstream_frame_acquire_stream(newer, &stream), LUNGSTREAM_OK);
+  lungstream_stream_info si{};
+  si.struct_size = sizeof si;
+  ASSERT_EQ(lungstream_stream_get_info(stream, &si), LUNGSTREAM_OK);
+  EXPECT_STREQ(si.stream_id, "lung");
+  EXPECT_EQ(si.vertex_count, Publisher::kVertices);
+  EXPECT_EQ(si.generation, 1u);
+  EXPECT_EQ(std::strlen(si.server_id), 32u);
+  ASSERT_EQ(si.fiducial_count, 1u);
+  const std::uint32_t* indices = nullptr;
+  std::size_t index_count = 0;
+  ASSERT_EQ(lungstream_stream_topology(stream, &indices, &index_count), LUNGSTREAM_OK);
+  EXPECT_EQ(index_count, p.indices().size());
+  EXPECT_EQ(canonical({indices, indices + index_count}), canonical(p.indices()));
+  lungstream_fiducial f{};
+  f.struct_size = sizeof f;
+  ASSERT_EQ(lungstream_stream_fiducial(stream, 0, &f), LUNGSTREAM_OK);
+  EXPECT_STREQ(f.name, "apex_left");
+  EXPECT_EQ(lungstream_stream_fiducial(stream, 1, &f), LUNGSTREAM_ERROR_INVALID_ARGUMENT);
+  EXPECT_NE(std::strstr(lungstream_last_error(), "fiducial"), nullptr);
+  lungstream_stream_release(stream);
+
+  lungstream_frame_release(newer);
+  lungstream_frame_release(frame);
+  lungstream_stats stats{};
+  stats.struct_size = sizeof stats;
+  EXPECT_EQ(lungstream_client_stats(client, &stats), LUNGSTREAM_OK);
+  EXPECT_GE(stats.frames_verified, 15u);
+  lungstream_connection_state state = LUNGSTREAM_STATE_WAITING;
+  EXPECT_EQ(lungstream_client_state(client, &state), LUNGSTREAM_OK);
+  lungstream_client_destroy(client);
+}
+
+TEST_F(CApi, DiscoversStreamsWithTheirFiducials) {
+  Publisher a(209, "left"), b(209, "right");
+  lungstream_discovery_options o;
+  lungstream_discovery_options_init(&o);
+  o.domain = 209;
+  o.wait_ms = 3000;
+  lungstream_stream_list* list = nullptr;
+  ASSERT_EQ(lungstream_discover(&o, &list), LUNGSTREAM_OK) << lungstream_last_error();
+  ASSERT_EQ(lungstream_stream_list_count(list), 2u);
+  std::vector<std::string> ids;
+  for (std::size_t i = 0; i < 2; ++i) {
+    lungstream_stream_info info{};
+    info.struct_size = sizeof info;
+    ASSERT_EQ(lungstream_stream_list_get(list, i, &info), LUNGSTREAM_OK);
+    ids.emplace_back(info.stream_id);
+    EXPECT_EQ(info.vertex_count, Publisher::kVertices);
+    EXPECT_EQ(info.generation, 0u);
+    ASSERT_EQ(info.fiducial_count, 1u);
+    lungstream_fiducial f{};
+    f.struct_size = sizeof f;
+    ASSERT_EQ(lungstream_stream_list_fiducial(list, i, 0, &f), LUNGSTREAM_OK);
+    EXPECT_EQ(f.position_mm[0], 80.0);
+  }
+  std::sort(ids.begin(), ids.end());
+  EXPECT_EQ(ids, (std::vector<std::string>{"left", "right"}));
+  lungstream_stream_info past{};
+  past.struct_size = sizeof past;
+  EXPECT_EQ(lungstream_stream_list_get(list, 2, &past), LUNGSTREAM_ERROR_INVALID_ARGUMENT);
+  lungstream_stream_list_free(list);
+}
+
+TEST_F(CApi, EveryFailingCallSaysWhyWithACodeAndAMessage) {
+  lungstream_client* client = nullptr;
+  EXPECT_EQ(lungstream_client_create(nullptr, nullptr), LUNGSTREAM_ERROR_INVALID_ARGUMENT);
+  EXPECT_STREQ(lungstream_last_error(), "out is NULL");
+  lungstream_client_options o{};  // struct_size never set
+  EXPECT_EQ(lungstream_client_create(&o, &client), LUNGSTREAM_ERROR_STRUCT_SIZE);
+  EXPECT_NE(std::strstr(lungstream_last_error(), "struct_size"), nullptr);
+  EXPECT_EQ(client, nullptr);
+  lungstream_client_options_init(&o);
+  o.max_vertices = 1u << 30;
+  EXPECT_EQ(lungstream_client_create(&o, &client), LUNGSTREAM_ERROR_INVALID_ARGUMENT);
+  EXPECT_NE(std::strstr(lungstream_last_error(), "max_vertices"), nullptr);
+  lungstream_client_options_init(&o);
+  o.domain = 210;
+  o.dds_config = "<CycloneDDS><Domain><Oops/></Domain></CycloneDDS>";
+  EXPECT_EQ(lungstream_client_create(&o, &client), LUNGSTREAM_ERROR_IO);
+  EXPECT_NE(std::strstr(lungstream_last_error(), "Oops"), nullptr) << lungstream_last_error();
+  lungstream_stats stats{};
+  stats.struct_size = sizeof stats;
+  EXPECT_EQ(lungstream_client_stats(nullptr, &stats), LUNGSTREAM_ERROR_INVALID_ARGUMENT);
+  EXPECT_STREQ(lungstream_last_error(), "client is NULL");
+  int not_a_level = 9;
+  lungstream_log_level level{};
+  std::memcpy(&level, &not_a_level, sizeof level);  // what a careless C caller can pass
+  EXPECT_EQ(lungstream_set_log_callback(nullptr, nullptr, level), LUNGSTREAM_ERROR_INVALID_ARGUMENT);
+  EXPECT_STREQ(lungstream_result_name(LUNGSTREAM_ERROR_IO), "LUNGSTREAM_ERROR_IO");
+  EXPECT_EQ(lungstream_version(), static_cast<std::uint32_t>(LUNGSTREAM_SDK_VERSION));
+}
+
+}  // namespace
+}  // namespace lungstream::sdk
