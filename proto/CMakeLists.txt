@@ -1,6 +1,7 @@
 # lungstream::proto: the wire. Generated protobuf (lungstream.v1) and Cyclone
 # DDS (Envelope) sources in one library; warnings are silenced for the
 # generated sources only, and their headers are included as system headers.
+# It also holds the glue between the codec's plain structs and the messages.
 include(${CycloneDDS_DIR}/idlc/Generate.cmake)
 
 set(_proto_files
@@ -30,12 +31,13 @@ target_include_directories(lungstream_proto_generated
 target_link_libraries(lungstream_proto_generated PRIVATE protobuf::libprotobuf CycloneDDS::ddsc)
 set_target_properties(lungstream_proto_generated PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-add_library(lungstream_proto STATIC src/parse.cpp src/dds.cpp src/protobuf_log.cpp $<TARGET_OBJECTS:lungstream_proto_generated>)
+add_library(lungstream_proto STATIC src/parse.cpp src/dds.cpp src/protobuf_log.cpp src/stream_codec.cpp
+  $<TARGET_OBJECTS:lungstream_proto_generated>)
 add_library(lungstream::proto ALIAS lungstream_proto)
 add_dependencies(lungstream_proto lungstream_proto_generated)
 target_include_directories(lungstream_proto PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(lungstream_proto SYSTEM PUBLIC ${_gen_dir} ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(lungstream_proto
-  PUBLIC lungstream::core protobuf::libprotobuf CycloneDDS::ddsc
+  PUBLIC lungstream::core lungstream::codec protobuf::libprotobuf CycloneDDS::ddsc
   PRIVATE spdlog::spdlog lungstream::warnings)
 set_target_properties(lungstream_proto PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into liblungstream_sdk.so

@@ -1,5 +1,6 @@
 add_subdirectory(support)
 add_subdirectory(codec)
+add_subdirectory(proto)
 add_subdirectory(sdk)
 if(NOT LUNGSTREAM_SDK_ONLY)
   add_subdirectory(pv)

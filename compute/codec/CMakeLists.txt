@@ -1,5 +1,6 @@
 # lungstream::codec: quantization grid, topology, deformation basis, keyframe
-# and predicted-frame coding, and the codec on the protocol messages.
+# and predicted-frame coding, and a stream's frames in order, all on caller
+# buffers and plain structs. No protobuf: proto/ maps them to the messages.
 add_library(lungstream_codec
   src/grid.cpp
   src/checksum.cpp
@@ -14,7 +15,7 @@ add_library(lungstream_codec
 add_library(lungstream::codec ALIAS lungstream_codec)
 target_include_directories(lungstream_codec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(lungstream_codec
-  PUBLIC lungstream::core lungstream::proto
+  PUBLIC lungstream::core
   PRIVATE meshoptimizer::meshoptimizer zstd::libzstd_shared lungstream::warnings)
 # The per-value loops of every frame (quantization, prediction, residuals) vectorize at -O3;
 # integer arithmetic keeps them bit-exact whatever the compiler does.

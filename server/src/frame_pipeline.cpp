@@ -68,7 +68,7 @@ Result<std::unique_ptr<FramePipeline>> FramePipeline::create(const StreamModel& 
   p->positions_.resize(values);
   p->quantized_.resize(values);
   p->reference_.resize(values);
-  p->encoder_ = std::make_unique<codec::StreamEncoder>(std::move(stream_id), model.vertex_count(),
+  p->encoder_ = std::make_unique<proto::StreamEncoder>(std::move(stream_id), model.vertex_count(),
                                                        model.basis.get());
   return p;
 }

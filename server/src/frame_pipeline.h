@@ -26,6 +26,7 @@
 
 #include "control.h"
 #include "lungstream/codec/codec.h"
+#include "lungstream/proto/stream_codec.h"
 #include "lungstream/deform/deform.h"
 #include "lungstream/pv/pv.h"
 #include "stream_model.h"
@@ -101,7 +102,7 @@ class FramePipeline {
   std::unique_ptr<pv::BreathingTimeline> timeline_;
   double breath_origin_s_ = 0.0;  // stream time at which timeline_ took over
   double breath_offset_s_ = 0.0;  // timeline_ time at breath_origin_s_
-  std::unique_ptr<codec::StreamEncoder> encoder_;
+  std::unique_ptr<proto::StreamEncoder> encoder_;
   std::vector<float> positions_;
   std::vector<std::int32_t> quantized_, reference_;
   std::uint64_t reference_seq_ = 0;

@@ -11,6 +11,7 @@
 
 #include "config.h"
 #include "lungstream/program/program.h"
+#include "lungstream/proto/proto.h"
 #include "server.h"
 #include "stop_signal.h"
 

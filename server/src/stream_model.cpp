@@ -6,6 +6,7 @@
 #include <chrono>
 
 #include "lungstream/mesh/mesh.h"
+#include "lungstream/proto/stream_codec.h"
 
 namespace lungstream::server {
 namespace {
@@ -131,7 +132,7 @@ void set_breathing(v1::StreamInfo& info, const Breathing& breathing) {
 }
 
 Result<v1::StreamInfo> describe_stream(const StreamModel& model, const StreamDescription& d) {
-  codec::StreamSetup setup;
+  proto::StreamSetup setup;
   setup.stream_id = d.stream_id;
   setup.grid = model.grid;
   setup.vertex_count = model.vertex_count();
@@ -139,7 +140,7 @@ Result<v1::StreamInfo> describe_stream(const StreamModel& model, const StreamDes
   setup.basis = model.basis.get();
   setup.frame_rate_hz = d.frame_rate_hz;
   setup.keyframe_interval_frames = d.keyframe_interval_frames;
-  Result<v1::StreamInfo> info = codec::describe_stream(setup);
+  Result<v1::StreamInfo> info = proto::describe_stream(setup);
   if (!info) return info.error();
   v1::AnatomicalFrame& frame = *info->mutable_anatomical_frame();
   frame.set_convention(v1::AnatomicalFrame::CONVENTION_LPS);

@@ -57,7 +57,7 @@ struct StreamDescription {
   std::int64_t stream_start_time_ns = 0;
 };
 
-// codec::describe_stream plus the anatomical frame (LPS, the posture, the
+// proto::describe_stream plus the anatomical frame (LPS, the posture, the
 // side), the fiducials, the breathing and the start time.
 Result<v1::StreamInfo> describe_stream(const StreamModel& model,
                                        const StreamDescription& description);

@@ -21,10 +21,6 @@ std::vector<std::int32_t> quantized(const Grid& grid, const std::vector<float>& 
   return q;
 }
 
-std::span<const std::uint8_t> bytes_of(const std::string& s) {
-  return {reinterpret_cast<const std::uint8_t*>(s.data()), s.size()};
-}
-
 TEST(Grid, QuantizationErrorIsAtMostHalfAStep) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<float> coord(-300.0f, 300.0f);
@@ -277,24 +273,23 @@ TEST(Frames, EncoderRefusesWrongSizes) {
   EXPECT_THROW(FrameEncoder(0, nullptr), std::invalid_argument);
 }
 
-TEST(Streams, ThroughTheProtocolMessages) {
+TEST(Streams, DecoderFollowsTheEncoder) {
   const test::Surface s = test::sphere(30, 48);
   const Grid grid = *grid_around(s.rest, 0.1);
   const std::span<const float> fields[] = {s.field};
   const Basis basis = *make_basis(grid, s.rest, fields);
-  StreamSetup setup;
-  setup.stream_id = "patient-7";
-  setup.grid = grid;
-  setup.vertex_count = s.vertex_count();
-  setup.indices = s.indices;
-  setup.basis = &basis;
-  const Result<v1::StreamInfo> info = describe_stream(setup);
-  ASSERT_TRUE(info.ok()) << info.error().message;
-  const std::string wire_info = info->SerializeAsString();
+  std::vector<std::uint8_t> topology(topology_bound(s.indices.size(), s.vertex_count()));
+  topology.resize(*encode_topology(s.indices, s.vertex_count(), topology));
+  std::vector<std::uint8_t> coded_basis(basis_bound(s.vertex_count(), 1));
+  coded_basis.resize(*encode_basis(basis, coded_basis));
+  StreamParams params;
+  params.vertex_count = s.vertex_count();
+  params.triangle_count = static_cast<std::uint32_t>(s.indices.size() / 3);
+  params.grid = grid;
+  params.topology = topology;
+  params.basis = coded_basis;
 
-  const Result<v1::StreamInfo> parsed = proto::parse_stream_info(bytes_of(wire_info), "patient-7");
-  ASSERT_TRUE(parsed.ok()) << parsed.error().message;
-  Result<StreamDecoder> decoder = StreamDecoder::create(*parsed);
+  Result<StreamDecoder> decoder = StreamDecoder::create(params);
   ASSERT_TRUE(decoder.ok()) << decoder.error().message;
   EXPECT_EQ(decoder->vertex_count(), s.vertex_count());
   EXPECT_TRUE(same_triangles(decoder->indices(), s.indices));
@@ -304,21 +299,21 @@ TEST(Streams, ThroughTheProtocolMessages) {
   EXPECT_TRUE(same_triangles(taken, s.indices));
   EXPECT_TRUE(decoder->indices().empty());
 
-  StreamEncoder encoder("patient-7", s.vertex_count(), &basis);
+  StreamEncoder encoder(s.vertex_count(), &basis);
+  std::vector<std::uint8_t> payload(frame_bound(s.vertex_count(), 1));
   std::vector<std::int32_t> previous, out(s.rest.size()), out_previous;
   for (std::uint64_t seq = 1; seq <= 90; ++seq) {
     const auto q = quantized(grid, test::frame_at(s, static_cast<double>(seq) / 60.0));
     const bool key = seq % 30 == 1;
-    Result<v1::Frame> frame =
-        key ? encoder.encode(seq, q) : encoder.encode(seq, q, previous, seq - 1);
+    const Result<StreamEncoder::Encoded> frame =
+        key ? encoder.encode(seq, q, {}, 0, payload)
+            : encoder.encode(seq, q, previous, seq - 1, payload);
     ASSERT_TRUE(frame.ok());
-    frame->set_server_time_ns(1'700'000'000'000'000'000 +
-                              static_cast<std::int64_t>(seq) * 16'666'667);
-    const std::string wire = frame->SerializeAsString();
-    const Result<v1::Frame> got = proto::parse_frame(bytes_of(wire), "patient-7");
-    ASSERT_TRUE(got.ok());
-    EXPECT_EQ(got->kind(), key ? v1::FRAME_KIND_KEYFRAME : v1::FRAME_KIND_PREDICTED);
-    const auto decoded = decoder->decode(*got, out_previous, out);
+    EXPECT_EQ(frame->header.seq, seq);
+    EXPECT_EQ(frame->header.kind, key ? FrameKind::keyframe : FrameKind::predicted);
+    EXPECT_EQ(frame->header.checksum, checksum(q));
+    const auto decoded = decoder->decode(
+        frame->header, std::span(payload.data(), frame->payload_size), out_previous, out);
     ASSERT_TRUE(decoded.ok()) << decoded.error().message;
     EXPECT_TRUE(decoded->checksum_matches);
     EXPECT_EQ(out, q);

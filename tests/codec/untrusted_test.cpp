@@ -1,22 +1,18 @@
 // The decoders on untrusted input: golden bytes of the current version,
-// every prefix of valid payloads, and hostile messages. Run under ASan and
-// UBSan in CI (label "untrusted"), so everything here stays small.
+// every prefix of valid payloads, and hostile payloads and frame headers.
+// Run under ASan and UBSan in CI (label "untrusted"), so everything here
+// stays small.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <climits>
 #include <random>
-#include <string>
 
 #include "lungstream/codec/codec.h"
 #include "synthetic.h"
 
 namespace lungstream::codec {
 namespace {
-
-std::span<const std::uint8_t> bytes_of(const std::string& s) {
-  return {reinterpret_cast<const std::uint8_t*>(s.data()), s.size()};
-}
 
 using Bytes = std::vector<std::uint8_t>;
 
@@ -226,40 +222,6 @@ TEST(Truncation, EveryPrefixOfTopologyAndBasisIsRefused) {
     EXPECT_FALSE(decode_basis(std::span(p.basis_bytes.data(), len), n).ok()) << len;
 }
 
-StreamSetup setup_for(const Payloads& p) {
-  StreamSetup setup;
-  setup.stream_id = "s1";
-  setup.grid = p.grid;
-  setup.vertex_count = p.surface.vertex_count();
-  setup.indices = p.surface.indices;
-  setup.basis = &p.basis;
-  return setup;
-}
-
-TEST(Truncation, EveryPrefixOfStreamInfoAndFrameMessages) {
-  const Payloads p = make_payloads();
-  const std::string info = describe_stream(setup_for(p))->SerializeAsString();
-  for (std::size_t len = 0; len < info.size(); ++len) {
-    // A protobuf prefix may be a valid, shorter message; then the stream
-    // checks must refuse it (the topology and basis come last but one).
-    const auto parsed = proto::parse_stream_info(bytes_of(info.substr(0, len)));
-    if (!parsed.ok()) continue;
-    EXPECT_FALSE(StreamDecoder::create(*parsed).ok()) << len;
-  }
-  Result<StreamDecoder> decoder = StreamDecoder::create(*proto::parse_stream_info(bytes_of(info)));
-  ASSERT_TRUE(decoder.ok());
-  StreamEncoder encoder("s1", p.surface.vertex_count(), &p.basis);
-  const std::string frame = encoder.encode(9, p.qb, p.qa, 8)->SerializeAsString();
-  std::vector<std::int32_t> out(p.q0.size());
-  ASSERT_TRUE(decoder->decode(*proto::parse_frame(bytes_of(frame)), p.qa, out).ok());
-  for (std::size_t len = 0; len < frame.size(); ++len) {
-    const auto parsed = proto::parse_frame(bytes_of(frame.substr(0, len)));
-    if (!parsed.ok()) continue;
-    const auto decoded = decoder->decode(*parsed, p.qa, out);
-    EXPECT_TRUE(!decoded.ok() || !decoded->checksum_matches) << len;
-  }
-}
-
 // --- hostile input ------------------------------------------------------------
 
 Bytes with_u32_at(Bytes b, std::size_t at, std::uint32_t v) {
@@ -334,114 +296,90 @@ TEST(Hostile, RandomBytesNeverCrashTheDecoders) {
   SUCCEED();
 }
 
-TEST(Hostile, StreamInfo) {
-  const Payloads p = make_payloads();
-  const v1::StreamInfo good = *describe_stream(setup_for(p));
-  ASSERT_TRUE(StreamDecoder::create(good).ok());
-  const auto refused = [](const v1::StreamInfo& info) { return !StreamDecoder::create(info).ok(); };
-  v1::StreamInfo m = good;
-  m.set_protocol_version(proto::kProtocolVersion + 1);
-  EXPECT_TRUE(refused(m));
-  EXPECT_FALSE(proto::parse_stream_info(bytes_of(m.SerializeAsString())).ok());
-  m = good;
-  m.set_vertex_count(1u << 30);
-  EXPECT_TRUE(refused(m)) << "absurd vertex count";
-  m = good;
-  m.set_vertex_count(good.vertex_count() + 1);
-  EXPECT_TRUE(refused(m)) << "vertex count differs from the topology's";
-  m = good;
-  m.set_triangle_count(good.triangle_count() - 1);
-  EXPECT_TRUE(refused(m));
-  m = good;
-  m.mutable_codec()->set_id(v1::CODEC_ID_UNSPECIFIED);
-  EXPECT_TRUE(refused(m));
-  m = good;
-  m.mutable_codec()->set_format_version(2);
-  EXPECT_TRUE(refused(m));
-  m = good;
-  m.mutable_grid()->set_step_mm(0.0);
-  EXPECT_TRUE(refused(m));
-  m = good;
-  m.set_units(v1::LENGTH_UNIT_UNSPECIFIED);
-  EXPECT_TRUE(refused(m));
-  m = good;
-  m.mutable_codec()->mutable_basis()->push_back('\0');
-  EXPECT_TRUE(refused(m)) << "trailing byte in the basis";
-  // A topology whose indices pass the vertex count it declares.
-  std::vector<std::uint32_t> big = p.surface.indices;
-  big[4] = p.surface.vertex_count() + 5;
-  Bytes t(topology_bound(big.size(), p.surface.vertex_count() + 6));
-  t.resize(*encode_topology(big, p.surface.vertex_count() + 6, t));
-  t = with_u32_at(t, 1, p.surface.vertex_count());
-  m = good;
-  m.set_topology(t.data(), t.size());
-  EXPECT_TRUE(refused(m)) << "index out of range";
+// --- streams on plain structs ------------------------------------------------
+
+StreamParams params_of(const Payloads& p) {
+  StreamParams params;
+  params.vertex_count = p.surface.vertex_count();
+  params.triangle_count = static_cast<std::uint32_t>(p.surface.indices.size() / 3);
+  params.grid = p.grid;
+  params.topology = p.topology;
+  params.basis = p.basis_bytes;
+  return params;
 }
 
-TEST(Hostile, FrameMessages) {
+TEST(Hostile, StreamParams) {
   const Payloads p = make_payloads();
-  Result<StreamDecoder> decoder = StreamDecoder::create(*describe_stream(setup_for(p)));
-  ASSERT_TRUE(decoder.ok());
-  StreamEncoder encoder("s1", p.surface.vertex_count(), &p.basis);
-  const v1::Frame key = *encoder.encode(5, p.qa);
-  const v1::Frame predicted = *encoder.encode(6, p.qb, p.qa, 5);
-  ASSERT_EQ(read_frame_info(bytes_of(predicted.payload()))->prediction, Prediction::previous);
-  std::vector<std::int32_t> out(p.q0.size());
-  ASSERT_TRUE(decoder->decode(key, {}, out)->checksum_matches);
-  ASSERT_TRUE(decoder->decode(predicted, p.qa, out)->checksum_matches);
+  const StreamParams good = params_of(p);
+  ASSERT_TRUE(StreamDecoder::create(good).ok());
+  const auto refused = [](const StreamParams& s) { return !StreamDecoder::create(s).ok(); };
+  StreamParams s = good;
+  s.format_version = 2;
+  EXPECT_TRUE(refused(s)) << "unknown format version";
+  s = good;
+  s.vertex_count = 1u << 30;
+  EXPECT_TRUE(refused(s)) << "absurd vertex count";
+  s = good;
+  s.vertex_count = good.vertex_count + 1;
+  EXPECT_TRUE(refused(s)) << "vertex count differs from the topology's";
+  s = good;
+  s.triangle_count = good.triangle_count - 1;
+  EXPECT_TRUE(refused(s)) << "triangle count differs from the topology's";
+  s = good;
+  s.grid.step_mm = 0.0;
+  EXPECT_TRUE(refused(s)) << "invalid grid";
+  s = good;
+  s.topology = {};
+  EXPECT_TRUE(refused(s)) << "no topology";
+  Bytes basis = p.basis_bytes;
+  basis.push_back(0);
+  s = good;
+  s.basis = basis;
+  EXPECT_TRUE(refused(s)) << "trailing byte in the basis";
+}
 
-  v1::Frame f = key;
-  f.set_stream_id("s2");
-  EXPECT_FALSE(decoder->decode(f, {}, out).ok()) << "wrong stream id";
-  EXPECT_FALSE(proto::parse_frame(bytes_of(f.SerializeAsString()), "s1").ok());
-  f = key;
-  f.set_protocol_version(0);
-  EXPECT_FALSE(decoder->decode(f, {}, out).ok());
-  EXPECT_FALSE(proto::parse_frame(bytes_of(f.SerializeAsString())).ok()) << "wrong version";
-  f = predicted;
-  f.set_kind(v1::FRAME_KIND_KEYFRAME);
-  EXPECT_FALSE(decoder->decode(f, p.qa, out).ok()) << "a keyframe that needs a reference";
-  f = predicted;
-  f.set_predicted_from(6);
-  EXPECT_FALSE(decoder->decode(f, p.qa, out).ok()) << "predicted from itself";
-  f = key;
-  f.set_predicted_from(3);
-  EXPECT_FALSE(decoder->decode(f, {}, out).ok()) << "a reference it does not use";
-  f = key;
-  f.set_kind(static_cast<v1::FrameKind>(9));
-  EXPECT_FALSE(decoder->decode(f, {}, out).ok()) << "unknown kind";
-  f = key;
-  f.set_checksum(key.checksum() ^ 1);
-  const auto mismatch = decoder->decode(f, {}, out);
+TEST(Hostile, FrameHeaders) {
+  const Payloads p = make_payloads();
+  const std::uint32_t n = p.surface.vertex_count();
+  Result<StreamDecoder> decoder = StreamDecoder::create(params_of(p));
+  ASSERT_TRUE(decoder.ok());
+  StreamEncoder encoder(n, &p.basis);
+  Bytes key_payload(frame_bound(n, 1)), predicted_payload(frame_bound(n, 1));
+  const StreamEncoder::Encoded key = *encoder.encode(5, p.qa, {}, 0, key_payload);
+  key_payload.resize(key.payload_size);
+  const StreamEncoder::Encoded predicted = *encoder.encode(6, p.qb, p.qa, 5, predicted_payload);
+  predicted_payload.resize(predicted.payload_size);
+  ASSERT_EQ(read_frame_info(predicted_payload)->prediction, Prediction::previous);
+  EXPECT_EQ(key.header.kind, FrameKind::keyframe);
+  EXPECT_EQ(key.header.predicted_from, 5u);
+  EXPECT_EQ(predicted.header.kind, FrameKind::predicted);
+  EXPECT_EQ(predicted.header.predicted_from, 5u);
+  std::vector<std::int32_t> out(p.q0.size());
+  ASSERT_TRUE(decoder->decode(key.header, key_payload, {}, out)->checksum_matches);
+  ASSERT_TRUE(decoder->decode(predicted.header, predicted_payload, p.qa, out)->checksum_matches);
+
+  FrameHeader h = predicted.header;
+  h.kind = FrameKind::keyframe;
+  EXPECT_FALSE(decoder->decode(h, predicted_payload, p.qa, out).ok())
+      << "a keyframe that needs a reference";
+  h = predicted.header;
+  h.predicted_from = 6;
+  EXPECT_FALSE(decoder->decode(h, predicted_payload, p.qa, out).ok()) << "predicted from itself";
+  h = key.header;
+  h.predicted_from = 3;
+  EXPECT_FALSE(decoder->decode(h, key_payload, {}, out).ok()) << "a reference it does not use";
+  h = key.header;
+  h.checksum ^= 1;
+  const auto mismatch = decoder->decode(h, key_payload, {}, out);
   ASSERT_TRUE(mismatch.ok());
   EXPECT_FALSE(mismatch->checksum_matches);
   // Reordered: a predicted frame decoded against the wrong reference decodes
   // but fails its checksum.
-  const auto reordered = decoder->decode(predicted, p.qb, out);
+  const auto reordered = decoder->decode(predicted.header, predicted_payload, p.qb, out);
   ASSERT_TRUE(reordered.ok());
   EXPECT_FALSE(reordered->checksum_matches);
-}
-
-TEST(Hostile, ControlAndStatusMessages) {
-  v1::Control c;
-  c.set_stream_id("s1");
-  c.set_protocol_version(proto::kProtocolVersion);
-  c.set_client_id("headset-3");
-  c.mutable_keyframe_request()->set_reason(v1::KeyframeRequest::REASON_CHECKSUM_MISMATCH);
-  ASSERT_TRUE(proto::parse_control(bytes_of(c.SerializeAsString()), "s1").ok());
-  EXPECT_FALSE(proto::parse_control(bytes_of(c.SerializeAsString()), "s2").ok());
-  c.set_protocol_version(3);
-  EXPECT_FALSE(proto::parse_control(bytes_of(c.SerializeAsString())).ok());
-  v1::ClientStatus s;
-  s.set_stream_id("s1");
-  s.set_protocol_version(proto::kProtocolVersion);
-  s.set_frames_verified(10);
-  ASSERT_TRUE(proto::parse_client_status(bytes_of(s.SerializeAsString())).ok());
-  const Bytes garbage = {0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF};
-  EXPECT_FALSE(proto::parse_client_status(garbage).ok());
-  EXPECT_FALSE(proto::parse_control(garbage).ok());
-  EXPECT_FALSE(proto::parse_frame(garbage).ok());
-  EXPECT_FALSE(proto::parse_stream_info(garbage).ok());
+  Bytes buf(frame_bound(n, 1));
+  EXPECT_FALSE(encoder.encode(6, p.qb, p.qa, 6, buf).ok()) << "a reference that is not earlier";
 }
 
 }  // namespace

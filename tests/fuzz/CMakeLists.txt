@@ -2,7 +2,7 @@
 # tree because libFuzzer needs clang while the main build uses g++:
 #   cmake -S tests/fuzz -B build-fuzz -G Ninja -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++
 #   cmake --build build-fuzz && ctest --test-dir build-fuzz
-# It builds core, proto and codec from their own CMakeLists with coverage
+# It builds core, codec and proto from their own CMakeLists with coverage
 # instrumentation, ASan and UBSan, generates the seed corpus (make_fuzz_corpus)
 # and registers one bounded run per target (LUNGSTREAM_FUZZ_SECONDS each).
 cmake_minimum_required(VERSION 3.25)
@@ -34,18 +34,18 @@ add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-
 add_link_options(-fsanitize=address,undefined)
 
 add_subdirectory(${_root}/compute/core core)
-add_subdirectory(${_root}/proto proto)
 add_subdirectory(${_root}/compute/codec codec)
+add_subdirectory(${_root}/proto proto)
 
 set(_targets stream_info frame frame_payload topology basis control)
 foreach(_t IN LISTS _targets)
   add_executable(fuzz_${_t} fuzz_${_t}.cpp)
-  target_link_libraries(fuzz_${_t} PRIVATE lungstream::codec lungstream::warnings)
+  target_link_libraries(fuzz_${_t} PRIVATE lungstream::proto lungstream::warnings)
   target_link_options(fuzz_${_t} PRIVATE -fsanitize=fuzzer)
 endforeach()
 
 add_executable(make_fuzz_corpus make_fuzz_corpus.cpp)
-target_link_libraries(make_fuzz_corpus PRIVATE lungstream::codec lungstream::warnings)
+target_link_libraries(make_fuzz_corpus PRIVATE lungstream::proto lungstream::warnings)
 set(_corpus ${CMAKE_CURRENT_BINARY_DIR}/corpus)
 add_custom_command(OUTPUT ${_corpus}/.stamp
   COMMAND ${CMAKE_COMMAND} -E rm -rf ${_corpus}

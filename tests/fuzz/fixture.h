@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "../codec/synthetic.h"
-#include "lungstream/codec/codec.h"
+#include "lungstream/proto/stream_codec.h"
 
 namespace lungstream::fuzz {
 
@@ -44,9 +44,9 @@ inline const Fixture& fixture() {
   return f;
 }
 
-inline codec::StreamSetup fixture_setup() {
+inline proto::StreamSetup fixture_setup() {
   const Fixture& f = fixture();
-  codec::StreamSetup setup;
+  proto::StreamSetup setup;
   setup.stream_id = kStreamId;
   setup.grid = f.grid;
   setup.vertex_count = f.surface.vertex_count();

@@ -5,7 +5,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace lungstream;
   static auto stream = [] {
-    auto s = codec::StreamDecoder::create(*codec::describe_stream(fuzz::fixture_setup()));
+    auto s = proto::StreamDecoder::create(*proto::describe_stream(fuzz::fixture_setup()));
     if (!s.ok()) __builtin_trap();
     return std::move(s).value();
   }();

@@ -5,7 +5,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   using namespace lungstream;
   const auto info = proto::parse_stream_info({data, size});
   if (!info.ok() || info->vertex_count() > fuzz::kMaxFuzzVertices) return 0;
-  const auto stream = codec::StreamDecoder::create(*info);
+  const auto stream = proto::StreamDecoder::create(*info);
   if (stream.ok() && stream->indices().size() % 3 != 0) __builtin_trap();
   return 0;
 }

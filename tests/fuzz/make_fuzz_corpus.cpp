@@ -34,15 +34,15 @@ int main(int argc, char** argv) {
   const fuzz::Fixture& f = fuzz::fixture();
   const std::uint32_t n = f.surface.vertex_count();
 
-  const v1::StreamInfo info = *codec::describe_stream(fuzz::fixture_setup());
+  const v1::StreamInfo info = *proto::describe_stream(fuzz::fixture_setup());
   write(root / "stream_info", "with_basis", info.SerializeAsString());
-  codec::StreamSetup plain = fuzz::fixture_setup();
+  proto::StreamSetup plain = fuzz::fixture_setup();
   plain.basis = nullptr;
-  write(root / "stream_info", "without_basis", codec::describe_stream(plain)->SerializeAsString());
+  write(root / "stream_info", "without_basis", proto::describe_stream(plain)->SerializeAsString());
   write(root / "topology", "fixture", info.topology());
   write(root / "basis", "fixture", info.codec().basis());
 
-  codec::StreamEncoder stream(fuzz::kStreamId, n, &f.basis);
+  proto::StreamEncoder stream(fuzz::kStreamId, n, &f.basis);
   write(root / "frame", "keyframe", stream.encode(1, f.reference)->SerializeAsString());
   write(root / "frame", "predicted", stream.encode(2, f.next, f.reference, 1)->SerializeAsString());
 

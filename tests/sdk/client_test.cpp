@@ -7,6 +7,7 @@
 #include <random>
 #include <thread>
 
+#include "lungstream/proto/stream_codec.h"
 #include "lungstream/sdk/client.h"
 #include "lungstream/sdk/lungstream_sdk.h"
 
@@ -37,11 +38,11 @@ class Publisher {
         encoder_(id_, kVertices, nullptr),
         q_(3 * kVertices) {
     for (std::uint32_t t = 0; t + 2 < kVertices; ++t) indices_.insert(indices_.end(), {t, t + 1, t + 2});
-    codec::StreamSetup setup;
+    proto::StreamSetup setup;
     setup.stream_id = id_;
     setup.vertex_count = kVertices;
     setup.indices = indices_;
-    v1::StreamInfo info = codec::describe_stream(setup).value();
+    v1::StreamInfo info = proto::describe_stream(setup).value();
     info.set_stream_start_time_ns(start_ns);
     info_bytes_ = info.SerializeAsString();
     EXPECT_TRUE(stream_.write(id_, 0, bytes_of(info_bytes_)));
@@ -91,7 +92,7 @@ class Publisher {
   dds::Writer stream_, keyframes_, frames_;
   dds::Reader control_;
   std::string id_;
-  codec::StreamEncoder encoder_;
+  proto::StreamEncoder encoder_;
   std::vector<std::uint32_t> indices_;
   std::vector<std::int32_t> q_, previous_;
   std::string info_bytes_;

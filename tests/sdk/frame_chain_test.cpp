@@ -17,19 +17,19 @@ using Clock = FrameChain::Clock;
 struct Stream {
   static constexpr std::uint32_t kVertices = 300;
   std::vector<std::uint32_t> indices;
-  std::unique_ptr<codec::StreamDecoder> decoder;
+  std::unique_ptr<proto::StreamDecoder> decoder;
   std::vector<v1::Frame> frames;
   std::vector<std::vector<std::int32_t>> truth;
 
   explicit Stream(std::size_t count, std::size_t key_every = 10) {
     for (std::uint32_t t = 0; t + 2 < kVertices; ++t) indices.insert(indices.end(), {t, t + 1, t + 2});
-    codec::StreamSetup setup;
+    proto::StreamSetup setup;
     setup.stream_id = "lung";
     setup.vertex_count = kVertices;
     setup.indices = indices;
-    v1::StreamInfo info = codec::describe_stream(setup).value();
-    decoder = std::make_unique<codec::StreamDecoder>(codec::StreamDecoder::create(info).value());
-    codec::StreamEncoder encoder("lung", kVertices, nullptr);
+    v1::StreamInfo info = proto::describe_stream(setup).value();
+    decoder = std::make_unique<proto::StreamDecoder>(proto::StreamDecoder::create(info).value());
+    proto::StreamEncoder encoder("lung", kVertices, nullptr);
     std::mt19937 rng(7);
     std::uniform_int_distribution<int> step(-3, 3);
     std::vector<std::int32_t> q(3 * kVertices);

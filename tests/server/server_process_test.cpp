@@ -24,6 +24,7 @@
 #include "lungstream/codec/codec.h"
 #include "lungstream/proto/dds.h"
 #include "lungstream/proto/proto.h"
+#include "lungstream/proto/stream_codec.h"
 #include "test_files.h"
 
 extern char** environ;
@@ -195,7 +196,7 @@ std::vector<std::string> server_args(std::uint32_t domain, const std::string& st
 // while its reference is at hand.
 std::size_t decode_all(const v1::StreamInfo& info,
                        const std::map<std::uint64_t, v1::Frame>& frames) {
-  auto decoder = codec::StreamDecoder::create(info);
+  auto decoder = proto::StreamDecoder::create(info);
   EXPECT_TRUE(decoder) << decoder.error().message;
   if (!decoder) return 0;
   const std::size_t values = std::size_t{decoder->vertex_count()} * 3;

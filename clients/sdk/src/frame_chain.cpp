@@ -12,7 +12,7 @@ bool independent(const v1::Frame& frame) {
 
 }  // namespace
 
-void FrameChain::reset(codec::StreamDecoder* decoder) {
+void FrameChain::reset(proto::StreamDecoder* decoder) {
   // The frames of a stream that is replaced (a restarted server) would be
   // mistaken for the new stream's frames of the same seq; a first stream
   // keeps what came before its StreamInfo.

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "lungstream/codec/codec.h"
+#include "lungstream/proto/stream_codec.h"
 
 namespace lungstream::sdk {
 
@@ -39,7 +39,7 @@ class FrameChain {
   // that needs no reference. Frames already waiting are kept for the first
   // stream (a late joiner's keyframe may come before the StreamInfo) and
   // dropped when a stream replaces another. decoder may be null.
-  void reset(codec::StreamDecoder* decoder);
+  void reset(proto::StreamDecoder* decoder);
 
   // Takes a frame of this stream (already parsed and matched by stream id).
   void offer(v1::Frame frame);
@@ -62,7 +62,7 @@ class FrameChain {
   void break_chain(v1::KeyframeRequest::Reason reason);
 
   std::chrono::milliseconds reorder_wait_;
-  codec::StreamDecoder* decoder_ = nullptr;
+  proto::StreamDecoder* decoder_ = nullptr;
   std::map<std::uint64_t, v1::Frame> pending_;
   std::optional<Clock::time_point> waiting_since_;  // when the head frame started waiting
   HugePageVector<std::int32_t> reference_, scratch_;

@@ -26,13 +26,10 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
-#include <optional>
 #include <span>
-#include <string>
 #include <vector>
 
 #include "lungstream/huge_pages.h"
-#include "lungstream/proto/proto.h"
 #include "lungstream/result.h"
 
 namespace lungstream::codec {
@@ -256,35 +253,45 @@ class FrameDecoder {
 };
 
 // ---------------------------------------------------------------------------
-// Streams: the codec on the protocol messages of lungstream::proto
+// Streams: one stream's frames in order, on plain structs. The wire glue
+// (lungstream/proto/stream_codec.h) fills these from and into the StreamInfo
+// and Frame messages.
 
-// What the codec needs to describe a stream.
-struct StreamSetup {
-  std::string stream_id;
-  Grid grid;
+// What a stream description holds for the codec. topology is
+// encode_topology's output, basis encode_basis's (empty for a stream without
+// a basis); both are caller-owned and read only while a StreamDecoder is
+// created.
+struct StreamParams {
+  std::uint32_t format_version = kFormatVersion;
   std::uint32_t vertex_count = 0;
-  std::span<const std::uint32_t> indices;  // triangle list
-  const Basis* basis = nullptr;            // optional
-  double frame_rate_hz = 60.0;
-  std::uint32_t keyframe_interval_frames = 60;
+  std::uint32_t triangle_count = 0;
+  Grid grid;
+  std::span<const std::uint8_t> topology;
+  std::span<const std::uint8_t> basis;
 };
 
-// A StreamInfo with stream id, protocol version, counts, coded topology, grid,
-// units, frame rate and codec parameters filled in; the caller adds the
-// anatomical frame, fiducials and breathing. Returns invalid_argument for an
-// inconsistent setup (see encode_topology). Allocates the message.
-Result<v1::StreamInfo> describe_stream(const StreamSetup& setup);
+enum class FrameKind : std::uint8_t {
+  keyframe,   // decodes from the stream description alone
+  predicted,  // may need the reconstruction of an earlier frame
+};
 
-// Everything a client needs from a StreamInfo, validated.
+// What travels beside a frame payload.
+struct FrameHeader {
+  std::uint64_t seq = 0;
+  FrameKind kind = FrameKind::keyframe;
+  std::uint64_t predicted_from = 0;  // seq itself when the payload needs no reference
+  std::uint64_t checksum = 0;        // checksum() of the reconstructed positions
+};
+
+// Everything a client needs to decode a stream's frames, validated.
 class StreamDecoder {
  public:
-  // Checks the StreamInfo (protocol version, codec id and format version,
-  // vertex and triangle counts against the limits and the topology, the grid,
-  // the basis) and decodes topology and basis. Returns a parse error naming
-  // the first problem. Allocates the indices and the basis.
-  static Result<StreamDecoder> create(const v1::StreamInfo& info);
+  // Checks the parameters (format version, vertex and triangle counts against
+  // the limits and the topology's header, the grid) and decodes topology and
+  // basis. Returns a parse error naming the first problem. Allocates the
+  // indices and the basis.
+  static Result<StreamDecoder> create(const StreamParams& params);
 
-  const std::string& stream_id() const { return stream_id_; }
   std::uint32_t vertex_count() const { return vertex_count_; }
   const Grid& grid() const { return grid_; }
   std::span<const std::uint32_t> indices() const { return indices_; }
@@ -296,22 +303,21 @@ class StreamDecoder {
 
   struct Decoded {
     std::uint64_t checksum = 0;     // of the reconstructed positions
-    bool checksum_matches = false;  // equal to the frame's checksum
+    bool checksum_matches = false;  // equal to the header's checksum
   };
 
-  // Checks the frame against the stream (protocol version, stream id, kind
-  // against the payload's prediction, predicted_from against seq) and
-  // decodes its payload into out, as FrameDecoder::decode. reference is the
-  // reconstructed frame whose seq is frame.predicted_from. Returns a parse
-  // or invalid_argument error for a frame that does not belong to the stream
-  // or is malformed; a frame that decodes but whose checksum differs is not
+  // Checks the header against the payload (a keyframe's payload needs no
+  // reference; predicted_from is earlier than seq when the payload needs a
+  // reference, and seq itself otherwise) and decodes the payload into out,
+  // as FrameDecoder::decode. reference is the reconstructed frame whose seq
+  // is header.predicted_from. Returns a parse or invalid_argument error for a
+  // malformed frame; a frame that decodes but whose checksum differs is not
   // an error: checksum_matches is false and the client should not show it.
-  Result<Decoded> decode(const v1::Frame& frame, std::span<const std::int32_t> reference,
-                         std::span<std::int32_t> out);
+  Result<Decoded> decode(const FrameHeader& header, std::span<const std::uint8_t> payload,
+                         std::span<const std::int32_t> reference, std::span<std::int32_t> out);
 
  private:
   StreamDecoder() = default;
-  std::string stream_id_;
   std::uint32_t vertex_count_ = 0;
   Grid grid_;
   std::vector<std::uint32_t> indices_;
@@ -319,25 +325,28 @@ class StreamDecoder {
   std::unique_ptr<FrameDecoder> decoder_;
 };
 
-// Encodes the frames of one stream into Frame messages.
+// Encodes the frames of one stream with their headers.
 class StreamEncoder {
  public:
   // Requirements of FrameEncoder; the basis must outlive the encoder.
-  StreamEncoder(std::string stream_id, std::uint32_t vertex_count, const Basis* basis);
+  StreamEncoder(std::uint32_t vertex_count, const Basis* basis);
 
-  // A Frame with stream id, protocol version, seq, kind, predicted_from,
-  // payload and checksum filled in; the caller adds time, phase, volume and
-  // pressure. A keyframe when reference is empty, else predicted from the
-  // frame reference_seq (< seq) whose reconstruction is reference.
-  // Returns invalid_argument for wrong sizes or seqs.
-  Result<v1::Frame> encode(std::uint64_t seq, std::span<const std::int32_t> q,
-                           std::span<const std::int32_t> reference = {},
-                           std::uint64_t reference_seq = 0);
+  struct Encoded {
+    FrameHeader header;
+    std::size_t payload_size = 0;  // bytes written to out
+  };
+
+  // Encodes frame seq into out, which needs frame_bound() bytes: a keyframe
+  // when reference is empty, else predicted from the frame reference_seq
+  // (< seq) whose reconstruction is reference. Returns the header and the
+  // payload size, or invalid_argument for wrong sizes or seqs. Allocates as
+  // FrameEncoder.
+  Result<Encoded> encode(std::uint64_t seq, std::span<const std::int32_t> q,
+                         std::span<const std::int32_t> reference, std::uint64_t reference_seq,
+                         std::span<std::uint8_t> out);
 
  private:
-  std::string stream_id_;
   FrameEncoder encoder_;
-  std::vector<std::uint8_t> buffer_;
 };
 
 }  // namespace lungstream::codec
