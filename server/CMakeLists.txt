@@ -18,7 +18,7 @@ add_library(lungstream_server_core STATIC
 add_library(lungstream::server_core ALIAS lungstream_server_core)
 target_include_directories(lungstream_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(lungstream_server_core
-  PUBLIC lungstream::codec lungstream::proto lungstream::vulkan lungstream_pv_cli lungstream::cli
+  PUBLIC lungstream::codec lungstream::proto lungstream::vulkan lungstream::patient_options lungstream::cli
          CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE lungstream::warnings)
 

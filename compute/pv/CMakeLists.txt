@@ -12,4 +12,5 @@ add_library(lungstream::pv ALIAS lungstream_pv)
 target_include_directories(lungstream_pv PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(lungstream_pv PUBLIC lungstream::core PRIVATE Eigen3::Eigen lungstream::warnings)
 
+add_subdirectory(options)
 add_subdirectory(app)

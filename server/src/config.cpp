@@ -12,7 +12,7 @@
 #include <fstream>
 #include <vector>
 
-#include "patient_options.h"
+#include "lungstream/pv/patient_options.h"
 #include "pv_fit.h"
 
 namespace lungstream::server {

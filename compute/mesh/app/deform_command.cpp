@@ -11,7 +11,7 @@
 #include "lungstream/deform/deform.h"
 #include "lungstream/vulkan/vulkan.h"
 #include "lungstream/pv/pv.h"
-#include "patient_options.h"
+#include "lungstream/pv/patient_options.h"
 
 namespace lungstream::mesh::cli {
 namespace {

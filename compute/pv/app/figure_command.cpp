@@ -8,7 +8,7 @@
 
 #include "commands.h"
 #include "curve_plots.h"
-#include "patient_options.h"
+#include "lungstream/pv/patient_options.h"
 
 namespace lungstream::pv::cli {
 namespace {

@@ -7,7 +7,7 @@
 
 #include "commands.h"
 #include "csv.h"
-#include "patient_options.h"
+#include "lungstream/pv/patient_options.h"
 
 namespace lungstream::pv::cli {
 namespace {

@@ -6,7 +6,7 @@
 
 #include "commands.h"
 #include "csv.h"
-#include "patient_options.h"
+#include "lungstream/pv/patient_options.h"
 #include "plot.h"
 
 namespace lungstream::pv::cli {

@@ -1,4 +1,4 @@
-#include "patient_options.h"
+#include "lungstream/pv/patient_options.h"
 
 #include <cerrno>
 #include <cstdlib>
