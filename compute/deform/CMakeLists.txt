@@ -1,6 +1,7 @@
 # lungstream::deform: the displacement field (force sharing, regional
 # compliance), the volume polynomial, the Deformer contract and the CPU
-# reference deformer.
+# reference deformer. A deformer's integers are on the codec's grid
+# (codec::Grid, codec::quantize), so deform depends on the pure codec.
 add_library(lungstream_deform
   src/parameters.cpp
   src/field.cpp
@@ -10,5 +11,5 @@ add_library(lungstream_deform
 add_library(lungstream::deform ALIAS lungstream_deform)
 target_include_directories(lungstream_deform PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(lungstream_deform
-  PUBLIC lungstream::mesh lungstream::core
-  PRIVATE spdlog::spdlog Threads::Threads lungstream::warnings)
+  PUBLIC lungstream::mesh lungstream::codec lungstream::core
+  PRIVATE Threads::Threads lungstream::warnings)

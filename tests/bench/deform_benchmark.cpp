@@ -34,7 +34,7 @@ std::shared_ptr<const deform::DeformationModel> model_for(std::size_t vertices) 
 
 void deform_frame(benchmark::State& state) {
   const auto model = model_for(std::size_t(state.range(0)));
-  auto deformer = deform::make_deformer(model, {deform::Backend::cpu, unsigned(state.range(1))});
+  auto deformer = deform::make_cpu_deformer(model, unsigned(state.range(1)), {});
   if (!deformer) {
     state.SkipWithError(deformer.error().message.c_str());
     return;

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <numeric>
 #include <random>
+#include <utility>
 
 #include "lungstream/deform/deform.h"
 #include "lungstream/pv/pv.h"
@@ -70,7 +71,7 @@ double worst_tracking_error(const std::shared_ptr<const DeformationModel>& model
   const pv::Patient patient;
   auto timeline = pv::BreathingTimeline::create(patient);
   EXPECT_TRUE(timeline.ok());
-  auto deformer = make_deformer(model, {Backend::cpu, 2});
+  auto deformer = make_cpu_deformer(model, 2, {});
   EXPECT_TRUE(deformer.ok());
   std::vector<float> positions(model->base.size());
   double worst = 0, lowest = 1e9, highest = 0;
@@ -309,7 +310,7 @@ TEST(CpuDeformer, IsBaseplusSTimesFieldForAnyThreadCountAndAlignment) {
     for (std::size_t j = 0; j < expected.size(); ++j)
       expected[j] = model->base[j] + factor * float(model->field[j]);
     for (unsigned threads : {1u, 2u, 3u}) {
-      auto deformer = make_deformer(model, {Backend::cpu, threads});
+      auto deformer = make_cpu_deformer(model, threads, {});
       ASSERT_TRUE(deformer.ok());
       EXPECT_EQ((*deformer)->threads(), threads);
       // One float past an aligned start, so the output is misaligned too.
@@ -326,7 +327,7 @@ TEST(CpuDeformer, IsBaseplusSTimesFieldForAnyThreadCountAndAlignment) {
 
 TEST(CpuDeformer, NormalsMatchTheReferenceAndPointOutward) {
   const auto& model = lung_model();
-  auto deformer = make_deformer(model, {Backend::cpu, 2});
+  auto deformer = make_cpu_deformer(model, 2, {});
   ASSERT_TRUE(deformer.ok());
   std::vector<float> positions(model->base.size()), normals(model->base.size()), reference(model->base.size());
   (*deformer)->deform(400.0, positions);
@@ -345,21 +346,55 @@ TEST(CpuDeformer, NormalsMatchTheReferenceAndPointOutward) {
 }
 
 TEST(CpuDeformer, WrongBufferSizesThrow) {
-  auto deformer = make_deformer(lung_model(), {Backend::cpu, 1});
+  auto deformer = make_cpu_deformer(lung_model(), 1, {});
   ASSERT_TRUE(deformer.ok());
   std::vector<float> small(10), right(lung_model()->base.size());
   EXPECT_THROW((*deformer)->deform(1.0, small), std::invalid_argument);
   EXPECT_THROW((*deformer)->normals(right, small), std::invalid_argument);
 }
 
-TEST(DeformerFactory, PicksTheBackend) {
-  auto automatic = make_deformer(lung_model());
-  ASSERT_TRUE(automatic.ok());
-  EXPECT_EQ((*automatic)->backend(), "cpu");
-  auto vulkan = make_deformer(lung_model(), {Backend::vulkan, 0});
-  ASSERT_FALSE(vulkan.ok());
-  EXPECT_EQ(vulkan.error().code, Error::Code::unsupported);
-  EXPECT_FALSE(make_deformer(nullptr).ok());
+TEST(CpuDeformer, ThePipelinedFormGivesThePositionsAndTheCodecsIntegers) {
+  const auto model = random_model(5'003, 11);
+  const codec::Grid grid{{-1.25, 2.5, 0.75}, 0.05};
+  auto deformer = make_cpu_deformer(model, 3, grid);
+  ASSERT_TRUE(deformer.ok()) << deformer.error().message;
+  EXPECT_EQ((*deformer)->grid().step_mm, 0.05);
+  std::vector<float> expected(model->base.size());
+  std::vector<std::int32_t> integers(model->base.size());
+  // Two frames in flight, each waited for after the other was submitted.
+  auto first = (*deformer)->submit(-40.5);
+  auto second = (*deformer)->submit(123.25);
+  ASSERT_TRUE(first.ok() && second.ok());
+  for (const auto& [ticket, s] : {std::pair{*second, 123.25}, std::pair{*first, -40.5}}) {
+    auto frame = (*deformer)->wait(ticket);
+    ASSERT_TRUE(frame.ok()) << frame.error().message;
+    (*deformer)->deform(s, expected);
+    ASSERT_TRUE(codec::quantize(grid, expected, integers).ok());
+    EXPECT_TRUE(std::equal(expected.begin(), expected.end(), frame->positions.begin())) << s;
+    EXPECT_TRUE(std::equal(integers.begin(), integers.end(), frame->quantized.begin())) << s;
+  }
+  // A third submit reuses the first one's buffers: its ticket has expired.
+  ASSERT_TRUE((*deformer)->submit(1.0).ok());
+  EXPECT_FALSE((*deformer)->wait(*first).ok());
+  EXPECT_TRUE((*deformer)->wait(*second).ok());
+  EXPECT_FALSE((*deformer)->wait(0).ok());
+  EXPECT_FALSE((*deformer)->wait(99).ok());
+}
+
+TEST(CpuDeformer, APositionOffTheInt32GridIsAnErrorNotAWrongInteger) {
+  auto deformer = make_cpu_deformer(lung_model(), 2, {{1e4, 1e4, 1e4}, 1e-6});
+  ASSERT_TRUE(deformer.ok());
+  auto ticket = (*deformer)->submit(0.0);
+  ASSERT_TRUE(ticket.ok());
+  auto frame = (*deformer)->wait(*ticket);
+  ASSERT_FALSE(frame.ok());
+  EXPECT_EQ(frame.error().code, Error::Code::invalid_argument);
+}
+
+TEST(CpuDeformer, RefusesWhatItCannotRun) {
+  EXPECT_FALSE(make_cpu_deformer(nullptr, 1, {}).ok());
+  EXPECT_FALSE(make_cpu_deformer(lung_model(), 2000, {}).ok());
+  EXPECT_FALSE(make_cpu_deformer(lung_model(), 1, {{0.0, 0.0, 0.0}, -1.0}).ok());
   EXPECT_EQ(parse_backend("auto").value(), Backend::automatic);
   EXPECT_FALSE(parse_backend("gpu").ok());
 }

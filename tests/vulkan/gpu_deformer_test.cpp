@@ -32,7 +32,7 @@ Mesh random_mesh(std::size_t vertices, std::size_t fields, unsigned seed) {
 }
 
 // The CPU arithmetic, operation for operation, and the codec's own quantizer.
-void cpu_reference(const Mesh& m, std::span<const float> scalars, const QuantizationGrid& grid,
+void cpu_reference(const Mesh& m, std::span<const float> scalars, const codec::Grid& grid,
                    std::vector<float>& positions, std::vector<std::int32_t>& quantized) {
   positions.resize(m.base.size());
   quantized.resize(m.base.size());
@@ -41,8 +41,7 @@ void cpu_reference(const Mesh& m, std::span<const float> scalars, const Quantiza
     for (std::size_t k = 1; k < m.fields.size(); ++k) p = p + scalars[k] * m.fields[k][i];
     positions[i] = p;
   }
-  const codec::Grid codec_grid{grid.origin, grid.step_mm};
-  ASSERT_TRUE(codec::quantize(codec_grid, positions, quantized).ok());
+  ASSERT_TRUE(codec::quantize(grid, positions, quantized).ok());
 }
 
 std::shared_ptr<Context> context() {
@@ -63,7 +62,7 @@ void expect_matches_cpu(std::size_t vertices, std::size_t fields, DeviceOverride
   auto ctx = context();
   ASSERT_TRUE(ctx) << "no Vulkan device";
   const Mesh m = random_mesh(vertices, fields, unsigned(vertices * 31 + fields));
-  const QuantizationGrid grid{{-200.5, -190.25, -210.1}, 0.1};
+  const codec::Grid grid{{-200.5, -190.25, -210.1}, 0.1};
   auto gpu = GpuDeformer::create(ctx, inputs_of(m), grid, limits);
   ASSERT_TRUE(gpu.ok()) << gpu.error().message;
   std::mt19937 rng(5);
@@ -285,7 +284,7 @@ TEST(GpuDeformer, PositionsNearHalfStepsRoundAsTheCodecRoundsThem) {
   while (m.base.size() % 3 != 0) m.base.push_back(1.0f);
   m.fields.push_back(std::vector<float>(m.base.size(), 0.5f));
   for (double step : {0.1, 0.05, 0.3, 1.0 / 3.0}) {
-    const QuantizationGrid grid{{0.0, 0.0, 0.0}, step};
+    const codec::Grid grid{{0.0, 0.0, 0.0}, step};
     auto gpu = GpuDeformer::create(ctx, inputs_of(m), grid);
     ASSERT_TRUE(gpu.ok());
     const float zero_scalar[] = {0.0f};  // the positions themselves
@@ -338,7 +337,7 @@ TEST(GpuDeformer, QuantizesLikeTheCodecNearHalfStepsAtAnyOriginUpToTheInt32Edge)
       }
       ASSERT_GT(valid.base.size(), 3u * ks.size()) << step;
       valid.fields.push_back(std::vector<float>(valid.base.size(), 0.25f));
-      const QuantizationGrid grid{origin, step};
+      const codec::Grid grid{origin, step};
       auto gpu = GpuDeformer::create(ctx, inputs_of(valid), grid);
       ASSERT_TRUE(gpu.ok()) << gpu.error().message;
       const float zero_scalar[] = {0.0f};  // the positions themselves
@@ -359,7 +358,7 @@ TEST(GpuDeformer, ThePaddingPastTheLastVertexNeverRaisesTheOverflowFlag) {
   // (origin 1e4 mm, 1e-6 mm steps) cannot hold. Only real vertices may fail.
   auto ctx = context();
   ASSERT_TRUE(ctx);
-  const QuantizationGrid grid{{1e4, 1e4, 1e4}, 1e-6};
+  const codec::Grid grid{{1e4, 1e4, 1e4}, 1e-6};
   for (std::size_t vertices : {5u, 6u, 7u, 8u}) {  // 1, 2, 3 and 0 padding floats
     Mesh m;
     m.base.assign(3 * vertices, 10000.0f);

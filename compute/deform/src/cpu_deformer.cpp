@@ -1,18 +1,20 @@
-// The CPU reference deformer, vertex normals and the factory (deform.h).
-#include <spdlog/spdlog.h>
-
+// The CPU reference deformer and vertex normals (deform.h).
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <utility>
 
 #if defined(__x86_64__) || defined(__SSE2__)
 #include <immintrin.h>
 #endif
 
 #include "lungstream/deform/deform.h"
+#include "lungstream/huge_pages.h"
 #include "thread_pool.h"
 
 namespace lungstream::deform {
@@ -127,8 +129,8 @@ void vertex_triangles(std::span<const std::uint32_t> indices, std::size_t vertic
 
 class CpuDeformer final : public Deformer {
  public:
-  CpuDeformer(std::shared_ptr<const DeformationModel> model, unsigned threads)
-      : model_(std::move(model)), pool_(threads) {
+  CpuDeformer(std::shared_ptr<const DeformationModel> model, unsigned threads, const codec::Grid& grid)
+      : model_(std::move(model)), grid_(grid), failures_(threads), pool_(threads) {
 #if defined(LUNGSTREAM_HAVE_AVX2_PATH)
     if (__builtin_cpu_supports("avx2")) kernel_ = deform_span_avx2;
 #endif
@@ -138,19 +140,37 @@ class CpuDeformer final : public Deformer {
   std::string_view backend() const override { return "cpu"; }
   unsigned threads() const override { return pool_.size(); }
   const DeformationModel& model() const override { return *model_; }
+  const codec::Grid& grid() const override { return grid_; }
+
+  // The work waits for wait(): on the CPU there is nothing to overlap it with.
+  Result<std::uint64_t> submit(double s) override {
+    const std::uint64_t ticket = next_ticket_++;
+    Slot& slot = slots_[ticket % slots_.size()];
+    slot.ticket = ticket;
+    slot.s = s;
+    slot.done = false;
+    return ticket;
+  }
+
+  Result<Frame> wait(std::uint64_t ticket) override {
+    Slot& slot = slots_[ticket % slots_.size()];
+    if (ticket == 0 || slot.ticket != ticket)
+      return invalid_argument("deformer: frame " + std::to_string(ticket) + " was never submitted or has expired");
+    if (!slot.done) {
+      if (auto status = deform_and_quantize(slot); !status) return status.error();
+      slot.done = true;
+    }
+    return Frame{slot.positions, slot.quantized};
+  }
 
   void deform(double s, std::span<float> positions) override {
-    const std::size_t floats = model_->base.size();
-    check_size(positions.size(), floats, "positions");
-    const auto factor = float(s * double(model_->field_scale));
-    const bool streaming = floats * sizeof(float) >= kStreamingBytes;
-    const float* base = model_->base.data();
-    const std::int16_t* field = model_->field.data();
-    float* out = positions.data();
+    check_size(positions.size(), model_->base.size(), "positions");
+    const float factor = factor_of(s);
+    const bool streaming = positions.size_bytes() >= kStreamingBytes;
     // Shares in whole 64-byte lines of output.
     pool_.run([&](unsigned member) {
-      const auto [begin, end] = share_of(floats, pool_.size(), member, 16);
-      kernel_(base, field, factor, out, begin, end, streaming);
+      const auto [begin, end] = share_of(positions.size(), pool_.size(), member, 16);
+      kernel_(model_->base.data(), model_->field.data(), factor, positions.data(), begin, end, streaming);
     });
   }
 
@@ -166,8 +186,43 @@ class CpuDeformer final : public Deformer {
   }
 
  private:
+  struct Slot {
+    std::uint64_t ticket = 0;  // 0: never submitted
+    double s = 0.0;
+    bool done = false;
+    HugePageVector<float> positions;
+    HugePageVector<std::int32_t> quantized;
+  };
+
+  float factor_of(double s) const { return float(s * double(model_->field_scale)); }
+
+  // Each member deforms its share of whole vertices, then quantizes it while
+  // it is still warm in its cache.
+  Status deform_and_quantize(Slot& slot) {
+    const std::size_t vertices = model_->vertex_count();
+    slot.positions.resize(3 * vertices);
+    slot.quantized.resize(3 * vertices);
+    const float factor = factor_of(slot.s);
+    const bool streaming = slot.positions.size() * sizeof(float) >= kStreamingBytes;
+    pool_.run([&](unsigned member) {
+      const auto [first, last] = share_of(vertices, pool_.size(), member, 16);
+      const std::size_t begin = 3 * first, end = 3 * last;
+      kernel_(model_->base.data(), model_->field.data(), factor, slot.positions.data(), begin, end, streaming);
+      const Status quantized = codec::quantize(grid_, std::span(slot.positions).subspan(begin, end - begin),
+                                               std::span(slot.quantized).subspan(begin, end - begin));
+      if (!quantized) failures_[member] = quantized.error();
+    });
+    for (std::optional<Error>& failure : failures_)
+      if (failure) return *std::exchange(failure, std::nullopt);
+    return Ok{};
+  }
+
   std::shared_ptr<const DeformationModel> model_;
+  codec::Grid grid_;
   std::vector<std::uint32_t> offsets_, triangles_;
+  std::array<Slot, 2> slots_;
+  std::uint64_t next_ticket_ = 1;
+  std::vector<std::optional<Error>> failures_;    // one per member
   decltype(&deform_span) kernel_ = deform_span;  // the widest the CPU runs
   ThreadPool pool_;  // last: its threads use the members above
 };
@@ -182,17 +237,13 @@ void vertex_normals(std::span<const float> positions, std::span<const std::uint3
   normals_span(positions, indices, offsets.data(), triangles.data(), normals, 0, positions.size() / 3);
 }
 
-Result<std::unique_ptr<Deformer>> make_deformer(std::shared_ptr<const DeformationModel> model,
-                                                const DeformerOptions& options) {
+Result<std::unique_ptr<Deformer>> make_cpu_deformer(std::shared_ptr<const DeformationModel> model,
+                                                    unsigned threads, const codec::Grid& grid) {
   if (!model || model->vertex_count() == 0) return invalid_argument("deformer: no model");
-  if (options.threads > 1024) return invalid_argument("deformer: at most 1024 threads");
-  if (options.backend == Backend::vulkan)
-    return Error{Error::Code::unsupported, "deformer: the Vulkan backend is chosen by lungstream::vulkan::make_deformer"};
-  const unsigned threads = options.threads ? options.threads : std::max(1u, std::thread::hardware_concurrency());
-  std::unique_ptr<Deformer> deformer = std::make_unique<CpuDeformer>(std::move(model), threads);
-  if (options.backend == Backend::automatic)
-    spdlog::info("deformer: cpu reference, {} threads (no GPU backend in this build)", threads);
-  return deformer;
+  if (threads > 1024) return invalid_argument("deformer: at most 1024 threads");
+  if (auto status = codec::validate(grid); !status) return status.error();
+  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
+  return std::unique_ptr<Deformer>(std::make_unique<CpuDeformer>(std::move(model), threads, grid));
 }
 
 }  // namespace lungstream::deform

@@ -60,7 +60,7 @@ struct GpuDeformer::Impl {
   const Context::Impl& vk;
   std::size_t vertices = 0, fields = 0, triangles = 0;
   bool normals_fit = false;  // the mesh fits one storage binding, as the normals gather needs
-  QuantizationGrid grid;
+  codec::Grid grid;
   bool staged = false;  // device-local buffers and copies (discrete GPUs, or forced)
   std::uint32_t groups_per_dispatch = 0;
   std::vector<Chunk> chunks;
@@ -333,7 +333,7 @@ void GpuDeformer::Impl::record_frame(Slot& slot, std::span<const float> scalars)
           VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
           VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
   DeformPush push{0, 0, 0, static_cast<std::uint32_t>(fields), {0, 0, 0, 0},
-                  grid.origin[0], grid.origin[1], grid.origin[2], grid.step_mm,
+                  grid.origin_mm[0], grid.origin_mm[1], grid.origin_mm[2], grid.step_mm,
                   1.0 / grid.step_mm};
   std::copy(scalars.begin(), scalars.end(), push.scalars);
   for (std::size_t c = 0; c < chunks.size(); ++c) {
@@ -445,7 +445,7 @@ void GpuDeformer::Impl::setup(const Inputs& inputs, DeviceOverrides overrides) {
 
 Result<std::unique_ptr<GpuDeformer>> GpuDeformer::create(std::shared_ptr<Context> context,
                                                          const Inputs& inputs,
-                                                         const QuantizationGrid& grid,
+                                                         const codec::Grid& grid,
                                                          DeviceOverrides overrides) {
   if (!context) return invalid_argument("GPU deformer: no Vulkan context");
   if (inputs.base.empty() || inputs.base.size() % 3 != 0)
@@ -457,7 +457,7 @@ Result<std::unique_ptr<GpuDeformer>> GpuDeformer::create(std::shared_ptr<Context
     if (inputs.fields[k].size() != inputs.base.size())
       return invalid_argument("GPU deformer: field " + std::to_string(k) +
                               " has a different length from the base positions");
-  const bool finite_origin = std::all_of(grid.origin.begin(), grid.origin.end(),
+  const bool finite_origin = std::all_of(grid.origin_mm.begin(), grid.origin_mm.end(),
                                          [](double o) { return std::isfinite(o); });
   if (!(grid.step_mm > 0.0) || !std::isfinite(grid.step_mm) || !finite_origin)
     return invalid_argument("GPU deformer: the grid needs a finite origin and a positive step");

@@ -9,12 +9,13 @@
 namespace lungstream::vulkan {
 
 VulkanDeformer::VulkanDeformer(std::shared_ptr<const deform::DeformationModel> model,
-                               std::shared_ptr<Context> context, std::unique_ptr<GpuDeformer> gpu)
-    : model_(std::move(model)), context_(std::move(context)), gpu_(std::move(gpu)) {}
+                               std::shared_ptr<Context> context, std::unique_ptr<GpuDeformer> gpu,
+                               const codec::Grid& grid)
+    : model_(std::move(model)), context_(std::move(context)), gpu_(std::move(gpu)), grid_(grid) {}
 
 Result<std::unique_ptr<VulkanDeformer>> VulkanDeformer::create(
     std::shared_ptr<const deform::DeformationModel> model, std::shared_ptr<Context> context,
-    const QuantizationGrid& grid) {
+    const codec::Grid& grid) {
   if (!model || model->vertex_count() == 0) return invalid_argument("Vulkan deformer: no model");
   // int16 -> float is exact, so the GPU sees the very steps the CPU reads.
   const std::vector<float> field(model->field.begin(), model->field.end());
@@ -22,23 +23,30 @@ Result<std::unique_ptr<VulkanDeformer>> VulkanDeformer::create(
   auto gpu = GpuDeformer::create(context, inputs, grid);
   if (!gpu) return gpu.error();
   return std::unique_ptr<VulkanDeformer>(
-      new VulkanDeformer(std::move(model), std::move(context), std::move(gpu).value()));
+      new VulkanDeformer(std::move(model), std::move(context), std::move(gpu).value(), grid));
 }
 
-float VulkanDeformer::scalar_for(double s) const {
-  return static_cast<float>(s * static_cast<double>(model_->field_scale));  // as the CPU does
+Result<std::uint64_t> VulkanDeformer::submit(double s) {
+  // The shader's scalar for the model's s, rounded as the CPU rounds it.
+  const float scalar = static_cast<float>(s * static_cast<double>(model_->field_scale));
+  return gpu_->submit(std::span<const float>(&scalar, 1));
+}
+
+Result<deform::Deformer::Frame> VulkanDeformer::wait(std::uint64_t ticket) {
+  auto frame = gpu_->wait(ticket);
+  if (!frame) return frame.error();
+  last_ticket_ = ticket;
+  return Frame{frame->positions, frame->quantized};
 }
 
 void VulkanDeformer::deform(double s, std::span<float> positions) {
   if (positions.size() != model_->base.size())
     throw std::invalid_argument("Vulkan deformer: positions must hold 3 floats per vertex");
-  const float scalar = scalar_for(s);
-  auto ticket = gpu_->submit(std::span<const float>(&scalar, 1));
+  auto ticket = submit(s);
   if (!ticket) throw std::runtime_error(ticket.error().message);
-  auto frame = gpu_->wait(*ticket);
+  auto frame = wait(*ticket);
   if (!frame) throw std::runtime_error(frame.error().message);
   std::memcpy(positions.data(), frame->positions.data(), positions.size_bytes());
-  last_ticket_ = *ticket;
 }
 
 void VulkanDeformer::normals(std::span<const float> positions, std::span<float> normals) {
@@ -57,19 +65,19 @@ void VulkanDeformer::normals(std::span<const float> positions, std::span<float> 
 namespace {
 
 Result<std::unique_ptr<deform::Deformer>> cpu_deformer(
-    std::shared_ptr<const deform::DeformationModel> model, unsigned threads,
+    std::shared_ptr<const deform::DeformationModel> model, const deform::DeformerOptions& options,
     const std::string& why) {
-  auto deformer = deform::make_deformer(std::move(model), {deform::Backend::cpu, threads});
+  auto deformer = deform::make_cpu_deformer(std::move(model), options.threads, options.grid);
   if (deformer)
     spdlog::info("deformer: cpu reference, {} threads ({})", (*deformer)->threads(), why);
   return deformer;
 }
 
 Result<std::unique_ptr<deform::Deformer>> vulkan_deformer(
-    std::shared_ptr<const deform::DeformationModel> model, const DeformerChoice& choice) {
-  auto context = Context::create(choice.gpu);
+    std::shared_ptr<const deform::DeformationModel> model, const deform::DeformerOptions& options) {
+  auto context = Context::create(options.gpu);
   if (!context) return context.error();
-  auto deformer = VulkanDeformer::create(std::move(model), *context, choice.grid);
+  auto deformer = VulkanDeformer::create(std::move(model), *context, options.grid);
   if (!deformer) return deformer.error();
   spdlog::info("deformer: vulkan on {}", (*context)->device().describe());
   return std::unique_ptr<deform::Deformer>(std::move(deformer).value());
@@ -78,29 +86,31 @@ Result<std::unique_ptr<deform::Deformer>> vulkan_deformer(
 }  // namespace
 
 Result<std::unique_ptr<deform::Deformer>> make_deformer(
-    std::shared_ptr<const deform::DeformationModel> model, const DeformerChoice& choice) {
+    std::shared_ptr<const deform::DeformationModel> model, const deform::DeformerOptions& options) {
   if (!model || model->vertex_count() == 0) return invalid_argument("deformer: no model");
-  switch (choice.backend) {
+  if (options.threads > 1024) return invalid_argument("deformer: at most 1024 threads");
+  if (auto status = codec::validate(options.grid); !status) return status.error();
+  switch (options.backend) {
     case deform::Backend::cpu:
-      return cpu_deformer(std::move(model), choice.threads, "--deformer cpu");
+      return cpu_deformer(std::move(model), options, "--deformer cpu");
     case deform::Backend::vulkan:
-      return vulkan_deformer(std::move(model), choice);
+      return vulkan_deformer(std::move(model), options);
     case deform::Backend::automatic:
       break;
   }
   auto devices = list_devices();
-  if (!devices) return cpu_deformer(std::move(model), choice.threads, devices.error().message);
-  auto chosen = choose_device(*devices, choice.gpu);
+  if (!devices) return cpu_deformer(std::move(model), options, devices.error().message);
+  auto chosen = choose_device(*devices, options.gpu);
   if (!chosen) return chosen.error();
   const DeviceInfo& device = (*devices)[*chosen];
-  if (device.kind == DeviceKind::cpu && choice.gpu.empty())
-    return cpu_deformer(std::move(model), choice.threads,
+  if (device.kind == DeviceKind::cpu && options.gpu.empty())
+    return cpu_deformer(std::move(model), options,
                         "the only Vulkan device, " + device.name +
                             ", is a CPU implementation; the CPU loop is faster");
-  auto gpu = vulkan_deformer(model, choice);
+  auto gpu = vulkan_deformer(model, options);
   if (gpu) return gpu;
   spdlog::warn("deformer: Vulkan on {} failed ({})", device.name, gpu.error().message);
-  return cpu_deformer(std::move(model), choice.threads, "Vulkan failed");
+  return cpu_deformer(std::move(model), options, "Vulkan failed");
 }
 
 }  // namespace lungstream::vulkan

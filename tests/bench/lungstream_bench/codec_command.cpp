@@ -87,7 +87,7 @@ int run_codec(const CodecOptions& o) {
   auto model = std::make_shared<const deform::DeformationModel>(std::move(model_result).value());
   spdlog::info("deformation model in {:.0f} ms", ms_since(t0));
   Result<std::unique_ptr<deform::Deformer>> deformer =
-      deform::make_deformer(model, {deform::Backend::cpu, 0});
+      deform::make_cpu_deformer(model, 0, {});
   if (!deformer) return report(deformer.error());
   const pv::Patient patient;
   const Result<pv::BreathingTimeline> timeline = pv::BreathingTimeline::create(patient);

@@ -83,18 +83,18 @@ double max_relative_error(std::span<const float> got, std::span<const float> wan
 
 Result<Measurement> measure_cpu(std::shared_ptr<deform::DeformationModel> model,
                                 const DeformOptions& options, const codec::Grid& grid) {
-  auto deformer = deform::make_deformer(model, {deform::Backend::cpu, options.threads});
+  auto deformer = deform::make_cpu_deformer(model, options.threads, grid);
   if (!deformer) return deformer.error();
   const std::size_t n = model->vertex_count();
-  std::vector<float> positions(3 * n);
-  std::vector<std::int32_t> quantized(3 * n);
   Measurement m;
   m.device = "cpu, " + std::to_string((*deformer)->threads()) + " threads";
+  // The CPU works in wait(), so the pipelined form costs what one frame does.
   for (int frame = 0; frame <= options.frames; ++frame) {
     const double s = 100.0 + 400.0 * std::sin(frame * 0.1);
     const auto start = Clock::now();
-    (*deformer)->deform(s, positions);
-    if (auto status = codec::quantize(grid, positions, quantized); !status) return status.error();
+    auto ticket = (*deformer)->submit(s);
+    if (!ticket) return ticket.error();
+    if (auto out = (*deformer)->wait(*ticket); !out) return out.error();
     if (frame > 0) m.frame_ms.push_back(ms_since(start));  // frame 0 warms up
   }
   m.pipelined_ms = median(m.frame_ms);
@@ -108,19 +108,16 @@ Result<Measurement> measure_vulkan(std::shared_ptr<deform::DeformationModel> mod
                                    const DeformOptions& options, const codec::Grid& grid) {
   auto context = vulkan::Context::create(options.gpu);
   if (!context) return context.error();
-  auto deformer = vulkan::VulkanDeformer::create(model, *context, {grid.origin_mm, grid.step_mm});
-  if (!deformer) return deformer.error();
-  vulkan::GpuDeformer& gpu = (*deformer)->gpu();
+  auto made = vulkan::VulkanDeformer::create(model, *context, grid);
+  if (!made) return made.error();
+  deform::Deformer& gpu = **made;
   const std::size_t n = model->vertex_count();
   Measurement m;
   m.device = (*context)->device().describe();
-  auto scalar_of = [&](int frame) {
-    return (*deformer)->scalar_for(100.0 + 400.0 * std::sin(frame * 0.1));
-  };
+  auto scalar_of = [](int frame) { return 100.0 + 400.0 * std::sin(frame * 0.1); };
   for (int frame = 0; frame <= options.frames; ++frame) {
-    const float scalar = scalar_of(frame);
     const auto start = Clock::now();
-    auto ticket = gpu.submit(std::span<const float>(&scalar, 1));
+    auto ticket = gpu.submit(scalar_of(frame));
     if (!ticket) return ticket.error();
     auto out = gpu.wait(*ticket);
     if (!out) return out.error();
@@ -130,10 +127,11 @@ Result<Measurement> measure_vulkan(std::shared_ptr<deform::DeformationModel> mod
   const auto start = Clock::now();
   std::uint64_t previous = 0;
   for (int frame = 0; frame < options.frames; ++frame) {
-    const float scalar = scalar_of(frame);
-    auto ticket = gpu.submit(std::span<const float>(&scalar, 1));
+    auto ticket = gpu.submit(scalar_of(frame));
     if (!ticket) return ticket.error();
-    if (previous != 0 && !gpu.wait(previous)) return gpu.wait(previous).error();
+    if (previous != 0) {
+      if (auto waited = gpu.wait(previous); !waited) return waited.error();
+    }
     previous = *ticket;
   }
   if (auto last = gpu.wait(previous); !last) return last.error();
@@ -155,13 +153,12 @@ Result<Measurement> measure_vulkan(std::shared_ptr<deform::DeformationModel> mod
   }
 
   // Accuracy against the CPU reference at the last frame's s.
-  const double s = 100.0 + 400.0 * std::sin(options.frames * 0.1);
-  const float scalar = (*deformer)->scalar_for(s);
-  auto ticket = gpu.submit(std::span<const float>(&scalar, 1));
+  const double s = scalar_of(options.frames);
+  auto ticket = gpu.submit(s);
   if (!ticket) return ticket.error();
   auto out = gpu.wait(*ticket);
   if (!out) return out.error();
-  auto cpu = deform::make_deformer(model, {deform::Backend::cpu, options.threads});
+  auto cpu = deform::make_cpu_deformer(model, options.threads, grid);
   if (!cpu) return cpu.error();
   std::vector<float> reference(3 * n);
   (*cpu)->deform(s, reference);

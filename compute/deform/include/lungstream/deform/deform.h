@@ -13,9 +13,8 @@
 //
 // Contract: functions that take user parameters or meshes validate them and
 // return an Error with a one-line message (never throw for bad input).
-// Deformers write into caller-owned buffers and allocate nothing per frame;
-// a buffer of the wrong size is a programming error and throws
-// std::invalid_argument.
+// Deformers allocate nothing per frame; a caller buffer of the wrong size is
+// a programming error and throws std::invalid_argument.
 #pragma once
 
 #include <array>
@@ -23,9 +22,11 @@
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <string>
 #include <string_view>
 #include <vector>
 
+#include "lungstream/codec/codec.h"
 #include "lungstream/mesh/mesh.h"
 #include "lungstream/result.h"
 
@@ -135,38 +136,67 @@ Result<DeformationModel> build_model(const mesh::Mesh& mesh, const FieldParamete
 void vertex_normals(std::span<const float> positions, std::span<const std::uint32_t> indices,
                     std::span<float> normals);
 
-// Applies a model every frame. Implementations: the CPU reference (this
-// module); a GPU deformer with the same contract comes later.
+enum class Backend { cpu, vulkan, automatic };
+std::string_view backend_name(Backend backend);
+// "cpu", "vulkan" or "auto".
+Result<Backend> parse_backend(std::string_view text);
+
+// What a program asks of a deformer; lungstream::vulkan::make_deformer (the
+// factory that knows both backends) takes it.
+struct DeformerOptions {
+  Backend backend = Backend::automatic;
+  unsigned threads = 0;  // CPU worker threads, the caller's included; 0 = hardware concurrency
+  std::string gpu;       // --gpu NAME|INDEX; empty: the factory's order of devices
+  codec::Grid grid;      // the stream's grid, on which wait() gives the integers
+};
+
+// Applies a model every frame: the CPU reference, or the GPU with the same
+// positions and integers bit for bit.
+//
+// The pipelined form: submit(s) starts the frame of scalar s and returns its
+// ticket; wait(ticket) gives its positions (base + s * field) and their
+// integers on grid() (codec::quantize's). Two frames can be in flight; a
+// submit while two are waits for the older first. A frame's views stay valid
+// until the frame two tickets later is submitted. A backend may do the work
+// in wait() instead of submit() (the CPU reference does; the GPU starts at
+// submit, so a caller that submits ahead overlaps it with its own work).
+//
+// Thread-compatible: one call at a time.
 class Deformer {
  public:
+  struct Frame {
+    std::span<const float> positions;         // xyz per vertex, mm
+    std::span<const std::int32_t> quantized;  // xyz per vertex, grid units
+  };
+
   virtual ~Deformer() = default;
-  virtual std::string_view backend() const = 0;  // "cpu", ...
+  virtual std::string_view backend() const = 0;  // "cpu" or "vulkan"
   virtual unsigned threads() const = 0;
   virtual const DeformationModel& model() const = 0;
-  // positions = base + s * field, 3 floats a vertex: positions.size() must be
-  // 3 * model().vertex_count(). Thread-compatible: one call at a time.
+  virtual const codec::Grid& grid() const = 0;
+
+  // Errors: the GPU's (a lost device).
+  virtual Result<std::uint64_t> submit(double s) = 0;
+  // Errors (invalid_argument): a ticket never given or expired, a position
+  // off the int32 grid; the GPU's (a lost device).
+  virtual Result<Frame> wait(std::uint64_t ticket) = 0;
+
+  // The one-shot form: positions = base + s * field into a caller buffer of
+  // 3 * model().vertex_count() floats (else throws std::invalid_argument); no
+  // integers. Throws std::runtime_error if the GPU fails mid-run.
   virtual void deform(double s, std::span<float> positions) = 0;
   // Unit area-weighted normals of `positions` over the model's triangles, as
   // vertex_normals computes them; both spans 3 * vertex_count() floats.
   virtual void normals(std::span<const float> positions, std::span<float> normals) = 0;
 };
 
-enum class Backend { cpu, vulkan, automatic };
-std::string_view backend_name(Backend backend);
-// "cpu", "vulkan" or "auto".
-Result<Backend> parse_backend(std::string_view text);
-
-struct DeformerOptions {
-  Backend backend = Backend::automatic;
-  unsigned threads = 0;  // CPU worker threads, the caller's included; 0 = hardware concurrency
-};
-
-// The CPU reference deformer (`cpu` or `automatic`). Programs choose a backend
-// with lungstream::vulkan::make_deformer, which knows the GPU too and calls
-// this one for the CPU. Errors: Code::unsupported for `vulkan` (this module
-// cannot depend on it). Allocates the deformer, its worker threads and a
-// vertex-to-triangle table for normals.
-Result<std::unique_ptr<Deformer>> make_deformer(std::shared_ptr<const DeformationModel> model,
-                                                const DeformerOptions& options = {});
+// The CPU reference backend (the factory, lungstream::vulkan::make_deformer,
+// calls it for `cpu`). `threads` as in DeformerOptions. Errors
+// (invalid_argument): no model, more than 1024 threads, an invalid grid.
+// Allocates the deformer, its worker threads and a vertex-to-triangle table
+// for normals; the pipelined form's two frames of positions and integers on
+// its first use.
+Result<std::unique_ptr<Deformer>> make_cpu_deformer(std::shared_ptr<const DeformationModel> model,
+                                                    unsigned threads, const codec::Grid& grid);
 
 }  // namespace lungstream::deform

@@ -21,6 +21,7 @@
 #include <string_view>
 #include <vector>
 
+#include "lungstream/codec/codec.h"
 #include "lungstream/deform/deform.h"
 #include "lungstream/result.h"
 
@@ -75,13 +76,6 @@ class Context {
 Result<double> copy_time_ms(const Context& context, std::uint64_t bytes, bool to_host,
                             int repeats = 7);
 
-// The quantization grid of the codec (lungstream::codec::Grid):
-// q = round((double(p) - origin) / step), halves away from zero.
-struct QuantizationGrid {
-  std::array<double, 3> origin{0.0, 0.0, 0.0};  // mm
-  double step_mm = 0.1;
-};
-
 // Limits below the device's own and a memory layout the device would not
 // choose, so tests reach paths this machine does not take on its own: the
 // splitting with small meshes, and a discrete GPU's memory on lavapipe.
@@ -91,8 +85,8 @@ struct DeviceOverrides {
   bool staged_memory = false;  // device-local buffers, staging uploads, readback copies
 };
 
-// Positions = base + sum_k scalar_k * field_k on the GPU, quantized to the grid,
-// and optionally normals. Buffers are made once, at create. Two frames can be in
+// Positions = base + sum_k scalar_k * field_k on the GPU, quantized to the
+// codec's grid (codec::quantize's integers, exactly), and optionally normals. Buffers are made once, at create. Two frames can be in
 // flight: frame k+1 computes while frame k is read back and encoded.
 class GpuDeformer {
  public:
@@ -110,7 +104,7 @@ class GpuDeformer {
   // failed allocation.
   static Result<std::unique_ptr<GpuDeformer>> create(std::shared_ptr<Context> context,
                                                      const Inputs& inputs,
-                                                     const QuantizationGrid& grid,
+                                                     const codec::Grid& grid,
                                                      DeviceOverrides overrides = {});
   ~GpuDeformer();
 
@@ -148,44 +142,37 @@ class GpuDeformer {
 
 // The deform::Deformer contract on the GPU, for one displacement field: the
 // same positions as the CPU reference, bit for bit (the model's int16 field is
-// converted to float exactly and scaled by the same float factor).
+// converted to float exactly and scaled by the same float factor), and the
+// same integers (the shader quantizes in float64).
 class VulkanDeformer final : public deform::Deformer {
  public:
   // Errors: those of GpuDeformer::create.
   static Result<std::unique_ptr<VulkanDeformer>> create(
       std::shared_ptr<const deform::DeformationModel> model, std::shared_ptr<Context> context,
-      const QuantizationGrid& grid = {});
+      const codec::Grid& grid = {});
 
   std::string_view backend() const override { return "vulkan"; }
   unsigned threads() const override { return 1; }
   const deform::DeformationModel& model() const override { return *model_; }
-  // Throws std::runtime_error if the GPU fails mid-run (a lost device).
+  const codec::Grid& grid() const override { return grid_; }
+  Result<std::uint64_t> submit(double s) override;
+  Result<Frame> wait(std::uint64_t ticket) override;
   void deform(double s, std::span<float> positions) override;
-  // On the GPU when `positions` are the last frame deform() wrote, else the
-  // CPU reference (deform::vertex_normals).
+  // On the GPU when `positions` are the last frame waited for, else the CPU
+  // reference (deform::vertex_normals).
   void normals(std::span<const float> positions, std::span<float> normals) override;
 
-  // The scalar the shaders use for the model's s.
-  float scalar_for(double s) const;
-  // The pipelined interface (two frames in flight, quantized output) the
-  // server uses; one scalar per frame, scalar_for(s).
-  GpuDeformer& gpu() { return *gpu_; }
   const Context& context() const { return *context_; }
 
  private:
   VulkanDeformer(std::shared_ptr<const deform::DeformationModel> model,
-                 std::shared_ptr<Context> context, std::unique_ptr<GpuDeformer> gpu);
+                 std::shared_ptr<Context> context, std::unique_ptr<GpuDeformer> gpu,
+                 const codec::Grid& grid);
   std::shared_ptr<const deform::DeformationModel> model_;
   std::shared_ptr<Context> context_;
   std::unique_ptr<GpuDeformer> gpu_;
+  codec::Grid grid_;
   std::uint64_t last_ticket_ = 0;
-};
-
-struct DeformerChoice {
-  deform::Backend backend = deform::Backend::automatic;
-  unsigned threads = 0;   // CPU worker threads; 0 = hardware concurrency
-  std::string gpu;        // --gpu NAME|INDEX; empty = choose_device's order
-  QuantizationGrid grid;  // for the GPU's quantized output
 };
 
 // The project's deformer factory. `cpu` and `vulkan` force a backend (vulkan
@@ -194,7 +181,9 @@ struct DeformerChoice {
 // as lavapipe (the CPU loop is faster there), when Vulkan is missing, or when
 // the GPU deformer cannot be made; an explicit `gpu` request is honoured even
 // for a CPU device. The choice and its reason are logged once (spdlog info).
+// Errors: no model, an invalid grid or thread count, a forced backend that
+// cannot run, a `gpu` request that matches no device.
 Result<std::unique_ptr<deform::Deformer>> make_deformer(
-    std::shared_ptr<const deform::DeformationModel> model, const DeformerChoice& choice);
+    std::shared_ptr<const deform::DeformationModel> model, const deform::DeformerOptions& options);
 
 }  // namespace lungstream::vulkan
