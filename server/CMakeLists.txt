@@ -11,9 +11,11 @@ add_library(lungstream_server_core STATIC
   src/http_endpoint.cpp
   src/control.cpp
   src/stream_model.cpp
+  src/keyframe_policy.cpp
   src/frame_pipeline.cpp
   src/stream_publisher.cpp
   src/run_stats.cpp
+  src/server_stats.cpp
   src/server.cpp)
 add_library(lungstream::server_core ALIAS lungstream_server_core)
 target_include_directories(lungstream_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)

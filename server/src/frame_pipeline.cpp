@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstring>
 
 #include "lungstream/vulkan/vulkan.h"
 
@@ -43,29 +42,22 @@ v1::BreathingPhase wire_phase(pv::Phase phase) {
 FramePipeline::~FramePipeline() = default;
 
 Result<std::unique_ptr<FramePipeline>> FramePipeline::create(const StreamModel& model,
-                                                             const DeformerSettings& settings,
+                                                             deform::DeformerOptions deformer,
                                                              std::string stream_id,
                                                              const pv::Patient& patient) {
   std::unique_ptr<FramePipeline> p(new FramePipeline());
   p->model_ = &model;
   if (auto status = p->set_patient(patient, 0.0); !status) return status.error();
 
-  vulkan::DeformerChoice choice;
-  choice.backend = settings.backend;
-  choice.threads = settings.threads;
-  choice.gpu = settings.gpu;
-  // The GPU quantizes on the stream's own grid, so its integers are the codec's.
-  choice.grid.origin = model.grid.origin_mm;
-  choice.grid.step_mm = model.grid.step_mm;
-  auto deformer = vulkan::make_deformer(model.model, choice);
-  if (!deformer) return deformer.error();
-  p->deformer_ = std::move(deformer).value();
-  p->vulkan_ = dynamic_cast<vulkan::VulkanDeformer*>(p->deformer_.get());
+  // The deformer quantizes on the stream's own grid, so its integers are the codec's.
+  deformer.grid = model.grid;
+  auto made = vulkan::make_deformer(model.model, deformer);
+  if (!made) return made.error();
+  p->deformer_ = std::move(made).value();
   spdlog::info("deformer: {} ({} thread(s)); quantization on the {}", p->deformer_->backend(),
-               p->deformer_->threads(), p->vulkan_ != nullptr ? "GPU" : "CPU");
+               p->deformer_->threads(), p->deformer_->backend() == "vulkan" ? "GPU" : "CPU");
 
   const std::size_t values = model.model->base.size();
-  p->positions_.resize(values);
   p->quantized_.resize(values);
   p->reference_.resize(values);
   p->encoder_ = std::make_unique<proto::StreamEncoder>(std::move(stream_id), model.vertex_count(),
@@ -104,80 +96,65 @@ Result<double> FramePipeline::scalar_for(const pv::BreathingSample& sample) cons
   return model_->model->scalar_for_breath(sample.volume_ml, timeline_->patient().pv.frc_ml);
 }
 
-Status FramePipeline::gpu_deform_and_quantize(double scalar, StageTimes& times) {
+Status FramePipeline::start_ahead(double time_s) {
+  ahead_.reset();
+  Result<double> scalar = scalar_for(sample_at(time_s));
+  if (!scalar) return scalar.error();
+  auto ticket = deformer_->submit(*scalar);
+  if (!ticket) return ticket.error();
+  ahead_ = Submitted{*ticket, *scalar};
+  return Ok{};
+}
+
+Status FramePipeline::deform_and_quantize(double scalar, StageTimes& times) {
   const auto t0 = Clock::now();
-  vulkan::GpuDeformer& gpu = vulkan_->gpu();
-  const float wanted = vulkan_->scalar_for(scalar);
   std::uint64_t ticket = 0;
   // The deformation depends on the scalar alone, so an equal one is this frame.
-  if (started_ticket_ != 0 && started_scalar_ == wanted) {
-    ticket = started_ticket_;
+  if (ahead_ && ahead_->scalar == scalar) {
+    ticket = ahead_->ticket;
     times.prefetched = true;
   } else {
-    const float scalars[] = {wanted};
-    auto submitted = gpu.submit(scalars);
+    auto submitted = deformer_->submit(scalar);
     if (!submitted) return submitted.error();
     ticket = *submitted;
   }
-  started_ticket_ = 0;
-  auto frame = gpu.wait(ticket);
+  ahead_.reset();
+  auto frame = deformer_->wait(ticket);
   if (!frame) return frame.error();
   times.deform_ms = ms_since(t0);
   const auto t1 = Clock::now();
-  // The GPU's views expire two submits later; the codec needs this frame
-  // as the next one's reference, so it is copied out.
+  // The deformer's views expire two submits later; the codec needs this
+  // frame as the next one's reference, so it is copied out.
   std::copy(frame->quantized.begin(), frame->quantized.end(), quantized_.begin());
   times.quantize_ms = ms_since(t1);
   return Ok{};
 }
 
-Status FramePipeline::start_ahead(double time_s) {
-  if (vulkan_ == nullptr) return Ok{};
-  Result<double> scalar = scalar_for(sample_at(time_s));
-  if (!scalar) return scalar.error();
-  const float scalars[] = {vulkan_->scalar_for(*scalar)};
-  auto ticket = vulkan_->gpu().submit(scalars);
-  if (!ticket) return ticket.error();
-  started_ticket_ = *ticket;
-  started_scalar_ = scalars[0];
-  return Ok{};
-}
-
-Status FramePipeline::deform_and_quantize(double scalar, StageTimes& times) {
-  if (vulkan_ != nullptr) return gpu_deform_and_quantize(scalar, times);
-  auto t0 = Clock::now();
-  deformer_->deform(scalar, positions_);
-  times.deform_ms = ms_since(t0);
-  t0 = Clock::now();
-  Status quantized = codec::quantize(model_->grid, positions_, quantized_);
-  times.quantize_ms = ms_since(t0);
-  return quantized;
-}
-
-Result<ProducedFrame> FramePipeline::produce(std::uint64_t seq, double time_s, bool keyframe) {
+Result<ProducedFrame> FramePipeline::produce(const FrameSlot& slot) {
+  if (!slot.keyframe && !has_reference_)
+    return invalid_argument("frame " + std::to_string(slot.seq) +
+                            ": a predicted frame needs an earlier frame");
   ProducedFrame out;
-  const pv::BreathingSample sample = sample_at(time_s);
-  const auto server_time = std::chrono::system_clock::now();
+  const pv::BreathingSample sample = sample_at(slot.time_s);
   Result<double> scalar = scalar_for(sample);
   if (!scalar) return scalar.error();
   if (auto status = deform_and_quantize(*scalar, out.times); !status) return status.error();
 
   const auto t0 = Clock::now();
-  const bool key = keyframe || !has_reference_;
-  Result<v1::Frame> frame = key ? encoder_->encode(seq, quantized_)
-                                : encoder_->encode(seq, quantized_, reference_, reference_seq_);
+  Result<v1::Frame> frame = slot.keyframe
+                                ? encoder_->encode(slot.seq, quantized_)
+                                : encoder_->encode(slot.seq, quantized_, reference_, reference_seq_);
   out.times.encode_ms = ms_since(t0);
   if (!frame) return frame.error();
   out.frame = std::move(frame).value();
-  out.frame.set_server_time_ns(
-      std::chrono::duration_cast<std::chrono::nanoseconds>(server_time.time_since_epoch()).count());
+  out.frame.set_depicts_time_ns(slot.depicts_time_ns);
   out.frame.set_phase(wire_phase(sample.phase));
   out.frame.set_phase_fraction(sample.phase_fraction);
   out.frame.set_volume_ml(sample.volume_ml);
   out.frame.set_pressure_cmh2o(sample.pressure_cmh2o);
 
   std::swap(reference_, quantized_);
-  reference_seq_ = seq;
+  reference_seq_ = slot.seq;
   has_reference_ = true;
   return out;
 }

@@ -15,6 +15,7 @@ class LatencyHistogram {
   void add(double ms);
 
   std::uint64_t count() const { return count_; }
+  double sum() const { return sum_; }
   double mean() const { return count_ == 0 ? 0.0 : sum_ / static_cast<double>(count_); }
   double max() const { return max_; }
   // The q-quantile (0 < q <= 1) in ms; 0 when empty.

@@ -11,11 +11,11 @@ FrameScheduler::FrameScheduler(TimePoint start, double rate_hz) : start_(start),
     throw std::invalid_argument("FrameScheduler: the rate must be positive");
 }
 
-FrameScheduler::TimePoint FrameScheduler::due(std::uint64_t k) const {
+std::chrono::nanoseconds FrameScheduler::since_start(std::uint64_t k) const {
   // k * 1e9 / rate in double is exact to well under a nanosecond for any run
   // shorter than years; each slot is computed from the start, never summed.
   const double ns = static_cast<double>(k) * 1e9 / rate_hz_;
-  return start_ + std::chrono::nanoseconds(std::llround(ns));
+  return std::chrono::nanoseconds(std::llround(ns));
 }
 
 std::uint64_t FrameScheduler::advance(TimePoint now) {

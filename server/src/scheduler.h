@@ -24,8 +24,10 @@ class FrameScheduler {
   // The slot of the frame to produce next, and when it is due.
   std::uint64_t slot() const { return slot_; }
   TimePoint due() const { return due(slot_); }
-  // When slot k is due: start + round(k * 1e9 / rate) ns.
-  TimePoint due(std::uint64_t k) const;
+  // When slot k is due: start + since_start(k).
+  TimePoint due(std::uint64_t k) const { return start_ + since_start(k); }
+  // round(k * 1e9 / rate) ns: strictly increasing in k for any rate below 1 GHz.
+  std::chrono::nanoseconds since_start(std::uint64_t k) const;
   // Seconds from the start to slot k, exactly k / rate (the breathing clock).
   double time_s(std::uint64_t k) const { return static_cast<double>(k) / rate_hz_; }
 

@@ -69,7 +69,7 @@ TEST(ControlHandler, AnotherStreamsMessagesAreIgnoredSilently) {
 
 TEST(ControlHandler, WrongVersionsAndStreamIdsAreRejected) {
   ControlHandler handler(kStream, false, normal());
-  send(handler, keyframe_request(), kStream, 2);  // envelope version
+  send(handler, keyframe_request(), kStream, proto::kProtocolVersion + 1);  // envelope version
   v1::Control old = keyframe_request();
   old.set_protocol_version(0);
   send(handler, old);                             // payload version

@@ -1,7 +1,7 @@
 // FramePipeline on the Vulkan backend (lavapipe in CI) against the same
-// pipeline on the CPU: with the next frame's GPU work started ahead, every
-// frame must still be the one its time asks for, also when the next frame
-// comes at another time (a skipped slot) or the breathing changes between.
+// pipeline on the CPU: with the next frame submitted ahead, every frame must
+// still be the one its time asks for, also when the next frame comes at
+// another time (a skipped slot) or the breathing changes between.
 #include <gtest/gtest.h>
 
 #include <vector>
@@ -12,10 +12,18 @@
 namespace lungstream::server {
 namespace {
 
-// Everything but the wall-clock stamp, which differs between the two runs.
-std::string content_of(v1::Frame frame) {
-  frame.clear_server_time_ns();
-  return frame.SerializeAsString();
+std::string content_of(const v1::Frame& frame) { return frame.SerializeAsString(); }
+
+deform::DeformerOptions on(deform::Backend backend) {
+  deform::DeformerOptions options;
+  options.backend = backend;
+  options.threads = 1;
+  return options;
+}
+
+FrameSlot slot_at(std::uint64_t seq, std::uint64_t slot, bool keyframe) {
+  return {seq, static_cast<double>(slot) / 60.0,
+          1'700'000'000'000'000'000 + static_cast<std::int64_t>(slot) * 16'666'667, keyframe};
 }
 
 TEST(FramePipeline, GpuFramesStartedAheadAreTheFramesTheirTimesAskFor) {
@@ -26,11 +34,11 @@ TEST(FramePipeline, GpuFramesStartedAheadAreTheFramesTheirTimesAskFor) {
   auto normal = pv::find_preset("normal");
   auto obstructive = pv::find_preset("obstructive");
   ASSERT_TRUE(normal.ok() && obstructive.ok());
-  auto cpu = FramePipeline::create(*model, {deform::Backend::cpu, "", 1}, "lung", *normal);
+  auto cpu = FramePipeline::create(*model, on(deform::Backend::cpu), "lung", *normal);
   ASSERT_TRUE(cpu.ok()) << cpu.error().message;
-  auto gpu = FramePipeline::create(*model, {deform::Backend::vulkan, "", 1}, "lung", *normal);
+  auto gpu = FramePipeline::create(*model, on(deform::Backend::vulkan), "lung", *normal);
   if (!gpu.ok()) GTEST_SKIP() << "no Vulkan device: " << gpu.error().message;
-  ASSERT_TRUE((*gpu)->gpu_quantizes());
+  ASSERT_EQ((*gpu)->backend(), "vulkan");
 
   // Slots at 60 Hz; slot 11 and 12 are skipped, and the breathing changes
   // before slot 20. After each frame the GPU is started on the next slot.
@@ -46,12 +54,14 @@ TEST(FramePipeline, GpuFramesStartedAheadAreTheFramesTheirTimesAskFor) {
       ASSERT_TRUE((*gpu)->set_patient(*obstructive, t).ok());
     }
     const bool key = slot % 10 == 0;
-    auto want = (*cpu)->produce(seq, t, key);
-    auto got = (*gpu)->produce(seq, t, key);
+    auto want = (*cpu)->produce(slot_at(seq, slot, key));
+    auto got = (*gpu)->produce(slot_at(seq, slot, key));
     ASSERT_TRUE(want.ok() && got.ok()) << slot;
     ASSERT_TRUE((*gpu)->start_ahead(next).ok());
-    ASSERT_TRUE((*cpu)->start_ahead(next).ok());  // nothing to start on the CPU
+    ASSERT_TRUE((*cpu)->start_ahead(next).ok());
     EXPECT_EQ(content_of(got->frame), content_of(want->frame)) << "slot " << slot;
+    EXPECT_EQ(got->frame.depicts_time_ns(), slot_at(seq, slot, key).depicts_time_ns);
+    EXPECT_EQ(got->frame.server_time_ns(), 0) << "stamped when published, not here";
     if (got->times.prefetched) ++started_ahead;
     if (slot == 0 || slot == 13 || slot == 20) {  // nothing started, or started for another time
       EXPECT_FALSE(got->times.prefetched) << "slot " << slot;
@@ -59,6 +69,25 @@ TEST(FramePipeline, GpuFramesStartedAheadAreTheFramesTheirTimesAskFor) {
     ++seq;
   }
   EXPECT_EQ(started_ahead, static_cast<int>(slots.size()) - 3);
+}
+
+// The keyframe policy decides; the pipeline refuses to invent a reference.
+TEST(FramePipeline, APredictedFrameBeforeAnyFrameIsRefused) {
+  StreamModelOptions options;
+  options.mesh = "builtin:2000";
+  auto model = build_stream_model(options);
+  ASSERT_TRUE(model.ok()) << model.error().message;
+  auto normal = pv::find_preset("normal");
+  ASSERT_TRUE(normal.ok());
+  auto pipeline = FramePipeline::create(*model, on(deform::Backend::cpu), "lung", *normal);
+  ASSERT_TRUE(pipeline.ok()) << pipeline.error().message;
+  EXPECT_FALSE((*pipeline)->produce(slot_at(1, 0, false)).ok());
+  auto key = (*pipeline)->produce(slot_at(1, 0, true));
+  ASSERT_TRUE(key.ok()) << key.error().message;
+  EXPECT_EQ(key->frame.kind(), v1::FRAME_KIND_KEYFRAME);
+  auto predicted = (*pipeline)->produce(slot_at(2, 1, false));
+  ASSERT_TRUE(predicted.ok()) << predicted.error().message;
+  EXPECT_EQ(predicted->frame.kind(), v1::FRAME_KIND_PREDICTED);
 }
 
 }  // namespace

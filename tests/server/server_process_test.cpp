@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -25,6 +26,7 @@
 #include "lungstream/proto/dds.h"
 #include "lungstream/proto/proto.h"
 #include "lungstream/proto/stream_codec.h"
+#include "lungstream/v1/envelope.h"
 #include "test_files.h"
 
 extern char** environ;
@@ -39,12 +41,13 @@ using testing::scratch_dir;
 const std::string kLoopback = "file://" LUNGSTREAM_LOOPBACK_XML;
 constexpr auto kPatience = 60s;  // generous: ctest -j2 on two cores, sanitizers
 
-// One lungstream-server process, its stderr in a file.
+// One lungstream-server (or test helper) process, its stderr in a file.
 class ServerProcess {
  public:
-  ServerProcess(const std::vector<std::string>& args, const std::filesystem::path& log)
+  ServerProcess(const std::vector<std::string>& args, const std::filesystem::path& log,
+                const char* binary = LUNGSTREAM_SERVER_BINARY)
       : log_(log) {
-    std::vector<std::string> argv_strings{LUNGSTREAM_SERVER_BINARY};
+    std::vector<std::string> argv_strings{binary};
     argv_strings.insert(argv_strings.end(), args.begin(), args.end());
     std::vector<char*> argv;
     for (std::string& a : argv_strings) argv.push_back(a.data());
@@ -184,9 +187,11 @@ v1::Control keyframe_request(const std::string& stream) {
 std::vector<std::string> server_args(std::uint32_t domain, const std::string& stream_id,
                                      const std::filesystem::path& stats,
                                      std::vector<std::string> extra = {}) {
-  std::vector<std::string> args{
-      "--mesh",  "builtin:2000", "--domain",     std::to_string(domain), "--stream-id",
-      stream_id, "--stats-json", stats.string(), "--metrics-interval-s", "1"};
+  std::vector<std::string> args{"--domain",     std::to_string(domain), "--stream-id",
+                                stream_id,      "--stats-json",         stats.string(),
+                                "--metrics-interval-s", "1"};
+  if (std::find(extra.begin(), extra.end(), "--mesh") == extra.end())
+    args.insert(args.end(), {"--mesh", "builtin:2000"});
   args.insert(args.end(), extra.begin(), extra.end());
   return args;
 }
@@ -271,11 +276,25 @@ TEST(ServerProcess, StreamsDecodableFramesAndStopsCleanlyOnSigterm) {
   std::optional<std::uint64_t> first_key;
   std::vector<std::uint64_t> key_seqs;
   std::int64_t previous_time = 0;
+  std::optional<std::int64_t> previous_depicted;
   for (const auto& [seq, f] : frames) {
     EXPECT_EQ(f.stream_id(), "lung");
     EXPECT_GE(f.server_time_ns(), info.stream_start_time_ns());
     EXPECT_GE(f.server_time_ns(), previous_time);
     previous_time = f.server_time_ns();
+    // The depicted instant: a slot of the 30 Hz grid, later for every later
+    // frame, and on the clock of the publish time (published after its slot
+    // was due; the second only absorbs the server clock being slewed).
+    EXPECT_GE(f.depicts_time_ns(), info.stream_start_time_ns());
+    EXPECT_LE(f.depicts_time_ns(), f.server_time_ns() + 1'000'000'000) << "seq " << seq;
+    if (previous_depicted) {
+      const std::int64_t step = f.depicts_time_ns() - *previous_depicted;
+      EXPECT_GT(step, 0) << "seq " << seq;
+      const double slots = static_cast<double>(step) * 30.0 / 1e9;
+      EXPECT_GE(slots, 0.999) << "seq " << seq;
+      EXPECT_NEAR(slots, std::round(slots), 1e-6) << "seq " << seq << ": not on the slot grid";
+    }
+    previous_depicted = f.depicts_time_ns();
     EXPECT_TRUE(f.phase() == v1::BREATHING_PHASE_INHALATION ||
                 f.phase() == v1::BREATHING_PHASE_EXHALATION);
     EXPECT_GE(f.phase_fraction(), 0.0);
@@ -451,6 +470,48 @@ TEST(ServerProcess, DurationEndsTheRunAndTheVulkanBackendStreamsTheSameWay) {
   EXPECT_EQ(stats["deformer"], "vulkan");
   EXPECT_GE(stats["frames_published"].get<int>(), 1);
   EXPECT_NE(server.log().find("quantization on the GPU"), std::string::npos) << server.log();
+}
+
+TEST(ServerProcess, AReaderThatStopsTakingHoldsUpNeitherTheLoopNorOtherReaders) {
+  constexpr std::uint32_t kDomain = 106;
+  const auto dir = scratch_dir();
+  // A headset in a process of its own whose reliable readers hold one sample
+  // and are never taken from, so they stop acknowledging. The writers are
+  // keep-last: that headset may lose its own samples, nobody else's.
+  ServerProcess stalled({std::to_string(kDomain), kLoopback}, dir / "stalled.log",
+                        LUNGSTREAM_STALLED_READER);
+  auto stalled_says = [&](const std::string& what) {
+    return stalled.log().find(what) != std::string::npos;
+  };
+  Subscriber sub(kDomain);
+  ServerProcess server(server_args(kDomain, "lung", dir / "stats.json",
+                                   {"--mesh", "builtin:20000", "--rate-hz", "30",
+                                    "--keyframe-interval-s", "0.2"}),
+                       dir / "server.log");
+  auto& frames = sub.received["lung"];
+  ASSERT_TRUE(sub.poll_until([&] { return stalled_says("matched") && !frames.empty(); }))
+      << server.log() << stalled.log();
+  ASSERT_TRUE(sub.poll_until([&] { return stalled_says("rejected"); }))
+      << "the stalled reader never pushed back: " << stalled.log();
+  // Then it freezes altogether (no acknowledgement, no reply to a heartbeat).
+  stalled.signal(SIGSTOP);
+  const std::uint64_t first = frames.rbegin()->first;
+  // Ten seconds of stream at 30 Hz with the stalled reader frozen.
+  constexpr std::uint64_t kFrames = 300;
+  ASSERT_TRUE(sub.poll_until([&] { return frames.rbegin()->first >= first + kFrames; }))
+      << server.log();
+  // The healthy reader got every frame, in one unbroken chain.
+  for (std::uint64_t seq = first; seq <= first + kFrames; ++seq)
+    EXPECT_TRUE(frames.count(seq)) << "frame " << seq << " did not reach the healthy reader";
+  EXPECT_GE(decode_all(sub.infos["lung"], frames), kFrames);
+
+  server.signal(SIGTERM);
+  ASSERT_EQ(server.wait_exit(), 0) << server.log();
+  const nlohmann::json stats = read_json(dir / "stats.json");
+  ASSERT_TRUE(stats.is_object()) << server.log();
+  EXPECT_EQ(stats["publish_errors"].get<int>(), 0) << server.log();
+  EXPECT_EQ(stats["forced_keyframes"].get<int>(), 0) << server.log();
+  EXPECT_GE(stats["frames_published"].get<std::uint64_t>(), first + kFrames);
 }
 
 TEST(ServerProcess, BadInputExitsTwoWithOneErrorLine) {

@@ -1,0 +1,162 @@
+#include "server_stats.h"
+
+#include <fmt/format.h>
+
+#include "lungstream/proto/proto.h"
+
+namespace lungstream::server {
+namespace {
+
+using T = MetricsRegistry::Type;
+constexpr const char* kStages[] = {"deform", "quantize", "encode", "publish", "total"};
+
+void declare_metrics(MetricsRegistry& m) {
+  m.declare("lungstream_server_info", T::gauge, "Always 1; the labels describe the stream");
+  m.declare("lungstream_server_frames_published_total", T::counter, "Frames published, both kinds");
+  m.declare("lungstream_server_keyframes_total", T::counter, "Keyframes published");
+  m.declare("lungstream_server_forced_keyframes_total", T::counter,
+            "Keyframes outside the schedule (client requests, breathing changes, failed writes)");
+  m.declare("lungstream_server_frames_skipped_total", T::counter,
+            "Frame slots skipped because the previous frame finished too late");
+  m.declare("lungstream_server_publish_errors_total", T::counter, "DDS writes that failed");
+  m.declare("lungstream_server_bytes_published_total", T::counter,
+            "Serialized Frame bytes published");
+  m.declare("lungstream_server_bytes_per_second", T::gauge,
+            "Frame bytes per second over the last metrics interval");
+  m.declare("lungstream_server_stage_seconds_total", T::counter, "Time spent per frame stage");
+  m.declare("lungstream_server_stage_mean_ms", T::gauge,
+            "Mean time per frame of each stage over the last metrics interval");
+  m.declare("lungstream_server_matched_readers", T::gauge, "DDS readers matched, per topic");
+  m.declare("lungstream_server_control_messages_total", T::counter,
+            "Control messages received for this stream");
+  m.declare("lungstream_server_control_messages_rejected_total", T::counter,
+            "Control messages rejected (malformed, wrong version or stream, refused)");
+  m.declare("lungstream_server_keyframe_requests_total", T::counter, "Keyframe requests accepted");
+  m.declare("lungstream_server_breathing_changes_total", T::counter, "Breathing changes applied");
+  m.declare("lungstream_server_vertices", T::gauge, "Vertices of the streamed mesh");
+  m.declare("lungstream_server_rate_hz", T::gauge, "Configured frame rate");
+}
+
+double as_double(std::uint64_t n) { return static_cast<double>(n); }
+
+}  // namespace
+
+ServerStats::ServerStats(RunStats identity) {
+  stats_.stream_id = std::move(identity.stream_id);
+  stats_.deformer = std::move(identity.deformer);
+  stats_.mesh = std::move(identity.mesh);
+  stats_.vertices = identity.vertices;
+  stats_.triangles = identity.triangles;
+  stats_.rate_hz = identity.rate_hz;
+  stats_.keyframe_interval_frames = identity.keyframe_interval_frames;
+  declare_metrics(metrics_);
+  metrics_.set("lungstream_server_info", 1,
+               {{"stream_id", stats_.stream_id}, {"deformer", stats_.deformer}, {"mesh", stats_.mesh}});
+  metrics_.set("lungstream_server_vertices", stats_.vertices);
+  metrics_.set("lungstream_server_rate_hz", stats_.rate_hz);
+  export_counts();
+}
+
+void ServerStats::frame_published(const PublishedFrame& f) {
+  ++stats_.frames_published;
+  stats_.bytes_published += f.bytes;
+  if (f.keyframe) {
+    ++stats_.keyframes;
+    stats_.keyframe_bytes += f.bytes;
+    if (f.outside_schedule) ++stats_.forced_keyframes;
+  }
+  stats_.deform_ms.add(f.deform_ms);
+  stats_.quantize_ms.add(f.quantize_ms);
+  stats_.encode_ms.add(f.encode_ms);
+  stats_.publish_ms.add(f.publish_ms);
+  stats_.total_ms.add(f.total_ms);
+  stats_.cpu_ms.add(f.cpu_ms);
+  export_counts();
+}
+
+void ServerStats::publish_failed() {
+  ++stats_.publish_errors;
+  export_counts();
+}
+
+void ServerStats::frame_started(double jitter_ms) { stats_.frame_interval_jitter_ms.add(jitter_ms); }
+
+void ServerStats::observe(const MatchedReaders& readers, const ControlCounters& control,
+                          std::uint64_t frames_skipped) {
+  stats_.matched_readers = readers;
+  stats_.control = control;
+  stats_.frames_skipped = frames_skipped;
+  export_counts();
+}
+
+ServerStats::Mark ServerStats::mark() const {
+  return {stats_.frames_published,
+          stats_.keyframes,
+          stats_.bytes_published,
+          {stats_.deform_ms.sum(), stats_.quantize_ms.sum(), stats_.encode_ms.sum(),
+           stats_.publish_ms.sum(), stats_.total_ms.sum()}};
+}
+
+void ServerStats::export_counts() {
+  MetricsRegistry& m = metrics_;
+  const RunStats& s = stats_;
+  m.set("lungstream_server_frames_published_total", as_double(s.frames_published));
+  m.set("lungstream_server_keyframes_total", as_double(s.keyframes));
+  m.set("lungstream_server_forced_keyframes_total", as_double(s.forced_keyframes));
+  m.set("lungstream_server_frames_skipped_total", as_double(s.frames_skipped));
+  m.set("lungstream_server_publish_errors_total", as_double(s.publish_errors));
+  m.set("lungstream_server_bytes_published_total", as_double(s.bytes_published));
+  const Mark now = mark();
+  for (int i = 0; i < 5; ++i)
+    m.set("lungstream_server_stage_seconds_total", now.stage_ms[i] / 1000.0,
+          {{"stage", kStages[i]}});
+  m.set("lungstream_server_matched_readers", s.matched_readers.stream,
+        {{"topic", std::string(proto::kStreamTopic.name)}});
+  m.set("lungstream_server_matched_readers", s.matched_readers.keyframe,
+        {{"topic", std::string(proto::kKeyframeTopic.name)}});
+  m.set("lungstream_server_matched_readers", s.matched_readers.frame,
+        {{"topic", std::string(proto::kFrameTopic.name)}});
+  m.set("lungstream_server_control_messages_total", as_double(s.control.received));
+  m.set("lungstream_server_control_messages_rejected_total", as_double(s.control.rejected));
+  m.set("lungstream_server_keyframe_requests_total", as_double(s.control.keyframe_requests));
+  m.set("lungstream_server_breathing_changes_total", as_double(s.control.breathing_changes));
+}
+
+std::uint64_t ServerStats::frames_this_interval() const {
+  return stats_.frames_published - interval_mark_.frames;
+}
+
+std::string ServerStats::interval_line(Clock::time_point now) {
+  const Mark end = mark();
+  const Mark& start = interval_mark_;
+  const double seconds = std::chrono::duration<double>(now - interval_start_).count();
+  const std::uint64_t frames = end.frames - start.frames;
+  const double per = frames == 0 ? 1.0 : as_double(frames);
+  const double bytes_per_s = seconds > 0 ? as_double(end.bytes - start.bytes) / seconds : 0.0;
+  double mean_ms[5];
+  for (int i = 0; i < 5; ++i) {
+    mean_ms[i] = (end.stage_ms[i] - start.stage_ms[i]) / per;
+    metrics_.set("lungstream_server_stage_mean_ms", mean_ms[i], {{"stage", kStages[i]}});
+  }
+  metrics_.set("lungstream_server_bytes_per_second", bytes_per_s);
+  const RunStats& s = stats_;
+  const MatchedReaders& r = s.matched_readers;
+  std::string line = fmt::format(
+      "metrics: {} frames in {:.1f} s ({} keyframes; {} in all, {} forced, {} skipped, {} write "
+      "errors), ms/frame deform {:.2f} quantize {:.2f} encode {:.2f} publish {:.2f} total {:.2f}, "
+      "{:.2f} MB/s, readers stream {} keyframe {} frame {}, control rejected {}",
+      frames, seconds, end.keyframes - start.keyframes, s.frames_published, s.forced_keyframes,
+      s.frames_skipped, s.publish_errors, mean_ms[0], mean_ms[1], mean_ms[2], mean_ms[3],
+      mean_ms[4], bytes_per_s / 1e6, r.stream, r.keyframe, r.frame, s.control.rejected);
+  interval_mark_ = end;
+  interval_start_ = now;
+  return line;
+}
+
+RunStats ServerStats::totals(double duration_s) const {
+  RunStats out = stats_;
+  out.duration_s = duration_s;
+  return out;
+}
+
+}  // namespace lungstream::server
