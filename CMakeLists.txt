@@ -45,10 +45,26 @@ if(NOT GNUPLOT_EXECUTABLE)
   message(WARNING "gnuplot not found: the --png options will report that plotting is unavailable")
 endif()
 
+# The modules in the order of the data flow (shared/DESIGN.md, "One frame,
+# end to end"): the breathing model, the mesh, its deformation (the CPU
+# reference, then the GPU and its shaders), the codec, the wire, the server,
+# the clients; then the tests of them all. core and cli come first: every
+# module and program uses them.
+add_subdirectory(compute/core)
+add_subdirectory(compute/cli)
 if(NOT LUNGSTREAM_SDK_ONLY)
+  add_subdirectory(compute/pv)
+  add_subdirectory(compute/mesh)
+  add_subdirectory(compute/deform)
   add_subdirectory(shaders)
+  add_subdirectory(compute/vulkan)
 endif()
-add_subdirectory(compute)
+add_subdirectory(compute/codec)
+add_subdirectory(proto)
+if(NOT LUNGSTREAM_SDK_ONLY)
+  add_subdirectory(server)
+endif()
+add_subdirectory(clients)
 
 if(LUNGSTREAM_BUILD_TESTS)
   find_package(GTest REQUIRED)
@@ -56,8 +72,3 @@ if(LUNGSTREAM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
-add_subdirectory(proto)
-if(NOT LUNGSTREAM_SDK_ONLY)
-  add_subdirectory(server)
-endif()
-add_subdirectory(clients)
