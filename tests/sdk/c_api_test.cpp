@@ -56,23 +56,26 @@ TEST_F(CApi, HandsOutFramesThatOutliveNewerOnes) {
   ASSERT_TRUE(eventually([&] { return calls >= 15; }));
   EXPECT_TRUE(std::equal(held.begin(), held.end(), info.positions_mm));  // unchanged under the app
 
+  // The newest frame, once it is the last one published.
   lungstream_frame* newer = nullptr;
   lungstream_frame_info newer_info{};
   newer_info.struct_size = sizeof newer_info;
-  ASSERT_EQ(lungstream_client_acquire_latest(client, info.generation, info.seq, &newer, &newer_info),
-            LUNGSTREAM_OK);
+  ASSERT_TRUE(eventually([&] {
+    lungstream_frame_release(newer);
+    newer = nullptr;
+    return lungstream_client_acquire_latest(client, info.generation, info.seq, &newer,
+                                            &newer_info) == LUNGSTREAM_OK &&
+           newer_info.seq + 1 == p.seq();
+  }));
   EXPECT_GT(newer_info.seq, info.seq);
   EXPECT_GT(newer_info.depicts_time_ns, info.depicts_time_ns);
+  // Asking with the frame one holds: nothing new, since nothing was published.
   lungstream_frame* same = nullptr;
-  // Asking with the frame one holds: nothing new until another frame arrives.
-  if (lungstream_client_acquire_latest(client, newer_info.generation, newer_info.seq, &same,
-                                       nullptr) == LUNGSTREAM_OK) {
-    lungstream_frame_info same_info{};
-    same_info.struct_size = sizeof same_info;
-    ASSERT_EQ(lungstream_frame_get_info(same, &same_info), LUNGSTREAM_OK);
-    EXPECT_NE(same_info.seq, newer_info.seq);
-    lungstream_frame_release(same);
-  }
+  EXPECT_EQ(lungstream_client_acquire_latest(client, newer_info.generation, newer_info.seq, &same,
+                                             nullptr),
+            LUNGSTREAM_ERROR_NO_DATA);
+  EXPECT_EQ(same, nullptr);
+  EXPECT_STREQ(lungstream_last_error(), "no frame newer than the one held");
 
   // The frame's stream: its topology matches its positions.
   lungstream_stream* stream = nullptr;

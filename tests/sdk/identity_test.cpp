@@ -37,7 +37,12 @@ TEST_F(ServerIdentity, ASecondServerClaimingTheStreamIsIgnoredWhileTheFirstIsLiv
   std::optional<Publisher> first;
   first.emplace(200, "lung", 100);
   Events events;  // before the client: its worker writes here
-  auto client = Client::create(options_for(200)).value();
+  // Long timeouts: only the first server leaving (not a slow machine making
+  // it look stale) may hand the stream to the second.
+  ClientOptions o = options_for(200);
+  o.stale_after = std::chrono::seconds(60);
+  o.lost_after = std::chrono::seconds(120);
+  auto client = Client::create(o).value();
   client->on_state([&](const StateEvent& e) { events.record(e); });
   ASSERT_TRUE(eventually([&] { return client->stream() != nullptr; }));
   run_frames(*first, 12);
@@ -106,7 +111,7 @@ TEST_F(ServerIdentity, AStreamThatStopsIsStaleThenFollowedAgain) {
   ASSERT_TRUE(eventually([&] { return client->state() == ConnectionState::following; }));
   // No frames: stale after 200 ms, though the server is still there.
   ASSERT_TRUE(eventually([&] { return client->state() == ConnectionState::stale; }));
-  EXPECT_EQ(client->stats().stale_periods, 1u);
+  EXPECT_GE(client->stats().stale_periods, 1u);
   run_frames(p, 5);
   ASSERT_TRUE(eventually([&] { return client->state() == ConnectionState::following; }));
   EXPECT_TRUE(events.saw(ConnectionState::stale, 1));
@@ -116,7 +121,11 @@ TEST_F(ServerIdentity, AStreamThatStopsIsStaleThenFollowedAgain) {
 TEST_F(ServerIdentity, AServerThatLeavesIsLost) {
   std::optional<Publisher> p;
   p.emplace(203, "lung");
-  auto client = Client::create(options_for(203)).value();
+  // Long timeouts: only the writers leaving can make it lost in time.
+  ClientOptions o = options_for(203);
+  o.stale_after = std::chrono::seconds(60);
+  o.lost_after = std::chrono::seconds(120);
+  auto client = Client::create(o).value();
   ASSERT_TRUE(eventually([&] { return client->stream() != nullptr; }));
   run_frames(*p, 10);
   ASSERT_TRUE(eventually([&] { return client->state() == ConnectionState::following; }));

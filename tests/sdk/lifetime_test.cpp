@@ -38,6 +38,7 @@ TEST_F(Lifetime, AClientDestroyedFromItsOwnFrameCallbackStopsCleanly) {
   std::atomic<int> calls{0};
   std::promise<void> destroyed;
   std::unique_ptr<Client> client = Client::create(options_for(204)).value();
+  ASSERT_TRUE(eventually([&] { return p.frame_writer().matched_readers() == 2; }));
   client->on_frame([&](const std::shared_ptr<const Frame>&) {
     if (calls++ == 0) {
       client.reset();  // on the worker thread, inside the callback
@@ -46,6 +47,8 @@ TEST_F(Lifetime, AClientDestroyedFromItsOwnFrameCallbackStopsCleanly) {
   });
   run_frames(p, 10);
   ASSERT_EQ(destroyed.get_future().wait_for(std::chrono::seconds(20)), std::future_status::ready);
+  // The worker finished and freed the client: its participant left the domain.
+  ASSERT_TRUE(eventually([&] { return p.frame_writer().matched_readers() == 1; }));
   wait_for_frames(p, *witness, 20);
   EXPECT_EQ(calls.load(), 1);  // no callback after the destruction
 }
@@ -74,9 +77,11 @@ TEST_F(Lifetime, TheCApiDestroyedFromItsFrameCallbackStopsCleanly) {
                 },
                 &state),
             LUNGSTREAM_OK);
+  ASSERT_TRUE(eventually([&] { return p.frame_writer().matched_readers() == 2; }));
   run_frames(p, 10);
   ASSERT_EQ(state.destroyed.get_future().wait_for(std::chrono::seconds(20)),
             std::future_status::ready);
+  ASSERT_TRUE(eventually([&] { return p.frame_writer().matched_readers() == 1; }));
   wait_for_frames(p, *witness, 20);
   EXPECT_EQ(state.calls.load(), 1);
 }
@@ -141,6 +146,7 @@ TEST_F(Lifetime, MessagesGoToTheLogHandlerAtItsLevel) {
     const std::lock_guard lock(log.mutex);
     for (const auto& [level, line] : log.lines) EXPECT_GE(level, LogLevel::info) << line;
   }
+  // Replacing the handler waits for calls in flight: `log` is no longer used after this.
   set_log_handler([](LogLevel, const std::string&) { throw std::runtime_error("handler bug"); });
   run_frames(p, 5);  // a throwing handler is swallowed
   ASSERT_TRUE(eventually([&] { return client->stats().frames_verified >= 8; }));
@@ -184,6 +190,7 @@ TEST_F(Lifetime, ABadDdsConfigurationIsExplainedAndNothingReachesStderr) {
       << client.error().message;
   EXPECT_TRUE(log.contains("NoSuchSetting"));
   EXPECT_EQ(read_all(captured), "");
+  set_log_handler(nullptr);  // returns once no call is in flight: `log` may go
 }
 
 }  // namespace

@@ -43,7 +43,7 @@ TEST(StructSize, ANewerCallersUnknownFieldsMustBeUnset) {
   EXPECT_FALSE(copy_in(in, &out));
 }
 
-TEST(StructSize, AnOutputIsWrittenOnlyAsFarAsTheCallersStructGoes) {
+TEST(StructSize, AnOutputSmallerThanTheFirstVersionIsRefused) {
   lungstream_stats full{};
   full.struct_size = sizeof full;
   full.frames_verified = 9;
@@ -60,7 +60,7 @@ TEST(StructSize, AnOutputIsWrittenOnlyAsFarAsTheCallersStructGoes) {
   EXPECT_EQ(out->stale_periods, 3u);
 }
 
-TEST(StructSize, ALargerOutputKeepsItsOwnSizeAndTail) {
+TEST(StructSize, ALargerOutputSaysHowMuchWasWrittenAndKeepsItsTail) {
   lungstream_fiducial full{};
   full.struct_size = sizeof full;
   full.position_mm[2] = 5.0;
@@ -68,7 +68,7 @@ TEST(StructSize, ALargerOutputKeepsItsOwnSizeAndTail) {
   auto* out = reinterpret_cast<lungstream_fiducial*>(bytes.data());
   out->struct_size = static_cast<std::uint32_t>(bytes.size());
   ASSERT_TRUE(copy_out(full, out));
-  EXPECT_EQ(out->struct_size, bytes.size());
+  EXPECT_EQ(out->struct_size, sizeof(lungstream_fiducial));  // the newer caller's extra field: not filled
   EXPECT_EQ(out->position_mm[2], 5.0);
   EXPECT_EQ(bytes.back(), 0xCD);  // beyond what this library knows: untouched
 }

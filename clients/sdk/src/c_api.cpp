@@ -126,6 +126,17 @@ lungstream_result fiducial_of(const StreamSummary& s, uint32_t index, lungstream
                                                   "lungstream_fiducial: struct_size too small");
 }
 
+// The caller's options over the defaults in *out (NULL: the defaults).
+template <class Options>
+lungstream_result read_options(const Options* in, Options* out, const char* name) {
+  if (in == nullptr || lungstream::sdk::copy_in(in, out)) return LUNGSTREAM_OK;
+  char message[160];
+  std::snprintf(message, sizeof message,
+                "%s: struct_size %u unknown to this library (set it with %s_init)", name,
+                static_cast<unsigned>(in->struct_size), name);
+  return fail(LUNGSTREAM_ERROR_STRUCT_SIZE, message);
+}
+
 template <class Out>
 lungstream_result give(const Out& full, Out* out, const char* name) {
   if (lungstream::sdk::copy_out(full, out)) return LUNGSTREAM_OK;
@@ -178,6 +189,7 @@ void lungstream_discovery_options_init(lungstream_discovery_options* options) {
   options->struct_size = sizeof *options;
   options->domain = LUNGSTREAM_DEFAULT_DOMAIN;
   options->wait_ms = 1000;
+  options->max_streams = 1024;
 }
 
 lungstream_result lungstream_discover(const lungstream_discovery_options* options,
@@ -187,14 +199,14 @@ lungstream_result lungstream_discover(const lungstream_discovery_options* option
     *list = nullptr;
     lungstream_discovery_options o;
     lungstream_discovery_options_init(&o);
-    if (options != nullptr && !lungstream::sdk::copy_in(options, &o))
-      return fail(LUNGSTREAM_ERROR_STRUCT_SIZE,
-                  "lungstream_discovery_options: struct_size unknown to this library (set it "
-                  "with lungstream_discovery_options_init)");
+    if (const lungstream_result r = read_options(options, &o, "lungstream_discovery_options");
+        r != LUNGSTREAM_OK)
+      return r;
     lungstream::sdk::DiscoveryOptions d;
     d.domain = o.domain;
     if (o.dds_config != nullptr) d.dds_config = o.dds_config;
     d.wait = std::chrono::milliseconds(o.wait_ms == 0 ? 1000 : o.wait_ms);
+    if (o.max_streams != 0) d.max_streams = o.max_streams;
     auto found = lungstream::sdk::discover_streams(d);
     if (!found) return fail(found.error());
     *list = new lungstream_stream_list{std::move(found).value()};
@@ -243,10 +255,9 @@ lungstream_result lungstream_client_create(const lungstream_client_options* opti
     *out = nullptr;
     lungstream_client_options c;
     lungstream_client_options_init(&c);
-    if (options != nullptr && !lungstream::sdk::copy_in(options, &c))
-      return fail(LUNGSTREAM_ERROR_STRUCT_SIZE,
-                  "lungstream_client_options: struct_size unknown to this library (set it with "
-                  "lungstream_client_options_init)");
+    if (const lungstream_result r = read_options(options, &c, "lungstream_client_options");
+        r != LUNGSTREAM_OK)
+      return r;
     lungstream::sdk::ClientOptions o;
     if (c.stream_id != nullptr) o.stream_id = c.stream_id;
     o.domain = c.domain;
@@ -255,6 +266,7 @@ lungstream_result lungstream_client_create(const lungstream_client_options* opti
     if (c.max_vertices != 0) o.max_vertices = c.max_vertices;
     if (c.stale_after_ms != 0) o.stale_after = std::chrono::milliseconds(c.stale_after_ms);
     if (c.lost_after_ms != 0) o.lost_after = std::chrono::milliseconds(c.lost_after_ms);
+    if (c.reorder_wait_ms != 0) o.reorder_wait = std::chrono::milliseconds(c.reorder_wait_ms);
     auto client = Client::create(o);
     if (!client) return fail(client.error());
     auto handle = std::make_unique<lungstream_client>();
@@ -264,13 +276,7 @@ lungstream_result lungstream_client_create(const lungstream_client_options* opti
   });
 }
 
-void lungstream_client_destroy(lungstream_client* client) {
-  // ~Client catches what it can; a failure to stop is not the caller's to handle.
-  try {
-    delete client;
-  } catch (...) {
-  }
-}
+void lungstream_client_destroy(lungstream_client* client) { delete client; }
 
 lungstream_result lungstream_client_acquire_latest(lungstream_client* client, uint64_t generation,
                                                    uint64_t seq, lungstream_frame** frame,

@@ -98,6 +98,45 @@ Result<Endpoints> open_endpoints(const ClientOptions& o) {
   return e;
 }
 
+// Workers of clients destroyed from their own callbacks: each finishes its
+// callback and frees its client on its own; the next Client::create joins
+// those that are done, and unloading the library joins the rest, so no
+// thread outlives the library's code.
+class Reaper {
+ public:
+  void adopt(std::thread worker, std::shared_ptr<const std::atomic<bool>> done) {
+    const std::lock_guard lock(mutex_);
+    workers_.push_back({std::move(worker), std::move(done)});
+  }
+  void join_finished() {
+    const std::lock_guard lock(mutex_);
+    for (auto it = workers_.begin(); it != workers_.end();) {
+      if (!it->done->load()) {
+        ++it;
+        continue;
+      }
+      it->thread.join();
+      it = workers_.erase(it);
+    }
+  }
+  ~Reaper() {
+    for (Worker& w : workers_) w.thread.join();
+  }
+
+ private:
+  struct Worker {
+    std::thread thread;
+    std::shared_ptr<const std::atomic<bool>> done;
+  };
+  std::mutex mutex_;
+  std::vector<Worker> workers_;
+};
+
+Reaper& reaper() {
+  static Reaper r;
+  return r;
+}
+
 // A StreamInfo from a server other than the one followed, kept until that
 // one may be replaced.
 struct Candidate {
@@ -132,6 +171,20 @@ struct __attribute__((visibility("hidden"))) Client::Impl {
   void foreign(const std::string& what);
   void publish_stats();
   void changed(const std::optional<StateEvent>& event);
+  // Runs one of the application's callbacks: what it throws is logged and
+  // counted, and the worker goes on.
+  template <class Call>
+  void guard_callback(const char* which, Call&& call) {
+    try {
+      call();
+    } catch (const std::exception& e) {
+      ++counting.internal_errors;
+      log::error("{} callback threw: {}", which, e.what());
+    } catch (...) {
+      ++counting.internal_errors;
+      log::error("{} callback threw", which);
+    }
+  }
   // The participant that wrote a sample, cached per writer.
   const std::string& writer_of(const dds::Reader& reader, std::uint64_t publication_handle);
 
@@ -164,12 +217,16 @@ struct __attribute__((visibility("hidden"))) Client::Impl {
 
   // Held while a callback runs, so on_frame()/on_state() return only once
   // the old callback is done; recursive so a callback may call them itself.
+  // A callback runs from its own reference, so replacing it from inside
+  // does not free what is running.
   std::recursive_mutex callback_mutex;
-  FrameCallback frame_callback;
-  StateCallback state_callback;
+  std::shared_ptr<const FrameCallback> frame_callback;
+  std::shared_ptr<const StateCallback> state_callback;
 
   std::atomic<bool> stop{false};
   std::thread worker;
+  // Set by the worker once it has let go of everything (for the Reaper).
+  std::shared_ptr<std::atomic<bool>> worker_done = std::make_shared<std::atomic<bool>>(false);
 };
 
 void Client::Impl::run() {
@@ -242,17 +299,9 @@ void Client::Impl::changed(const std::optional<StateEvent>& event) {
   }
   log::info("stream '{}': {} ({})", followed_id, to_string(event->state), event->reason);
   const std::lock_guard lock(callback_mutex);
-  if (state_callback && !stop.load(std::memory_order_relaxed)) {
-    try {
-      state_callback(*event);
-    } catch (const std::exception& e) {
-      ++counting.internal_errors;
-      log::error("state callback threw: {}", e.what());
-    } catch (...) {
-      ++counting.internal_errors;
-      log::error("state callback threw");
-    }
-  }
+  const std::shared_ptr<const StateCallback> callback = state_callback;
+  if (callback && !stop.load(std::memory_order_relaxed))
+    guard_callback("state", [&] { (*callback)(*event); });
 }
 
 void Client::Impl::take_stream_infos(Clock::time_point now) {
@@ -293,7 +342,7 @@ void Client::Impl::adopt(v1::StreamInfo info, std::string server_id, Clock::time
   d->indices = next->take_indices();
   d->generation = counting.stream_changes + 1;
   const bool restart = description != nullptr;
-  chain.reset(next.get());
+  chain.reset(next.get());  // all or nothing: a throw leaves the old decoder in use
   decoder = std::move(next);
   description = d;
   followed_id = d->stream_id;
@@ -382,16 +431,9 @@ void Client::Impl::deliver(const v1::Frame& f, std::span<const std::int32_t> q) 
   }
   changed(connection.frame_verified(Clock::now()));
   const std::lock_guard lock(callback_mutex);
-  if (!frame_callback || stop.load(std::memory_order_relaxed)) return;
-  try {
-    frame_callback(shared);
-  } catch (const std::exception& e) {
-    ++counting.internal_errors;
-    log::error("frame callback threw: {}", e.what());
-  } catch (...) {
-    ++counting.internal_errors;
-    log::error("frame callback threw");
-  }
+  const std::shared_ptr<const FrameCallback> callback = frame_callback;
+  if (callback && !stop.load(std::memory_order_relaxed))
+    guard_callback("frame", [&] { (*callback)(shared); });
 }
 
 // Stale and lost by time; lost when the server's stream writer left; and a
@@ -491,9 +533,9 @@ Client::~Client() {
   impl_->stop = true;
   // Destroyed from one of its own callbacks: the worker cannot wait for
   // itself, so it finishes the callback, leaves its loop and frees the
-  // client (it holds the last reference).
+  // client (it holds the last reference); the Reaper joins it later.
   if (std::this_thread::get_id() == impl_->worker.get_id()) {
-    impl_->worker.detach();
+    reaper().adopt(std::move(impl_->worker), impl_->worker_done);
     return;
   }
   try {
@@ -511,13 +553,18 @@ Result<std::unique_ptr<Client>> Client::create(const ClientOptions& options) {
   if (options.stale_after.count() <= 0 || options.lost_after < options.stale_after)
     return Error{ErrorCode::invalid_argument,
                  "stale_after must be positive and lost_after at least stale_after"};
-  log::route_library_logs();
+  log::quiet_protobuf();
+  reaper().join_finished();
   Result<Endpoints> endpoints = open_endpoints(options);
   if (!endpoints) return endpoints.error();
   auto impl = std::make_shared<Impl>(options, std::move(endpoints).value());
   std::unique_ptr<Client> client(new Client(impl));
   try {
-    impl->worker = std::thread([impl] { impl->run(); });
+    impl->worker = std::thread([impl, done = impl->worker_done]() mutable {
+      impl->run();
+      impl.reset();  // the last reference when the client was destroyed from a callback
+      done->store(true);
+    });
   } catch (const std::system_error& e) {
     return Error{ErrorCode::internal, std::string("cannot start the worker thread: ") + e.what()};
   }
@@ -549,13 +596,15 @@ Stats Client::stats() const {
 }
 
 void Client::on_frame(FrameCallback callback) {
+  auto next = callback ? std::make_shared<const FrameCallback>(std::move(callback)) : nullptr;
   const std::lock_guard lock(impl_->callback_mutex);
-  impl_->frame_callback = std::move(callback);
+  impl_->frame_callback = std::move(next);
 }
 
 void Client::on_state(StateCallback callback) {
+  auto next = callback ? std::make_shared<const StateCallback>(std::move(callback)) : nullptr;
   const std::lock_guard lock(impl_->callback_mutex);
-  impl_->state_callback = std::move(callback);
+  impl_->state_callback = std::move(next);
 }
 
 }  // namespace lungstream::sdk

@@ -12,7 +12,7 @@ Result<std::vector<StreamSummary>> discover_streams(const DiscoveryOptions& opti
   using Clock = std::chrono::steady_clock;
   if (options.wait.count() < 0)
     return Error{ErrorCode::invalid_argument, "discovery wait must not be negative"};
-  log::route_library_logs();
+  log::quiet_protobuf();
   log::CycloneCapture capture;
   auto with_cyclone = [&](const lungstream::Error& e) {
     return Error{ErrorCode::io, capture.text().empty()
@@ -47,7 +47,7 @@ Result<std::vector<StreamSummary>> discover_streams(const DiscoveryOptions& opti
       const bool known = std::any_of(found.begin(), found.end(), [&](const StreamSummary& s) {
         return s.stream_id == info->stream_id() && s.server_id == server;
       });
-      if (!known && found.size() < 1024) found.push_back(summarize(*info, std::move(server)));
+      if (!known && found.size() < options.max_streams) found.push_back(summarize(*info, std::move(server)));
     });
   }
   log::info("discovery: {} stream(s) on domain {}{}", found.size(),

@@ -16,6 +16,10 @@ void FrameChain::reset(proto::StreamDecoder* decoder) {
   // The frames of a stream that is replaced (a restarted server) would be
   // mistaken for the new stream's frames of the same seq; a first stream
   // keeps what came before its StreamInfo.
+  // The buffers first: if they cannot be had, the chain stays as it was.
+  // Touched now, so the first frame does not pay for the page faults.
+  const std::size_t values = decoder != nullptr ? std::size_t{decoder->vertex_count()} * 3 : 0;
+  HugePageVector<std::int32_t> reference(values, 0), scratch(values, 0);
   if (decoder_ != nullptr) pending_.clear();
   decoder_ = decoder;
   has_reference_ = false;
@@ -23,10 +27,8 @@ void FrameChain::reset(proto::StreamDecoder* decoder) {
   last_seq_ = 0;
   waiting_since_.reset();
   need_ = v1::KeyframeRequest::REASON_LATE_JOIN;
-  const std::size_t values = decoder != nullptr ? std::size_t{decoder->vertex_count()} * 3 : 0;
-  // Touch the buffers now, so the first frame does not pay for the page faults.
-  reference_.assign(values, 0);
-  scratch_.assign(values, 0);
+  reference_.swap(reference);
+  scratch_.swap(scratch);
 }
 
 void FrameChain::offer(v1::Frame frame) {

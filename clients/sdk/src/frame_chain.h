@@ -38,7 +38,8 @@ class FrameChain {
   // A new stream (or a restarted server): decoding starts again from a frame
   // that needs no reference. Frames already waiting are kept for the first
   // stream (a late joiner's keyframe may come before the StreamInfo) and
-  // dropped when a stream replaces another. decoder may be null.
+  // dropped when a stream replaces another. decoder may be null. All or
+  // nothing: if the buffers cannot be allocated it throws and changes nothing.
   void reset(proto::StreamDecoder* decoder);
 
   // Takes a frame of this stream (already parsed and matched by stream id).

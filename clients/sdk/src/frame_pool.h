@@ -17,6 +17,10 @@ class FramePool : public std::enable_shared_from_this<FramePool> {
   // simply freed when they come back.
   static constexpr std::size_t kKept = 4;
 
+  // The room for the kept frames is made now: giving a frame back happens in
+  // a shared_ptr deleter, which must not allocate (nor throw).
+  FramePool() { free_.reserve(kKept); }
+
   // A frame whose positions_mm holds `floats` values (contents unspecified).
   std::shared_ptr<Frame> acquire(std::size_t floats) {
     std::unique_ptr<Frame> frame;

@@ -1,7 +1,9 @@
 // The SDK's log: every message goes to the application's handler
 // (set_log_handler / lungstream_set_log_callback), never to stdout or stderr.
-// Cyclone DDS's and protobuf's process-wide logs are routed here too, and
-// Cyclone's error lines can be captured on one thread to explain a failure.
+// While a handler is set, Cyclone DDS's process-wide log is routed to it too
+// (and given back to Cyclone's default when it is removed); protobuf's goes
+// to it at debug; Cyclone's error lines can be captured on one thread to
+// explain a failure.
 #pragma once
 
 #include <fmt/format.h>
@@ -42,13 +44,16 @@ void error(fmt::format_string<Args...> f, Args&&... a) noexcept {
   at(LogLevel::error, f, std::forward<Args>(a)...);
 }
 
-// Routes Cyclone's and protobuf's logs here (once per process; later calls
-// do nothing).
-void route_library_logs();
+// From the first client or discovery on, protobuf's log (its complaints
+// about a hostile peer's strings) goes to the handler at debug, or nowhere,
+// never to stderr. Process-wide, and kept: other protobuf users in the
+// process are routed too.
+void quiet_protobuf();
 
 // While alive, Cyclone's warning and error lines on this thread are kept
 // (as well as logged), so a failed DDS call can say what Cyclone objected to
-// (a setting, a file).
+// (a setting, a file). Cyclone's log is routed here meanwhile even without a
+// handler.
 class CycloneCapture {
  public:
   CycloneCapture();

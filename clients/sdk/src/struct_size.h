@@ -24,13 +24,24 @@ struct FirstSize;
   struct FirstSize<T> {                \
     static constexpr std::size_t value = offsetof(T, last) + sizeof(T::last); \
   }
-LUNGSTREAM_FIRST_SIZE(lungstream_client_options, lost_after_ms);
-LUNGSTREAM_FIRST_SIZE(lungstream_discovery_options, wait_ms);
+LUNGSTREAM_FIRST_SIZE(lungstream_client_options, reorder_wait_ms);
+LUNGSTREAM_FIRST_SIZE(lungstream_discovery_options, max_streams);
 LUNGSTREAM_FIRST_SIZE(lungstream_frame_info, positions_mm);
 LUNGSTREAM_FIRST_SIZE(lungstream_stream_info, generation);
 LUNGSTREAM_FIRST_SIZE(lungstream_fiducial, position_mm);
 LUNGSTREAM_FIRST_SIZE(lungstream_stats, stale_periods);
 #undef LUNGSTREAM_FIRST_SIZE
+
+// No tail padding: a field added later can never hide in it, so each
+// version's struct_size differs (a field that would leave padding needs a
+// neighbour or an explicit reserved field).
+static_assert(sizeof(lungstream_client_options) == FirstSize<lungstream_client_options>::value);
+static_assert(sizeof(lungstream_discovery_options) ==
+              FirstSize<lungstream_discovery_options>::value);
+static_assert(sizeof(lungstream_frame_info) == FirstSize<lungstream_frame_info>::value);
+static_assert(sizeof(lungstream_stream_info) == FirstSize<lungstream_stream_info>::value);
+static_assert(sizeof(lungstream_fiducial) == FirstSize<lungstream_fiducial>::value);
+static_assert(sizeof(lungstream_stats) == FirstSize<lungstream_stats>::value);
 
 // Reads the caller's struct into *out (which holds the defaults). False when
 // struct_size is too small, or names fields this library does not know that
@@ -47,14 +58,16 @@ bool copy_in(const T* in, T* out) {
   return true;
 }
 
-// Writes the fields of `full` that fit the caller's struct_size. False when
-// struct_size is too small.
+// Writes the fields of `full` that fit the caller's struct_size, and sets
+// struct_size to what was written (a newer caller sees which of its fields
+// this library did not fill). False when struct_size is too small.
 template <class T>
 bool copy_out(const T& full, T* out) {
   const std::size_t size = out->struct_size;
   if (size < FirstSize<T>::value) return false;
-  std::memcpy(static_cast<void*>(out), &full, std::min(size, sizeof(T)));
-  out->struct_size = static_cast<std::uint32_t>(size);
+  const std::size_t written = std::min(size, sizeof(T));
+  std::memcpy(static_cast<void*>(out), &full, written);
+  out->struct_size = static_cast<std::uint32_t>(written);
   return true;
 }
 

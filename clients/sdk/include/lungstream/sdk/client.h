@@ -7,6 +7,8 @@
 // Self-contained: this header needs only the standard library and the other
 // lungstream/sdk headers, compiles as C++17, and links with
 // liblungstream_sdk.so alone (docs/client-sdk.md has the compile line).
+// The API passes standard-library types across the library, so it needs the
+// library's C++ runtime (libstdc++, C++11 ABI); on libc++ use the C API.
 //
 // Threads: a Client owns one worker thread. It waits on DDS, takes samples,
 // decodes them and calls the callbacks; DDS's own threads are never blocked
@@ -24,6 +26,7 @@
 #pragma once
 
 #include <chrono>
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -143,6 +146,7 @@ struct DiscoveryOptions {
   std::uint32_t domain = kDefaultDomain;
   std::string dds_config;  // as ClientOptions::dds_config
   std::chrono::milliseconds wait{1000};
+  std::size_t max_streams = 1024;  // at most this many entries (a hostile domain stays bounded)
 };
 
 // The streams that announce themselves on the domain within options.wait,

@@ -13,7 +13,10 @@
  * which the caller sets to sizeof the struct it was compiled with (the
  * *_init functions do). The library reads and writes only the fields that fit
  * in struct_size, so a program built against an older header keeps working
- * with a newer library.
+ * with a newer library. Fields are only ever added at the end, and no struct
+ * has padding at its end, so every version has a size of its own. On output
+ * the library sets struct_size to what it wrote: a field past it was not
+ * filled.
  *
  * Threads: each client runs one worker thread that takes samples from DDS,
  * decodes and verifies frames and calls the callbacks; every other call here
@@ -130,6 +133,7 @@ typedef struct lungstream_discovery_options {
   uint32_t domain;        /* LUNGSTREAM_DEFAULT_DOMAIN: Cyclone's default */
   const char* dds_config; /* NULL: CYCLONEDDS_URI or Cyclone's defaults */
   uint32_t wait_ms;       /* how long to listen; 0: 1000 ms */
+  uint32_t max_streams;   /* at most this many entries; 0: 1024 */
 } lungstream_discovery_options;
 
 #define LUNGSTREAM_DEFAULT_DOMAIN 0xFFFFFFFFu
@@ -166,13 +170,14 @@ typedef enum lungstream_connection_state {
 
 typedef struct lungstream_client_options {
   uint32_t struct_size;
-  const char* stream_id;  /* NULL or "": the first stream that appears */
   uint32_t domain;        /* LUNGSTREAM_DEFAULT_DOMAIN: Cyclone's default */
+  const char* stream_id;  /* NULL or "": the first stream that appears */
   const char* dds_config; /* NULL: CYCLONEDDS_URI or Cyclone's defaults */
   const char* client_id;  /* NULL: host-pid */
   uint32_t max_vertices;  /* a larger StreamInfo is refused; 0: 4194304 */
   uint32_t stale_after_ms; /* 0: 500 */
   uint32_t lost_after_ms;  /* 0: 5000 */
+  uint32_t reorder_wait_ms; /* how long a frame waits for its reference; 0: 60 */
 } lungstream_client_options;
 
 LUNGSTREAM_SDK_API void lungstream_client_options_init(lungstream_client_options* options);
@@ -191,7 +196,7 @@ typedef struct lungstream_frame_info {
   uint64_t generation; /* the stream generation this frame belongs to */
   int64_t depicts_time_ns;   /* server clock: the breathing instant it shows */
   int64_t published_time_ns; /* server clock: when it was published */
-  int64_t decoded_time_ns;   /* this machine's clock: when it was ready */
+  int64_t decoded_time_ns;   /* this machine's CLOCK_REALTIME: when it was ready */
   lungstream_breathing_phase phase;
   double phase_fraction; /* 0..1 through the phase */
   double volume_ml;

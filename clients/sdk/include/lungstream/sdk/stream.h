@@ -67,7 +67,7 @@ struct Frame {
   std::uint64_t generation = 0;  // equals stream->generation
   std::int64_t depicts_time_ns = 0;    // server clock: the breathing instant it shows
   std::int64_t published_time_ns = 0;  // server clock: when it was published
-  std::int64_t decoded_time_ns = 0;    // this machine's clock: when it was ready
+  std::int64_t decoded_time_ns = 0;    // this machine's CLOCK_REALTIME: when it was ready
   BreathingPhase phase = BreathingPhase::unknown;
   double phase_fraction = 0.0;  // 0..1 through the phase
   double volume_ml = 0.0;
