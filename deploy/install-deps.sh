@@ -5,7 +5,7 @@ set -euo pipefail
 
 packages=(
   # toolchain
-  cmake ninja-build pkg-config g++ clang libclang-rt-14-dev
+  cmake ninja-build pkg-config g++ clang libclang-rt-14-dev patchelf
   # libraries the modules link
   libeigen3-dev cyclonedds-dev cyclonedds-tools libprotobuf-dev protobuf-compiler
   libvulkan-dev glslang-tools glslang-dev spirv-tools libassimp-dev libmeshoptimizer-dev

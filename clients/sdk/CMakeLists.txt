@@ -57,8 +57,39 @@ target_link_options(lungstream_sdk PRIVATE
 # cmake --install: the library, the headers, a CMake package
 # (find_package(lungstream_sdk) gives lungstream::sdk) and lungstream_sdk.pc.
 include(CMakePackageConfigHelpers)
+# The libraries it needs beyond glibc and the C++ runtime (Cyclone DDS,
+# protobuf, zstd, meshoptimizer and theirs) are installed beside it, and it
+# finds them there ($ORIGIN, as DT_RPATH so their own dependencies are found
+# there too): the prefix's lib/ is all a headset app has to carry.
+set_target_properties(lungstream_sdk PROPERTIES INSTALL_RPATH "$ORIGIN")
+target_link_options(lungstream_sdk PRIVATE -Wl,--disable-new-dtags)
 install(TARGETS lungstream_sdk EXPORT lungstream_sdk_targets
+  RUNTIME_DEPENDENCY_SET lungstream_sdk_dependencies
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT sdk NAMELINK_COMPONENT sdk)
+install(RUNTIME_DEPENDENCY_SET lungstream_sdk_dependencies
+  PRE_EXCLUDE_REGEXES "^ld-linux" "^libc\\.so" "^libm\\.so" "^libdl\\.so" "^librt\\.so"
+                      "^libpthread\\.so" "^libstdc\\+\\+\\.so" "^libgcc_s\\.so"
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT sdk)
+# Debian's libraries carry a RUNPATH of their own (libddsc's points at
+# ../lib/x86_64-linux-gnu), which would send their dependencies' lookup back
+# to the system: the bundled copies look beside themselves instead.
+find_program(LUNGSTREAM_PATCHELF patchelf)
+if(LUNGSTREAM_PATCHELF)
+  install(CODE "
+    file(GLOB _bundled LIST_DIRECTORIES false \"\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBDIR}/lib*.so.*\")
+    foreach(_lib IN LISTS _bundled)
+      if(NOT IS_SYMLINK \"\${_lib}\" AND NOT _lib MATCHES \"liblungstream_sdk\")
+        execute_process(COMMAND \"${LUNGSTREAM_PATCHELF}\" --set-rpath \"\$ORIGIN\" \"\${_lib}\"
+                        RESULT_VARIABLE _rc)
+        if(NOT _rc EQUAL 0)
+          message(FATAL_ERROR \"patchelf failed on \${_lib}\")
+        endif()
+      endif()
+    endforeach()" COMPONENT sdk)
+else()
+  message(WARNING "patchelf not found: the SDK's bundled libraries keep their own RUNPATH "
+                  "(deploy/install-deps.sh installs it)")
+endif()
 install(DIRECTORY include/lungstream DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT sdk)
 install(EXPORT lungstream_sdk_targets NAMESPACE lungstream::
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lungstream_sdk FILE lungstream_sdkTargets.cmake

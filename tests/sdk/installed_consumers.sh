@@ -18,6 +18,13 @@ for f in include/lungstream/sdk/lungstream_sdk.h include/lungstream/sdk/client.h
          lib/pkgconfig/lungstream_sdk.pc; do
   [[ -e $prefix/$f ]] || { echo "missing from the install: $f"; exit 1; }
 done
+# The prefix carries what the SDK needs beyond glibc and the C++ runtime.
+outside=$(ldd "$prefix/lib/liblungstream_sdk.so" | awk '$3 ~ /^\// {print $1, $3}' |
+          grep -vE '^(libc|libm|libstdc\+\+|libgcc_s|ld-linux[^ ]*)\.so' | grep -v " $prefix/lib/" || true)
+if [[ -n $outside ]]; then
+  echo "the installed SDK loads libraries from outside its prefix:"; echo "$outside"; exit 1
+fi
+echo "bundled: $(ls "$prefix/lib" | grep -v lungstream | tr '\n' ' ')"
 # What a header shows: only the SDK's own and the standard library's headers.
 if grep -rhoE '#include [<"][^>"]+[>"]' "$prefix/include" | grep -vE '[<"]lungstream/sdk/|<[a-z_]+(\.h)?>'; then
   echo "an installed header includes something outside the SDK and the standard library"; exit 1
