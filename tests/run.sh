@@ -7,13 +7,13 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 jobs=$(nproc)
 
 echo "== build (RelWithDebInfo) =="
-"$root/deploy/build.sh" "$root/build"
+"$root/deploy/build.sh" "$root/build" -DLUNGSTREAM_WERROR=ON
 echo "== tests =="
 ctest --test-dir "$root/build" --output-on-failure --parallel "$jobs" --timeout 600 --no-tests=error
 
 echo "== build (address + undefined sanitizers; the untrusted-input tests only) =="
 LUNGSTREAM_TARGET=lungstream_untrusted_tests \
-  "$root/deploy/build.sh" "$root/build-sanitize" -DLUNGSTREAM_SANITIZE=ON
+  "$root/deploy/build.sh" "$root/build-sanitize" -DLUNGSTREAM_SANITIZE=ON -DLUNGSTREAM_WERROR=ON
 echo "== tests under the sanitizers (label untrusted) =="
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir "$root/build-sanitize" --output-on-failure --parallel "$jobs" --no-tests=error \
@@ -24,8 +24,8 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
 # check in tests/sdk covers the shared library of the main build).
 echo "== build the client SDK alone (LUNGSTREAM_SDK_ONLY) =="
 cmake -S "$root" -B "$root/build-sdk" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DLUNGSTREAM_SDK_ONLY=ON -DLUNGSTREAM_BUILD_TESTS=OFF >/dev/null
-cmake --build "$root/build-sdk" --parallel "$jobs" --target lungstream_sdk_c lungstream-client
+  -DLUNGSTREAM_SDK_ONLY=ON -DLUNGSTREAM_BUILD_TESTS=OFF -DLUNGSTREAM_WERROR=ON >/dev/null
+cmake --build "$root/build-sdk" --parallel "$jobs" --target lungstream_sdk lungstream-client
 
 # libFuzzer targets, one per decoder of network data (tests/fuzz). libFuzzer
 # needs clang, so they build in their own CMake tree; each runs for

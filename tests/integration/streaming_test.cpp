@@ -12,6 +12,7 @@
 #include <random>
 #include <thread>
 
+#include "lungstream/proto/dds.h"
 #include "lungstream/sdk/client.h"
 #include "process.h"
 #include "stream_watch.h"
@@ -127,7 +128,8 @@ TEST_F(Streaming, ALateJoinerVerifiesItsFirstFrameWithinOneKeyframeInterval) {
                      {"--mesh", "builtin:20000", "--rate-hz", "60", "--keyframe-interval-s", "5"});
   auto watcher = watch("lung");
   Process early = client("early", "lung", 9);
-  std::this_thread::sleep_for(5s);
+  // Join one whole keyframe interval (300 frames) after the stream's newest keyframe.
+  ASSERT_TRUE(testing::wait_for_seq(*watcher, watcher->latest()->seq + 300, 60s));
   const std::uint64_t seq_at_join = watcher->latest()->seq;
   Process late = client("late", "lung", 3);
   expect_exit_ok(late);
@@ -148,13 +150,15 @@ TEST_F(Streaming, ALateJoinerVerifiesItsFirstFrameWithinOneKeyframeInterval) {
 TEST_F(Streaming, ClientsResumeWhenTheServerIsKilledAndRestarted) {
   const std::vector<std::string> args{"--mesh", "builtin:20000", "--rate-hz", "60"};
   Process first = server("server1", "lung", args);
-  watch("lung").reset();
+  auto watcher = watch("lung");
   std::vector<Process> clients;
   for (int i = 0; i < 2; ++i) clients.push_back(client("client" + std::to_string(i), "lung", 14));
-  std::this_thread::sleep_for(3s);
+  // Three seconds of stream (180 frames) for the clients to follow first.
+  ASSERT_TRUE(testing::wait_for_seq(*watcher, watcher->latest()->seq + 180, 60s));
   first.signal(SIGKILL);
   EXPECT_EQ(first.wait(10s), std::optional<int>(128 + SIGKILL));
-  std::this_thread::sleep_for(1s);
+  // The clients see the first server's stream go stale before the second starts.
+  ASSERT_TRUE(testing::wait_for_state(*watcher, sdk::ConnectionState::stale, 30s));
   Process second = server("server2", "lung", args);
   for (Process& c : clients) expect_exit_ok(c);
   stop_server(second);
@@ -163,15 +167,17 @@ TEST_F(Streaming, ClientsResumeWhenTheServerIsKilledAndRestarted) {
     ASSERT_EQ(c["streams"].size(), 2u) << c.dump();
     EXPECT_GE(c["streams"][0]["frames_verified"], 30) << c.dump();
     EXPECT_GE(c["streams"][1]["frames_verified"], 60) << c.dump();
+    EXPECT_EQ(c["streams"][1]["generation"], 2) << c.dump();
+    EXPECT_NE(c["streams"][0]["server_id"], c["streams"][1]["server_id"]) << c.dump();
     EXPECT_EQ(c["checksum_failures"], 0) << c.dump();
   }
 }
 
 TEST_F(Streaming, AStoppedClientSlowsNeitherTheServerNorTheOthers) {
   Process s = server("server", "lung", {"--mesh", "builtin:100000", "--rate-hz", "60"});
-  watch("lung").reset();
+  auto watcher = watch("lung");
   Process a = client("a", "lung", 10), b = client("b", "lung", 10), stuck = client("stuck", "lung", 10);
-  std::this_thread::sleep_for(1s);
+  ASSERT_TRUE(testing::wait_for_seq(*watcher, watcher->latest()->seq + 60, 60s));
   stuck.signal(SIGSTOP);  // stops reading and acknowledging, mid-stream
   expect_exit_ok(a);
   expect_exit_ok(b);
@@ -192,7 +198,7 @@ std::span<const std::uint8_t> bytes_of(const std::string& s) {
 
 TEST_F(Streaming, HostileMessagesOnEveryTopicAreRejectedAndCounted) {
   Process s = server("server", "lung", {"--mesh", "builtin:5000", "--rate-hz", "60"});
-  watch("lung").reset();
+  auto watcher = watch("lung");
   Process c = client("client", "lung", 6);
   auto participant = dds::Participant::create({domain_, {}}).value();
   std::vector<dds::Writer> writers;
@@ -220,7 +226,7 @@ TEST_F(Streaming, HostileMessagesOnEveryTopicAreRejectedAndCounted) {
   huge.set_kind(v1::FRAME_KIND_KEYFRAME);
   huge.set_payload(std::string("\x01\x00\xff\xff\xff\xff", 6));
   v1::Frame old_version = huge;
-  old_version.set_protocol_version(2);
+  old_version.set_protocol_version(proto::kProtocolVersion + 1);
   v1::Frame wrong_id = huge;
   wrong_id.set_stream_id("someone-else");
   v1::Control control;
@@ -228,7 +234,7 @@ TEST_F(Streaming, HostileMessagesOnEveryTopicAreRejectedAndCounted) {
   control.set_protocol_version(9);
   control.mutable_keyframe_request();
 
-  std::this_thread::sleep_for(1s);
+  // One round of hostile samples every 6 frames of the real stream (0.1 s at 60 Hz).
   for (int round = 0; round < 20; ++round) {
     const std::uint64_t seq = 1'000'000 + static_cast<std::uint64_t>(round);
     for (dds::Writer& w : writers) {
@@ -243,7 +249,7 @@ TEST_F(Streaming, HostileMessagesOnEveryTopicAreRejectedAndCounted) {
       EXPECT_TRUE(w->write("lung", seq, bytes_of(wrong_id.SerializeAsString())));
     }
     EXPECT_TRUE(writers[3].write("lung", seq, bytes_of(control.SerializeAsString())));
-    std::this_thread::sleep_for(100ms);
+    ASSERT_TRUE(testing::wait_for_seq(*watcher, watcher->latest()->seq + 6, 30s));
   }
   expect_exit_ok(c);
   stop_server(s);  // still running: nothing crashed it
@@ -251,6 +257,8 @@ TEST_F(Streaming, HostileMessagesOnEveryTopicAreRejectedAndCounted) {
   EXPECT_GT(cj["rejected_messages"].get<int>(), 20) << cj.dump();
   EXPECT_EQ(cj["checksum_failures"], 0) << cj.dump();
   EXPECT_EQ(cj["stream_changes"], 1) << cj.dump();  // the absurd StreamInfo was not adopted
+  // The test's own writers are another participant: their frames are not the server's.
+  EXPECT_GT(cj["foreign_samples"].get<int>(), 0) << cj.dump();
   EXPECT_GE(cj["frames_verified"], 60) << cj.dump();
   const Json sj = json("server");
   EXPECT_GT(sj["control"]["rejected"].get<int>(), 20) << sj.dump();

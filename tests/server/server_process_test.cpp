@@ -405,9 +405,11 @@ TEST(ServerProcess, TwoStreamsShareADomainAndControlReachesOnlyItsOwn) {
 
   sub.send(keyframe_request("right-lung"), "right-lung");
   ASSERT_TRUE(sub.poll_until([&] { return sub.keyframe_count("right-lung") >= 2; })) << right.log();
-  // The left server got the same sample; give it time to take it (it also
-  // takes control messages once more when it stops).
-  std::this_thread::sleep_for(300ms);
+  // The left server got the same sample: two more of its frames mean its
+  // loop took control messages after that (it also does once more at stop).
+  const std::size_t left_frames = sub.received["left-lung"].size();
+  ASSERT_TRUE(sub.poll_until([&] { return sub.received["left-lung"].size() >= left_frames + 2; }))
+      << left.log();
   left.signal(SIGTERM);
   right.signal(SIGTERM);
   ASSERT_EQ(left.wait_exit(), 0) << left.log();
