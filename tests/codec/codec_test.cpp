@@ -112,19 +112,6 @@ TEST(Checksum, IsXxh64) {
   EXPECT_NE(checksum(q), checksum(other));
 }
 
-// The index codec keeps the triangle order and winding but may rotate the
-// three corners of a triangle.
-bool same_triangles(std::span<const std::uint32_t> a, std::span<const std::uint32_t> b) {
-  if (a.size() != b.size()) return false;
-  for (std::size_t t = 0; t < a.size(); t += 3) {
-    bool match = false;
-    for (std::size_t r = 0; r < 3 && !match; ++r)
-      match = a[t] == b[t + r] && a[t + 1] == b[t + (r + 1) % 3] && a[t + 2] == b[t + (r + 2) % 3];
-    if (!match) return false;
-  }
-  return true;
-}
-
 TEST(Topology, RoundTrip) {
   const test::Surface s = test::sphere(40, 64);
   std::vector<std::uint8_t> coded(topology_bound(s.indices.size(), s.vertex_count()));
@@ -138,7 +125,7 @@ TEST(Topology, RoundTrip) {
   EXPECT_EQ(info->triangle_count, s.indices.size() / 3);
   std::vector<std::uint32_t> back(s.indices.size());
   ASSERT_TRUE(decode_topology(coded, back).ok());
-  EXPECT_TRUE(same_triangles(back, s.indices));
+  EXPECT_TRUE(test::same_triangles(back, s.indices));
 }
 
 TEST(Topology, RefusesInvalidTriangleLists) {
@@ -292,11 +279,11 @@ TEST(Streams, DecoderFollowsTheEncoder) {
   Result<StreamDecoder> decoder = StreamDecoder::create(params);
   ASSERT_TRUE(decoder.ok()) << decoder.error().message;
   EXPECT_EQ(decoder->vertex_count(), s.vertex_count());
-  EXPECT_TRUE(same_triangles(decoder->indices(), s.indices));
+  EXPECT_TRUE(test::same_triangles(decoder->indices(), s.indices));
   ASSERT_NE(decoder->basis(), nullptr);
   // A client keeps the indices itself; the frames below decode without them.
   const std::vector<std::uint32_t> taken = decoder->take_indices();
-  EXPECT_TRUE(same_triangles(taken, s.indices));
+  EXPECT_TRUE(test::same_triangles(taken, s.indices));
   EXPECT_TRUE(decoder->indices().empty());
 
   StreamEncoder encoder(s.vertex_count(), &basis);

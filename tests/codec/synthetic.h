@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <numbers>
+#include <span>
 #include <vector>
 
 namespace lungstream::codec::test {
@@ -67,6 +68,20 @@ inline std::vector<float> frame_at(const Surface& s, double t, bool second_field
       p[i] += static_cast<float>(off_basis_mm * std::sin(0.05 * static_cast<double>(i) + 3.0 * t));
   }
   return p;
+}
+
+// Equal triangle lists up to a rotation of each triangle's corners: the
+// index codec keeps the triangle order and winding but may rotate the three
+// corners of a triangle.
+inline bool same_triangles(std::span<const std::uint32_t> a, std::span<const std::uint32_t> b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t t = 0; t < a.size(); t += 3) {
+    bool match = false;
+    for (std::size_t r = 0; r < 3 && !match; ++r)
+      match = a[t] == b[t + r] && a[t + 1] == b[t + (r + 1) % 3] && a[t + 2] == b[t + (r + 2) % 3];
+    if (!match) return false;
+  }
+  return true;
 }
 
 }  // namespace lungstream::codec::test

@@ -26,18 +26,6 @@ std::vector<std::int32_t> quantized(const Grid& grid, const std::vector<float>& 
   return q;
 }
 
-// Equal triangle lists up to a rotation of each triangle's corners.
-bool same_triangles(std::span<const std::uint32_t> a, std::span<const std::uint32_t> b) {
-  if (a.size() != b.size()) return false;
-  for (std::size_t t = 0; t < a.size(); t += 3) {
-    bool match = false;
-    for (std::size_t r = 0; r < 3 && !match; ++r)
-      match = a[t] == b[t + r] && a[t + 1] == b[t + (r + 1) % 3] && a[t + 2] == b[t + (r + 2) % 3];
-    if (!match) return false;
-  }
-  return true;
-}
-
 TEST(Streams, ThroughTheProtocolMessages) {
   const test::Surface s = test::sphere(30, 48);
   const Grid grid = *codec::grid_around(s.rest, 0.1);
@@ -58,11 +46,11 @@ TEST(Streams, ThroughTheProtocolMessages) {
   Result<StreamDecoder> decoder = StreamDecoder::create(*parsed);
   ASSERT_TRUE(decoder.ok()) << decoder.error().message;
   EXPECT_EQ(decoder->vertex_count(), s.vertex_count());
-  EXPECT_TRUE(same_triangles(decoder->indices(), s.indices));
+  EXPECT_TRUE(test::same_triangles(decoder->indices(), s.indices));
   ASSERT_NE(decoder->basis(), nullptr);
   // A client keeps the indices itself; the frames below decode without them.
   const std::vector<std::uint32_t> taken = decoder->take_indices();
-  EXPECT_TRUE(same_triangles(taken, s.indices));
+  EXPECT_TRUE(test::same_triangles(taken, s.indices));
   EXPECT_TRUE(decoder->indices().empty());
 
   StreamEncoder encoder("patient-7", s.vertex_count(), &basis);

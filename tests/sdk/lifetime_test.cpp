@@ -117,10 +117,18 @@ TEST_F(Lifetime, CallbacksThatThrowAreCountedAndTheStreamGoesOn) {
   lungstream_client_destroy(c);
 }
 
-// Collects what the SDK logs.
+// Collects what the SDK logs, from the handler it installs.
 struct Collected {
   std::mutex mutex;
   std::vector<std::pair<LogLevel, std::string>> lines;
+  void install(LogLevel level) {
+    set_log_handler(
+        [this](LogLevel at, const std::string& line) {
+          const std::lock_guard lock(mutex);
+          lines.emplace_back(at, line);
+        },
+        level);
+  }
   bool contains(const std::string& text) {
     const std::lock_guard lock(mutex);
     for (const auto& [level, line] : lines)
@@ -131,12 +139,7 @@ struct Collected {
 
 TEST_F(Lifetime, MessagesGoToTheLogHandlerAtItsLevel) {
   Collected log;
-  set_log_handler(
-      [&](LogLevel level, const std::string& line) {
-        const std::lock_guard lock(log.mutex);
-        log.lines.emplace_back(level, line);
-      },
-      LogLevel::info);
+  log.install(LogLevel::info);
   Publisher p(207, "lung");
   auto client = Client::create(options_for(207)).value();
   run_frames(p, 5);
@@ -162,12 +165,7 @@ std::string read_all(const std::string& path) {
 
 TEST_F(Lifetime, ABadDdsConfigurationIsExplainedAndNothingReachesStderr) {
   Collected log;
-  set_log_handler(
-      [&](LogLevel level, const std::string& line) {
-        const std::lock_guard lock(log.mutex);
-        log.lines.emplace_back(level, line);
-      },
-      LogLevel::debug);
+  log.install(LogLevel::debug);
   ClientOptions o = options_for(208);
   o.dds_config =
       "<CycloneDDS><Domain><General><NoSuchSetting>1</NoSuchSetting></General></Domain>"
