@@ -169,6 +169,9 @@ TEST_F(CApi, EveryFailingCallSaysWhyWithACodeAndAMessage) {
   std::memcpy(&level, &not_a_level, sizeof level);  // what a careless C caller can pass
   EXPECT_EQ(lungstream_set_log_callback(nullptr, nullptr, level), LUNGSTREAM_ERROR_INVALID_ARGUMENT);
   EXPECT_STREQ(lungstream_result_name(LUNGSTREAM_ERROR_IO), "LUNGSTREAM_ERROR_IO");
+  lungstream_result not_a_result{};
+  std::memcpy(&not_a_result, &not_a_level, sizeof not_a_result);
+  EXPECT_STREQ(lungstream_result_name(not_a_result), "LUNGSTREAM_ERROR_UNKNOWN");
   EXPECT_EQ(lungstream_version(), static_cast<std::uint32_t>(LUNGSTREAM_SDK_VERSION));
 }
 

@@ -151,7 +151,10 @@ lungstream_result give(const Out& full, Out* out, const char* name) {
 extern "C" {
 
 const char* lungstream_result_name(lungstream_result result) {
-  switch (result) {
+  int raw = 0;  // any int a C caller passes (see lungstream_set_log_callback)
+  static_assert(sizeof raw == sizeof result);
+  std::memcpy(&raw, &result, sizeof raw);
+  switch (raw) {
     case LUNGSTREAM_OK: return "LUNGSTREAM_OK";
     case LUNGSTREAM_ERROR_INVALID_ARGUMENT: return "LUNGSTREAM_ERROR_INVALID_ARGUMENT";
     case LUNGSTREAM_ERROR_IO: return "LUNGSTREAM_ERROR_IO";
@@ -168,7 +171,12 @@ const char* lungstream_last_error(void) { return last_error; }
 lungstream_result lungstream_set_log_callback(lungstream_log_callback callback, void* user,
                                               lungstream_log_level min_level) {
   return guarded([&] {
-    if (min_level < LUNGSTREAM_LOG_TRACE || min_level > LUNGSTREAM_LOG_OFF)
+    // A C caller may pass any int: read its bits, since reading an enum that
+    // holds none of its values is undefined in C++.
+    int raw_level = 0;
+    static_assert(sizeof raw_level == sizeof min_level);
+    std::memcpy(&raw_level, &min_level, sizeof raw_level);
+    if (raw_level < LUNGSTREAM_LOG_TRACE || raw_level > LUNGSTREAM_LOG_OFF)
       return fail(LUNGSTREAM_ERROR_INVALID_ARGUMENT, "min_level is not a lungstream_log_level");
     if (callback == nullptr) {
       lungstream::sdk::set_log_handler(nullptr);
@@ -178,7 +186,7 @@ lungstream_result lungstream_set_log_callback(lungstream_log_callback callback, 
         [callback, user](lungstream::sdk::LogLevel level, const std::string& message) {
           callback(static_cast<lungstream_log_level>(level), message.c_str(), user);
         },
-        static_cast<lungstream::sdk::LogLevel>(min_level));
+        static_cast<lungstream::sdk::LogLevel>(raw_level));
     return LUNGSTREAM_OK;
   });
 }
