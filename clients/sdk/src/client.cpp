@@ -9,6 +9,7 @@
 #include <mutex>
 #include <optional>
 #include <thread>
+#include <utility>
 
 #include "connection.h"
 #include "description.h"
@@ -137,6 +138,23 @@ Reaper& reaper() {
   return r;
 }
 
+// A log line about hostile or foreign samples at most once a second, so a
+// peer cannot flood the application's log: counts them in between.
+class Throttle {
+ public:
+  // Counts one; returns how many the line that is due now reports, or 0.
+  std::uint64_t count(Clock::time_point now) {
+    ++unlogged_;
+    if (now - last_ < std::chrono::seconds(1)) return 0;
+    last_ = now;
+    return std::exchange(unlogged_, 0);
+  }
+
+ private:
+  Clock::time_point last_{};
+  std::uint64_t unlogged_ = 0;
+};
+
 // A StreamInfo from a server other than the one followed, kept until that
 // one may be replaced.
 struct Candidate {
@@ -201,13 +219,14 @@ struct __attribute__((visibility("hidden"))) Client::Impl {
   // may), with the server that wrote them.
   std::vector<std::pair<std::string, v1::Frame>> early_frames;
   std::map<std::uint64_t, std::string> writers;  // publication handle -> participant
+  const std::string unknown_writer;               // writer_of's answer for a writer not matched
 
   // Worker-only counters, copied into `stats` under the lock.
   Stats counting;
   std::uint64_t request_seq = 0, status_seq = 0;  // +1 per message, per topic
   std::optional<Clock::time_point> need_since, last_request;
-  Clock::time_point last_status{}, last_reject_log{}, last_foreign_log{}, last_server_check{};
-  std::uint64_t unlogged_rejects = 0, unlogged_foreign = 0;
+  Clock::time_point last_status{}, last_server_check{};
+  Throttle reject_log, foreign_log;
 
   mutable std::mutex mutex;  // guards latest_frame, stream_shared, stats, state
   std::shared_ptr<const Frame> latest_frame;
@@ -263,32 +282,25 @@ void Client::Impl::step() {
 
 void Client::Impl::reject(const std::string& what) {
   ++counting.rejected_messages;
-  ++unlogged_rejects;
-  const auto now = Clock::now();
-  if (now - last_reject_log >= std::chrono::seconds(1)) {
-    log::warn("rejected {} message(s); latest: {}", unlogged_rejects, what);
-    unlogged_rejects = 0;
-    last_reject_log = now;
-  }
+  if (const std::uint64_t n = reject_log.count(Clock::now()))
+    log::warn("rejected {} message(s); latest: {}", n, what);
 }
 
 void Client::Impl::foreign(const std::string& what) {
   ++counting.foreign_samples;
-  ++unlogged_foreign;
-  const auto now = Clock::now();
-  if (now - last_foreign_log >= std::chrono::seconds(1)) {
-    log::warn("ignored {} sample(s) of stream '{}' from another server; latest: {}",
-              unlogged_foreign, followed_id, what);
-    unlogged_foreign = 0;
-    last_foreign_log = now;
-  }
+  if (const std::uint64_t n = foreign_log.count(Clock::now()))
+    log::warn("ignored {} sample(s) of stream '{}' from another server; latest: {}", n,
+              followed_id, what);
 }
 
 const std::string& Client::Impl::writer_of(const dds::Reader& reader,
                                            std::uint64_t publication_handle) {
   if (const auto it = writers.find(publication_handle); it != writers.end()) return it->second;
+  std::string participant = reader.writer_participant(publication_handle);
+  // Not known (yet, or any more): asked again next time, never remembered as "".
+  if (participant.empty()) return unknown_writer;
   if (writers.size() >= 256) writers.clear();  // hostile churn of writers stays bounded
-  return writers[publication_handle] = reader.writer_participant(publication_handle);
+  return writers[publication_handle] = std::move(participant);
 }
 
 void Client::Impl::changed(const std::optional<StateEvent>& event) {
