@@ -8,10 +8,12 @@ packages=(
   cmake ninja-build pkg-config g++ clang libclang-rt-14-dev patchelf
   # libraries the modules link
   libeigen3-dev cyclonedds-dev cyclonedds-tools libprotobuf-dev protobuf-compiler
+  libssl-dev openssl  # DDS Security: the PKI script and the preflight of --security folders
   libvulkan-dev glslang-tools glslang-dev spirv-tools libassimp-dev libmeshoptimizer-dev
   libzstd-dev libcli11-dev libspdlog-dev nlohmann-json3-dev libpng-dev libdraco-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
+  tcpdump  # tests/security captures the loopback traffic of a secured run
   # Vulkan on the CPU (lavapipe), and its tools
   mesa-vulkan-drivers vulkan-tools
   # plots

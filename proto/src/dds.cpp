@@ -6,6 +6,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "lungstream/proto/security.h"
 #include "lungstream/v1/envelope.h"
 
 namespace lungstream::dds {
@@ -78,12 +79,25 @@ Result<Participant> Participant::create(const ParticipantOptions& options) {
       return io_error("DDS: cannot create domain " + std::to_string(p.domain_) +
                       " with the given configuration: " + retcode_name(d));
   }
-  const dds_entity_t h = dds_create_participant(p.domain_, nullptr, nullptr);
+  // Fail closed: a security folder that does not validate is an error here,
+  // never a participant without security.
+  const QosPtr qos(dds_create_qos());
+  if (!options.security_dir.empty()) {
+    if (const Status valid = check_security_folder(options.security_dir); !valid)
+      return valid.error();
+    if (const Status set = add_security_properties(qos.get(), options.security_dir); !set)
+      return set.error();
+  }
+  const dds_entity_t h = dds_create_participant(p.domain_, qos.get(), nullptr);
   if (h < 0)
     return io_error("DDS: cannot create a participant in domain " +
                     (p.domain_ == kDefaultDomain ? std::string("(default)")
                                                  : std::to_string(p.domain_)) +
-                    ": " + retcode_name(h) + " (check CYCLONEDDS_URI and the network interface)");
+                    ": " + retcode_name(h) +
+                    (options.security_dir.empty()
+                         ? " (check CYCLONEDDS_URI and the network interface)"
+                         : " (Cyclone's DDS Security refused --security " + options.security_dir +
+                               "; its log says why)"));
   p.participant_ = Entity(h);
   return p;
 }

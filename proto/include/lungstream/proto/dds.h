@@ -67,6 +67,11 @@ struct ParticipantOptions {
   // once: the first participant with a config creates it for the rest of the
   // process, and later configs for the same domain are ignored.
   std::string config;
+  // DDS Security: one participant's folder as deploy/security/make-pki.sh
+  // writes it (identity, CAs, governance, permissions). Empty: unsecured.
+  // A folder that does not validate fails Participant::create, never an
+  // unsecured participant.
+  std::string security_dir;
 };
 
 class Participant {

@@ -1,0 +1,227 @@
+// The preflight of a --security folder with OpenSSL: the checks Cyclone's
+// plugins make again, each turned into one error that names the file.
+#include <openssl/bio.h>
+#include <openssl/err.h>
+#include <openssl/pem.h>
+#include <openssl/pkcs7.h>
+#include <openssl/x509.h>
+#include <openssl/x509_vfy.h>
+
+#include <ctime>
+#include <filesystem>
+#include <memory>
+#include <optional>
+
+#include "lungstream/proto/security.h"
+
+namespace lungstream::dds {
+namespace {
+
+template <auto Free>
+struct Deleter {
+  template <typename T>
+  void operator()(T* p) const {
+    Free(p);
+  }
+};
+using BioPtr = std::unique_ptr<BIO, Deleter<BIO_free_all>>;
+using X509Ptr = std::unique_ptr<X509, Deleter<X509_free>>;
+using KeyPtr = std::unique_ptr<EVP_PKEY, Deleter<EVP_PKEY_free>>;
+using StorePtr = std::unique_ptr<X509_STORE, Deleter<X509_STORE_free>>;
+using StoreCtxPtr = std::unique_ptr<X509_STORE_CTX, Deleter<X509_STORE_CTX_free>>;
+using Pkcs7Ptr = std::unique_ptr<PKCS7, Deleter<PKCS7_free>>;
+
+std::string openssl_reason() {
+  const unsigned long code = ERR_peek_last_error();
+  ERR_clear_error();
+  if (code == 0) return "no reason given";
+  char text[256];
+  ERR_error_string_n(code, text, sizeof text);
+  return text;
+}
+
+std::string text_of(BIO* bio) {
+  char* data = nullptr;
+  const long n = BIO_get_mem_data(bio, &data);
+  return n > 0 ? std::string(data, static_cast<std::size_t>(n)) : std::string{};
+}
+
+std::string time_text(const ASN1_TIME* t) {
+  const BioPtr bio(BIO_new(BIO_s_mem()));
+  ASN1_TIME_print(bio.get(), t);
+  return text_of(bio.get());
+}
+
+Result<BioPtr> open(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) return io_error(path + ": missing");
+  BioPtr bio(BIO_new_file(path.c_str(), "r"));
+  if (!bio) return io_error(path + ": cannot be read");
+  return bio;
+}
+
+Result<X509Ptr> read_certificate(const std::string& path) {
+  auto bio = open(path);
+  if (!bio) return bio.error();
+  X509Ptr cert(PEM_read_bio_X509(bio->get(), nullptr, nullptr, nullptr));
+  if (!cert) return invalid_argument(path + ": not a PEM certificate (" + openssl_reason() + ")");
+  return cert;
+}
+
+Status check_validity(const X509* cert, const std::string& path, std::time_t now) {
+  if (X509_cmp_time(X509_get0_notBefore(cert), &now) > 0)
+    return invalid_argument(path + ": certificate not yet valid (from " +
+                            time_text(X509_get0_notBefore(cert)) + ")");
+  if (X509_cmp_time(X509_get0_notAfter(cert), &now) < 0)
+    return invalid_argument(path + ": certificate expired (on " +
+                            time_text(X509_get0_notAfter(cert)) + ")");
+  return Ok{};
+}
+
+// A store trusting ca alone, judging at now.
+StorePtr store_of(X509* ca, std::time_t now) {
+  StorePtr store(X509_STORE_new());
+  X509_STORE_add_cert(store.get(), ca);
+  X509_VERIFY_PARAM_set_time(X509_STORE_get0_param(store.get()), now);
+  return store;
+}
+
+Status check_signed_by(X509* cert, X509* ca, const SecurityFiles& files, std::time_t now) {
+  const StorePtr store = store_of(ca, now);
+  const StoreCtxPtr ctx(X509_STORE_CTX_new());
+  X509_STORE_CTX_init(ctx.get(), store.get(), cert, nullptr);
+  if (X509_verify_cert(ctx.get()) == 1) return Ok{};
+  return invalid_argument(files.certificate + ": not signed by the identity CA in " +
+                          files.identity_ca + " (" +
+                          X509_verify_cert_error_string(X509_STORE_CTX_get_error(ctx.get())) + ")");
+}
+
+// Never prompts for a passphrase: an encrypted key is refused.
+int no_passphrase(char*, int, int, void*) { return 0; }
+
+Status check_key(X509* cert, const SecurityFiles& files) {
+  auto bio = open(files.private_key);
+  if (!bio) return bio.error();
+  const KeyPtr key(PEM_read_bio_PrivateKey(bio->get(), nullptr, &no_passphrase, nullptr));
+  if (!key)
+    return invalid_argument(files.private_key + ": not an unencrypted PEM private key (" +
+                            openssl_reason() + ")");
+  if (X509_check_private_key(cert, key.get()) != 1) {
+    ERR_clear_error();
+    return invalid_argument(files.private_key + ": not the key of " + files.certificate);
+  }
+  return Ok{};
+}
+
+// The signed text of an S/MIME document, verified against the permissions CA.
+Result<std::string> verified_document(const std::string& path, X509* ca,
+                                      const std::string& ca_path, std::time_t now) {
+  auto bio = open(path);
+  if (!bio) return bio.error();
+  BIO* content = nullptr;
+  const Pkcs7Ptr p7(SMIME_read_PKCS7(bio->get(), &content));
+  const BioPtr content_owner(content);
+  if (!p7) return invalid_argument(path + ": not an S/MIME document (" + openssl_reason() + ")");
+  const StorePtr store = store_of(ca, now);
+  const BioPtr out(BIO_new(BIO_s_mem()));
+  if (PKCS7_verify(p7.get(), nullptr, store.get(), content, out.get(), PKCS7_TEXT) != 1)
+    return invalid_argument(path + ": signature does not verify against the permissions CA in " +
+                            ca_path + " (tampered, or signed by another CA: " + openssl_reason() +
+                            ")");
+  return text_of(out.get());
+}
+
+// The text of the first <tag>...</tag>, trimmed; nullopt when absent.
+std::optional<std::string> element(const std::string& xml, const std::string& tag) {
+  const std::size_t open_at = xml.find("<" + tag + ">");
+  if (open_at == std::string::npos) return std::nullopt;
+  const std::size_t from = open_at + tag.size() + 2;
+  const std::size_t to = xml.find("</" + tag + ">", from);
+  if (to == std::string::npos) return std::nullopt;
+  std::string text = xml.substr(from, to - from);
+  const auto space = [](char c) { return c == ' ' || c == '\n' || c == '\r' || c == '\t'; };
+  while (!text.empty() && space(text.back())) text.pop_back();
+  std::size_t lead = 0;
+  while (lead < text.size() && space(text[lead])) ++lead;
+  return text.substr(lead);
+}
+
+// An xs:dateTime of the permissions (UTC, YYYY-MM-DDTHH:MM:SS[...]).
+std::optional<std::time_t> date_time(const std::string& text) {
+  std::tm tm{};
+  if (std::sscanf(text.c_str(), "%4d-%2d-%2dT%2d:%2d:%2d", &tm.tm_year, &tm.tm_mon, &tm.tm_mday,
+                  &tm.tm_hour, &tm.tm_min, &tm.tm_sec) != 6)
+    return std::nullopt;
+  tm.tm_year -= 1900;
+  tm.tm_mon -= 1;
+  return timegm(&tm);
+}
+
+std::string subject_of(X509* cert) {
+  const BioPtr bio(BIO_new(BIO_s_mem()));
+  X509_NAME_print_ex(bio.get(), X509_get_subject_name(cert), 0, XN_FLAG_RFC2253);
+  return text_of(bio.get());
+}
+
+std::string without_spaces(std::string s) {
+  std::erase(s, ' ');
+  return s;
+}
+
+Status check_permissions(const std::string& xml, X509* cert, const SecurityFiles& files,
+                         std::time_t now) {
+  const auto subject = element(xml, "subject_name");
+  const auto from = element(xml, "not_before");
+  const auto until = element(xml, "not_after");
+  if (!subject || !from || !until)
+    return invalid_argument(files.permissions +
+                            ": no subject_name, not_before or not_after in its grant");
+  const auto from_t = date_time(*from);
+  const auto until_t = date_time(*until);
+  if (!from_t || !until_t)
+    return invalid_argument(files.permissions + ": validity '" + *from + "' to '" + *until +
+                            "' is not YYYY-MM-DDTHH:MM:SS");
+  if (now < *from_t) return invalid_argument(files.permissions + ": not yet valid (from " + *from + ")");
+  if (now > *until_t) return invalid_argument(files.permissions + ": ended (on " + *until + ")");
+  if (without_spaces(*subject) != without_spaces(subject_of(cert)))
+    return invalid_argument(files.permissions + ": grants '" + *subject + "', not the subject '" +
+                            subject_of(cert) + "' of " + files.certificate);
+  return Ok{};
+}
+
+}  // namespace
+
+SecurityFiles security_files(const std::string& folder) {
+  const std::filesystem::path dir(folder);
+  return {(dir / "identity_ca.pem").string(),    (dir / "identity.pem").string(),
+          (dir / "identity_key.pem").string(),   (dir / "permissions_ca.pem").string(),
+          (dir / "governance.p7s").string(),     (dir / "permissions.p7s").string()};
+}
+
+Status check_security_folder(const std::string& folder,
+                             std::chrono::system_clock::time_point now_point) {
+  if (!std::filesystem::is_directory(folder))
+    return io_error("--security " + folder + ": not a folder");
+  const std::time_t now = std::chrono::system_clock::to_time_t(now_point);
+  const SecurityFiles files = security_files(folder);
+  // In the order a reader fixes them: the CAs, the identity, the documents.
+  auto identity_ca = read_certificate(files.identity_ca);
+  if (!identity_ca) return identity_ca.error();
+  if (auto s = check_validity(identity_ca->get(), files.identity_ca, now); !s) return s;
+  auto permissions_ca = read_certificate(files.permissions_ca);
+  if (!permissions_ca) return permissions_ca.error();
+  if (auto s = check_validity(permissions_ca->get(), files.permissions_ca, now); !s) return s;
+  auto cert = read_certificate(files.certificate);
+  if (!cert) return cert.error();
+  if (auto s = check_validity(cert->get(), files.certificate, now); !s) return s;
+  if (auto s = check_signed_by(cert->get(), identity_ca->get(), files, now); !s) return s;
+  if (auto s = check_key(cert->get(), files); !s) return s;
+  auto governance =
+      verified_document(files.governance, permissions_ca->get(), files.permissions_ca, now);
+  if (!governance) return governance.error();
+  auto permissions =
+      verified_document(files.permissions, permissions_ca->get(), files.permissions_ca, now);
+  if (!permissions) return permissions.error();
+  return check_permissions(*permissions, cert->get(), files, now);
+}
+
+}  // namespace lungstream::dds

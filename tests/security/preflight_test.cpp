@@ -1,0 +1,72 @@
+// The preflight of a --security folder: each way a folder can be wrong is one
+// error naming the file and the reason, and a deployment's folders pass.
+#include <gtest/gtest.h>
+
+#include "lungstream/proto/security.h"
+#include "pki.h"
+
+namespace lungstream {
+namespace {
+
+using testing::test_pki;
+
+// The folder's error, or "" when it validates.
+std::string error_of(const std::string& folder) {
+  const Status s = dds::check_security_folder(folder);
+  return s ? std::string{} : s.error().message;
+}
+
+void expect_error(const std::string& name, const std::string& file, const std::string& reason) {
+  const std::string e = error_of(test_pki().folder(name));
+  EXPECT_NE(e.find(test_pki().folder(name) + "/" + file), std::string::npos) << name << ": " << e;
+  EXPECT_NE(e.find(reason), std::string::npos) << name << ": " << e;
+  EXPECT_EQ(e.find('\n'), std::string::npos) << "one line: " << e;
+}
+
+TEST(SecurityPreflight, EveryFolderOfADeploymentValidates) {
+  for (const char* name : {"server", "headset-1", "headset-2", "gateway", "operator", "viewer"})
+    EXPECT_EQ(error_of(test_pki().folder(name)), "") << name;
+  EXPECT_EQ(error_of(test_pki().foreign_folder("headset-1")), "");
+}
+
+TEST(SecurityPreflight, AMissingFileIsNamed) {
+  expect_error("no-permissions", "permissions.p7s", "missing");
+  EXPECT_NE(error_of(test_pki().folder("nobody")).find("not a folder"), std::string::npos);
+}
+
+TEST(SecurityPreflight, AnExpiredCertificateIsRefused) {
+  expect_error("headset-expired", "identity.pem", "certificate expired");
+}
+
+TEST(SecurityPreflight, ACertificateNotYetValidIsRefused) {
+  expect_error("headset-future", "identity.pem", "certificate not yet valid");
+}
+
+TEST(SecurityPreflight, AnIdentityOfAnotherCaIsRefused) {
+  expect_error("foreign-identity", "identity.pem", "not signed by the identity CA");
+}
+
+TEST(SecurityPreflight, AKeyOfAnotherCertificateIsRefused) {
+  expect_error("wrong-key", "identity_key.pem", "not the key of");
+}
+
+TEST(SecurityPreflight, TamperedGovernanceOrPermissionsAreRefused) {
+  expect_error("server-tampered-governance", "governance.p7s", "signature does not verify");
+  expect_error("server-tampered-permissions", "permissions.p7s", "signature does not verify");
+}
+
+TEST(SecurityPreflight, PermissionsThatEndedAreRefused) {
+  expect_error("headset-permissions-ended", "permissions.p7s", "ended");
+}
+
+TEST(SecurityPreflight, PermissionsOfAnotherSubjectAreRefused) {
+  expect_error("other-subject", "permissions.p7s", "grants 'CN=headset-2");
+}
+
+TEST(SecurityPreflight, DocumentsOfAnotherPermissionsCaAreRefused) {
+  // The foreign PKI's permissions in our folder: signed, but not by our CA.
+  expect_error("foreign-permissions", "permissions.p7s", "signature does not verify");
+}
+
+}  // namespace
+}  // namespace lungstream
