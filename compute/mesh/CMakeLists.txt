@@ -1,9 +1,20 @@
-# lungstream::mesh: the surface mesh type, loading (assimp), welding
+# lungstream::mesh: the surface mesh type, loading (content sniffing, limits
+# checked before assimp, assimp behind a guarded file system), welding
 # (meshoptimizer), validation, the built-in lung, writing.
 add_library(lungstream_mesh
   src/geometry.cpp
   src/clean.cpp
   src/load.cpp
+  src/content_format.cpp
+  src/ply_limits.cpp
+  src/stl_limits.cpp
+  src/obj_limits.cpp
+  src/text_statements.cpp
+  src/gltf_file_limits.cpp
+  src/gltf_json_limits.cpp
+  src/gltf_node_tree.cpp
+  src/referenced_files.cpp
+  src/guarded_io_system.cpp
   src/builtin_lung.cpp
   src/write.cpp)
 add_library(lungstream::mesh ALIAS lungstream_mesh)

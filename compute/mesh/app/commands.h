@@ -22,10 +22,11 @@ Command add_info_command(CLI::App& program);
 Command add_convert_command(CLI::App& program);
 Command add_deform_command(CLI::App& program);
 
-// The source and --units options every command shares.
+// The source, --units and --allow-outside-references options every command shares.
 struct SourceOptions {
   std::string source;
   std::string units = "auto";
+  bool allow_outside_references = false;
   void add_to(CLI::App& command);
   // Opens the source (mesh.h, open_source) and logs what cleaning did.
   Result<LoadedMesh> open(bool require_closed) const;

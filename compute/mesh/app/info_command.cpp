@@ -27,6 +27,7 @@ int run_info(const InfoOptions& options) {
   if (options.json) {
     nlohmann::json j = {
         {"source", loaded->source},
+        {"format", r.format},
         {"vertices", m.vertex_count()},
         {"triangles", m.triangle_count()},
         {"components", r.topology.components},
@@ -68,7 +69,7 @@ Command add_info_command(CLI::App& program) {
   options->source.add_to(*app);
   app->add_flag("--json", options->json,
                 "Print one JSON object: vertices, triangles, components, closed, manifold, volume_ml "
-                "(null when open), bbox_mm, units, cleaning");
+                "(null when open), bbox_mm, units, format, cleaning");
   return {app, [options] { return run_info(*options); }};
 }
 

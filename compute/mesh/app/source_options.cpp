@@ -1,4 +1,5 @@
-// The SOURCE and --units options every lungstream-mesh command shares.
+// The SOURCE, --units and --allow-outside-references options every
+// lungstream-mesh command shares.
 #include <spdlog/spdlog.h>
 
 #include "commands.h"
@@ -14,15 +15,23 @@ void SourceOptions::add_to(CLI::App& command) {
   command.add_option("--units", units, "Units of the file: mm, cm, m or auto (from its size)")
       ->check(CLI::IsMember({"mm", "cm", "m", "auto"}))
       ->capture_default_str();
+  command.add_flag("--allow-outside-references", allow_outside_references,
+                   "Read the files a glTF or OBJ refers to even outside the mesh's folder "
+                   "(only for files you trust)");
 }
 
 Result<LoadedMesh> SourceOptions::open(bool require_closed) const {
   LoadOptions options;
   options.units = parse_units(units).value();
   options.require_closed = require_closed;
+  options.allow_outside_references = allow_outside_references;
   auto loaded = open_source(source, options);
   if (!loaded) return loaded;
   const LoadReport& r = loaded->report;
+  if (r.format_differs_from_name)
+    spdlog::warn("{}: the content is {}, whatever the name says: read as {}", source, r.format, r.format);
+  for (const std::string& refused : r.references_refused)
+    spdlog::warn("{}: did not open {}: outside the mesh's folder or not a regular file", source, refused);
   spdlog::info("{}: {} vertices, {} triangles, {} components", source, loaded->mesh.vertex_count(),
                loaded->mesh.triangle_count(), r.topology.components);
   if (r.units_guessed)

@@ -3,17 +3,20 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <algorithm>
 #include <cctype>
 #include <charconv>
-#include <cstring>
-#include <algorithm>
 #include <exception>
 #include <fstream>
-#include <sstream>
-#include <vector>
+#include <memory>
 #include <system_error>
+#include <vector>
 
+#include "content_format.h"
+#include "format_limits.h"
+#include "guarded_io_system.h"
 #include "lungstream/mesh/mesh.h"
+#include "referenced_files.h"
 
 namespace lungstream::mesh {
 namespace fs = std::filesystem;
@@ -28,123 +31,91 @@ std::string one_line(std::string text) {
   return text.empty() ? "unknown format or malformed file" : text;
 }
 
-// assimp reports a binary STL whose facet count disagrees with its size only
-// as an unknown representation; say what is wrong instead.
-Status check_binary_stl(const fs::path& path, std::uintmax_t size) {
-  std::string ext = path.extension().string();
-  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-  if (ext != ".stl") return Ok{};
-  std::ifstream in(path, std::ios::binary);
-  char head[84] = {};
-  in.read(head, sizeof head);
-  const auto got = std::size_t(in.gcount());
-  // ASCII (or a binary header that starts with "solid"): assimp tells them apart.
-  if (got >= 5 && std::string_view(head, 5) == "solid") return Ok{};
-  if (got < 84)
-    return parse_error(path.string() + ": truncated binary STL: " + std::to_string(size) +
-                       " bytes, shorter than the 84-byte header");
-  std::uint32_t count = 0;
-  std::memcpy(&count, head + 80, 4);
-  const std::uintmax_t expected = 84 + 50 * std::uintmax_t(count);
-  if (size < expected)
-    return parse_error(path.string() + ": truncated binary STL: the header announces " +
-                       std::to_string(count) + " triangles (" + std::to_string(expected) +
-                       " bytes), the file has " + std::to_string(size));
-  return Ok{};
-}
-
-// A PLY header names element counts that assimp allocates for before it reads
-// a byte of data (and leaks when the data then runs out). Each element needs
-// some minimum of bytes: refuse counts the file is too short to hold.
-Status check_ply_header(const fs::path& path, std::uintmax_t size) {
-  std::string ext = path.extension().string();
-  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-  if (ext != ".ply") return Ok{};
-  std::ifstream in(path, std::ios::binary);
-  std::string header(std::size_t(std::min<std::uintmax_t>(size, 65536)), '\0');
-  in.read(header.data(), std::streamsize(header.size()));
-  header.resize(std::size_t(in.gcount()));
-  const std::size_t end = header.find("end_header");
-  if (header.rfind("ply", 0) != 0 || end == std::string::npos) return Ok{};  // assimp says what is wrong
-  const std::size_t data_start = header.find('\n', end);
-  if (data_start == std::string::npos) return Ok{};
-  auto scalar_bytes = [](const std::string& type) -> std::uintmax_t {
-    if (type == "char" || type == "uchar" || type == "int8" || type == "uint8") return 1;
-    if (type == "short" || type == "ushort" || type == "int16" || type == "uint16") return 2;
-    if (type == "double" || type == "float64") return 8;
-    return 4;
-  };
-  std::istringstream lines(header.substr(0, end));
-  std::string line, format;
-  std::vector<std::pair<std::string, std::uintmax_t>> elements;  // name, count
-  std::vector<std::uintmax_t> element_bytes;                      // minimum bytes of one element
-  while (std::getline(lines, line)) {
-    std::istringstream words(line);
-    std::string word;
-    words >> word;
-    if (word == "format") {
-      words >> format;
-    } else if (word == "element") {
-      std::string name;
-      std::uintmax_t count = 0;
-      if (!(words >> name >> count))
-        return parse_error(path.string() + ": malformed PLY header line '" + line + "'");
-      elements.emplace_back(name, count);
-      element_bytes.push_back(0);
-    } else if (word == "property" && !element_bytes.empty()) {
-      std::string type;
-      words >> type;
-      if (type == "list") words >> type;  // the count's type: an empty list still has it
-      // ASCII: at least one digit and a separator per property.
-      element_bytes.back() += format == "ascii" ? 2 : scalar_bytes(type);
-    }
-  }
-  const std::uintmax_t available = size - (data_start + 1);
-  std::uintmax_t needed = 0;
-  for (std::size_t e = 0; e < elements.size(); ++e) {
-    const std::uintmax_t per = std::max<std::uintmax_t>(element_bytes[e], 1);
-    if (elements[e].second > available / per || needed + elements[e].second * per > available)
-      return parse_error(path.string() + ": the PLY header announces " + std::to_string(elements[e].second) +
-                         " " + elements[e].first + " elements, more than the " + std::to_string(available) +
-                         " bytes after it can hold");
-    needed += elements[e].second * per;
-  }
-  return Ok{};
-}
-
-Status check_file(const fs::path& path, const LoadOptions& options) {
+Status check_file(const fs::path& path, const LoadOptions& options, std::uintmax_t& size) {
   const std::string name = path.string();
   std::error_code ec;
   const fs::file_status status = fs::status(path, ec);
   if (ec || !fs::exists(status)) return io_error(name + ": no such file");
   if (fs::is_directory(status)) return io_error(name + ": is a directory, not a mesh file");
   if (!fs::is_regular_file(status)) return io_error(name + ": not a regular file");
-  const std::uintmax_t size = fs::file_size(path, ec);
+  size = fs::file_size(path, ec);
   if (ec) return io_error(name + ": cannot read its size: " + ec.message());
   if (size == 0) return parse_error(name + ": empty file");
   if (size > options.max_file_bytes)
     return parse_error(name + ": " + std::to_string(size) + " bytes, more than the limit of " +
                        std::to_string(options.max_file_bytes));
   if (!std::ifstream(path, std::ios::binary)) return io_error(name + ": cannot open for reading");
-  if (auto stl = check_binary_stl(path, size); !stl) return stl;
-  return check_ply_header(path, size);
+  return Ok{};
+}
+
+std::string lower_extension(const fs::path& path) {
+  std::string ext = path.extension().string();
+  if (!ext.empty()) ext.erase(0, 1);
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+
+Result<ContentFormat> sniff_file(const fs::path& path, std::uintmax_t size) {
+  std::string head(std::size_t(std::min<std::uintmax_t>(size, kSniffBytes)), '\0');
+  std::ifstream in(path, std::ios::binary);
+  in.read(head.data(), std::streamsize(head.size()));
+  if (std::size_t(in.gcount()) != head.size()) return io_error(path.string() + ": cannot be read");
+  const ContentFormat format = sniff_content(head, size, lower_extension(path));
+  if (format == ContentFormat::unknown)
+    return parse_error(path.string() + ": unknown content: not OBJ, STL, PLY, glTF or GLB");
+  return format;
+}
+
+Status check_limits(ContentFormat format, const fs::path& path, std::uintmax_t size,
+                    const LoadOptions& options) {
+  switch (format) {
+    case ContentFormat::obj: return check_obj_limits(path, options);
+    case ContentFormat::stl_ascii: return check_ascii_stl_limits(path, options);
+    case ContentFormat::stl_binary: return check_binary_stl_limits(path, size, options);
+    case ContentFormat::ply: return check_ply_limits(path, size, options);
+    case ContentFormat::gltf: return check_gltf_limits(path, size, options);
+    case ContentFormat::glb: return check_glb_limits(path, size, options);
+    case ContentFormat::unknown: break;
+  }
+  return parse_error(path.string() + ": unknown content");
 }
 
 }  // namespace
 
 Result<LoadedMesh> load_file(const fs::path& path, const LoadOptions& options) {
-  if (auto status = check_file(path, options); !status) return status.error();
+  std::uintmax_t size = 0;
+  if (auto status = check_file(path, options, size); !status) return status.error();
+  auto format = sniff_file(path, size);
+  if (!format) return format.error();
+  if (auto status = check_limits(*format, path, size, options); !status) return status.error();
+  auto folder = mesh_folder(path);
+  if (!folder) return folder.error();
   const std::string name = path.string();
   std::vector<float> positions;
   std::vector<std::uint32_t> indices;
   std::size_t skipped = 0;
+  std::vector<std::string> refused;
   try {
     Assimp::Importer importer;
+    // assimp picks its importer by the name's extension: give it the one the
+    // content calls for. The importer owns (and deletes) the IO system.
+    const std::string importer_name = name + "." + std::string(importer_extension(*format));
+    auto io = std::make_unique<GuardedIoSystem>(path, importer_name, *folder,
+                                                options.allow_outside_references);
+    const GuardedIoSystem& guard = *io;
+    importer.SetIOHandler(io.release());
     // Validation first, so later steps never see an index out of range.
     // Node transforms are baked in; welding and degenerate removal are ours.
     const aiScene* scene = importer.ReadFile(
-        name, aiProcess_ValidateDataStructure | aiProcess_Triangulate | aiProcess_PreTransformVertices);
-    if (scene == nullptr) return parse_error(name + ": " + one_line(importer.GetErrorString()));
+        importer_name, aiProcess_ValidateDataStructure | aiProcess_Triangulate | aiProcess_PreTransformVertices);
+    refused = guard.refused();
+    if (scene == nullptr) {
+      const std::string why = one_line(importer.GetErrorString());
+      if (!refused.empty())
+        return parse_error(name + ": " + why + " (refused to open " + refused.front() +
+                           ": outside the mesh's folder or not a regular file)");
+      return parse_error(name + ": " + why);
+    }
     std::size_t vertex_total = 0, face_total = 0;
     for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
       vertex_total += scene->mMeshes[m]->mNumVertices;
@@ -185,7 +156,12 @@ Result<LoadedMesh> load_file(const fs::path& path, const LoadOptions& options) {
     return parse_error(name + ": " + one_line(e.what()));
   }
   auto loaded = clean_triangles(std::move(positions), std::move(indices), options, name);
-  if (loaded) loaded->report.non_triangles_skipped = skipped;
+  if (!loaded) return loaded;
+  loaded->report.non_triangles_skipped = skipped;
+  loaded->report.format = std::string(content_format_name(*format));
+  const std::string ext = lower_extension(path);
+  loaded->report.format_differs_from_name = !extension_names(ext, *format);
+  loaded->report.references_refused = std::move(refused);
   return loaded;
 }
 
@@ -212,6 +188,7 @@ Result<LoadedMesh> open_source(std::string_view source, const LoadOptions& optio
   LoadedMesh loaded;
   loaded.source = std::string(source);
   loaded.report.units = Units::mm;
+  loaded.report.format = "builtin";
   loaded.report.input_vertices = mesh->vertex_count();
   loaded.report.input_triangles = mesh->triangle_count();
   loaded.mesh = std::move(*mesh);

@@ -103,6 +103,13 @@ struct LoadOptions {
   std::uint64_t max_file_bytes = std::uint64_t{2} << 30;  // 2 GiB: refuse larger files unread
   std::size_t max_vertices = std::size_t{1} << 25;        // 33.5 M vertices before welding
   std::size_t max_triangles = std::size_t{1} << 25;       // 33.5 M triangles
+  // glTF: levels of the node hierarchy (assimp recurses once per level), and
+  // entries in each of its lists (nodes, meshes, accessors, buffers, ...).
+  std::size_t max_node_depth = 256;
+  std::size_t max_scene_objects = std::size_t{1} << 20;
+  // Files a mesh refers to (glTF buffers and images, OBJ material libraries)
+  // must lie inside the mesh's own folder, symlinks resolved, unless allowed.
+  bool allow_outside_references = false;
   bool require_closed = false;  // refuse open or non-manifold surfaces (volume needs them closed)
 };
 
@@ -119,6 +126,9 @@ struct LoadReport {
   std::size_t triangles_reoriented = 0;   // flipped to agree with their neighbours
   std::size_t components_flipped = 0;     // closed pieces turned inside out to positive volume
   Topology topology;                      // of the cleaned mesh
+  std::string format;                     // what the content is: "OBJ", "binary STL", "PLY", "glTF", "GLB", ...
+  bool format_differs_from_name = false;  // the extension names another format: the content decided
+  std::vector<std::string> references_refused;  // files outside the folder the mesh asked for (not opened)
 };
 
 struct LoadedMesh {
@@ -127,12 +137,22 @@ struct LoadedMesh {
   std::string source;  // the path or the builtin source string it came from
 };
 
-// Reads OBJ, STL (ASCII or binary), PLY (ASCII or binary), glTF or GLB through
-// assimp, keeps triangles (node transforms applied, all meshes of the file
-// merged: several components are fine), then cleans it with clean_triangles.
-// Errors: Code::io when `path` is missing, not a regular file, unreadable or
-// larger than max_file_bytes; Code::parse when assimp refuses it, or when
-// cleaning does (see clean_triangles). Allocates the mesh and O(size) scratch.
+// Reads OBJ, STL (ASCII or binary), PLY (ASCII or binary), glTF 2.0 or GLB
+// through assimp, keeps triangles (node transforms applied, all meshes of the
+// file merged: several components are fine), then cleans it with
+// clean_triangles. The format is decided by the content (magic bytes and
+// header), never by the name; a binary STL, which has no magic, is recognised
+// by its size or, failing that, by the .stl extension. Before assimp reads a
+// byte, every count the file claims is checked against the bytes that carry it
+// and against `options`: PLY element counts, STL facets, OBJ vertices and face
+// corners, GLB header and chunk lengths, glTF JSON nesting, node hierarchy
+// depth (and cycles, and nodes with two parents), list lengths, buffer, view
+// and accessor extents, and every external uri (see allow_outside_references).
+// Errors: Code::io when `path` is missing, not a regular file, unreadable;
+// Code::parse when it is larger than max_file_bytes, its content is no format
+// above, a claimed size or depth breaks a limit (the message names the limit),
+// a reference leaves the folder, assimp refuses it, or cleaning does (see
+// clean_triangles). Allocates the mesh and O(size) scratch.
 Result<LoadedMesh> load_file(const std::filesystem::path& path, const LoadOptions& options);
 
 // The cleaning pipeline on a raw triangle list in input units (what load_file
