@@ -32,6 +32,7 @@ struct Options {
   std::string record_dir;
   double record_every_s = 1.0;
   std::string client_id;
+  std::string security_dir;
 };
 
 // What the frame callback gathers on the SDK's worker thread.
@@ -138,6 +139,7 @@ int run(const Options& o) {
   co.domain = o.domain < 0 ? sdk::kDefaultDomain : static_cast<std::uint32_t>(o.domain);
   co.dds_config = o.dds_config;
   co.client_id = o.client_id;
+  co.security_dir = o.security_dir;
   const auto start = Clock::now();
   Observed seen;  // before the client: its callback writes here until the client is gone
   sdk::Result<std::unique_ptr<sdk::Client>> client = sdk::Client::create(co);
@@ -247,6 +249,9 @@ int main(int argc, char** argv) {
         app.add_option("--record-every-s", options->record_every_s, "Seconds between recorded frames")
             ->capture_default_str();
         app.add_option("--client-id", options->client_id, "Name in keyframe requests (default: host-pid)");
+        app.add_option("--security", options->security_dir,
+                       "DDS Security: one participant's folder written by deploy/security/make-pki.sh "
+                       "(default: unsecured)");
         return std::vector<program::Command>{{&app, [options] { return client::run(*options); }}};
       });
 }

@@ -200,7 +200,7 @@ TEST_F(Streaming, HostileMessagesOnEveryTopicAreRejectedAndCounted) {
   Process s = server("server", "lung", {"--mesh", "builtin:5000", "--rate-hz", "60"});
   auto watcher = watch("lung");
   Process c = client("client", "lung", 6);
-  auto participant = dds::Participant::create({domain_, {}}).value();
+  auto participant = dds::Participant::create({domain_, {}, {}}).value();
   std::vector<dds::Writer> writers;
   for (const proto::TopicSpec* t : {&proto::kStreamTopic, &proto::kKeyframeTopic, &proto::kFrameTopic,
                                     &proto::kControlTopic, &proto::kStatusTopic})

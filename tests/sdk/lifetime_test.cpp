@@ -191,5 +191,24 @@ TEST_F(Lifetime, ABadDdsConfigurationIsExplainedAndNothingReachesStderr) {
   set_log_handler(nullptr);  // returns once no call is in flight: `log` may go
 }
 
+TEST_F(Lifetime, ASecurityFolderThatDoesNotValidateFailsCreationNeverAnUnsecuredRun) {
+  const std::string missing = ::testing::TempDir() + "lungstream-no-such-pki";
+  ClientOptions o = options_for(225);
+  o.security_dir = missing;
+  auto client = Client::create(o);
+  ASSERT_FALSE(client.ok()) << "an unsecured client was created";
+  EXPECT_EQ(client.error().code, ErrorCode::io);
+  EXPECT_EQ(client.error().message.find('\n'), std::string::npos) << client.error().message;
+
+  lungstream_client_options c;
+  lungstream_client_options_init(&c);
+  c.domain = 225;
+  c.security_dir = missing.c_str();
+  lungstream_client* handle = nullptr;
+  EXPECT_EQ(lungstream_client_create(&c, &handle), LUNGSTREAM_ERROR_IO);
+  EXPECT_EQ(handle, nullptr);
+  EXPECT_STRNE(lungstream_last_error(), "");
+}
+
 }  // namespace
 }  // namespace lungstream::sdk

@@ -29,7 +29,7 @@ class Publisher {
   static constexpr std::uint32_t kVertices = 500;
 
   Publisher(std::uint32_t domain, std::string id, std::int64_t start_ns = 1)
-      : participant_(dds::Participant::create({domain, {}}).value()),
+      : participant_(dds::Participant::create({domain, {}, {}}).value()),
         stream_(dds::Writer::create(participant_, proto::kStreamTopic).value()),
         keyframes_(dds::Writer::create(participant_, proto::kKeyframeTopic).value()),
         frames_(dds::Writer::create(participant_, proto::kFrameTopic).value()),

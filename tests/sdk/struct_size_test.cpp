@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <vector>
 
 namespace lungstream::sdk {
@@ -18,6 +19,20 @@ TEST(StructSize, AnInputOfTheCurrentSizeIsReadWhole) {
   ASSERT_TRUE(copy_in(&in, &out));
   EXPECT_EQ(out.max_vertices, 1234u);
   EXPECT_EQ(out.struct_size, sizeof out);
+}
+
+TEST(StructSize, AnOlderCallersOptionsLeaveTheLaterFieldsAtTheirDefaults) {
+  // A caller built against 0.2, whose struct ends before security_dir.
+  std::vector<unsigned char> bytes(sizeof(lungstream_client_options), 0xEE);
+  auto* in = reinterpret_cast<lungstream_client_options*>(bytes.data());
+  std::fill(bytes.begin(), bytes.begin() + offsetof(lungstream_client_options, security_dir), 0);
+  in->struct_size = static_cast<std::uint32_t>(offsetof(lungstream_client_options, security_dir));
+  in->max_vertices = 55;
+  lungstream_client_options out{};
+  lungstream_client_options_init(&out);
+  ASSERT_TRUE(copy_in(in, &out));
+  EXPECT_EQ(out.max_vertices, 55u);
+  EXPECT_EQ(out.security_dir, nullptr);  // not the bytes past its struct
 }
 
 TEST(StructSize, AnInputSmallerThanTheFirstVersionIsRefused) {

@@ -213,6 +213,7 @@ lungstream_result lungstream_discover(const lungstream_discovery_options* option
     lungstream::sdk::DiscoveryOptions d;
     d.domain = o.domain;
     if (o.dds_config != nullptr) d.dds_config = o.dds_config;
+    if (o.security_dir != nullptr) d.security_dir = o.security_dir;
     d.wait = std::chrono::milliseconds(o.wait_ms == 0 ? 1000 : o.wait_ms);
     if (o.max_streams != 0) d.max_streams = o.max_streams;
     auto found = lungstream::sdk::discover_streams(d);
@@ -275,6 +276,7 @@ lungstream_result lungstream_client_create(const lungstream_client_options* opti
     if (c.stale_after_ms != 0) o.stale_after = std::chrono::milliseconds(c.stale_after_ms);
     if (c.lost_after_ms != 0) o.lost_after = std::chrono::milliseconds(c.lost_after_ms);
     if (c.reorder_wait_ms != 0) o.reorder_wait = std::chrono::milliseconds(c.reorder_wait_ms);
+    if (c.security_dir != nullptr) o.security_dir = c.security_dir;
     auto client = Client::create(o);
     if (!client) return fail(client.error());
     auto handle = std::make_unique<lungstream_client>();

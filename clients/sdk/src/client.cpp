@@ -73,7 +73,7 @@ struct Endpoints {
 Result<Endpoints> open_endpoints(const ClientOptions& o) {
   log::CycloneCapture capture;
   lungstream::Result<dds::Participant> participant =
-      dds::Participant::create({o.domain, o.dds_config});
+      dds::Participant::create({o.domain, o.dds_config, o.security_dir});
   if (!participant) return io_failure(participant.error(), capture);
   lungstream::Result<dds::Reader> stream = dds::Reader::create(*participant, kStreamInfos);
   if (!stream) return io_failure(stream.error(), capture);

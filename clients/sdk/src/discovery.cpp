@@ -20,7 +20,7 @@ Result<std::vector<StreamSummary>> discover_streams(const DiscoveryOptions& opti
                                     : e.message + " (Cyclone DDS: " + capture.text() + ")"};
   };
   lungstream::Result<dds::Participant> participant =
-      dds::Participant::create({options.domain, options.dds_config});
+      dds::Participant::create({options.domain, options.dds_config, options.security_dir});
   if (!participant) return with_cyclone(participant.error());
   // Room for every server's StreamInfo of a stream id (keep-last is per
   // instance, and all of them arrive at once on joining).

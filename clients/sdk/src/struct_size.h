@@ -34,14 +34,17 @@ LUNGSTREAM_FIRST_SIZE(lungstream_stats, stale_periods);
 
 // No tail padding: a field added later can never hide in it, so each
 // version's struct_size differs (a field that would leave padding needs a
-// neighbour or an explicit reserved field).
-static_assert(sizeof(lungstream_client_options) == FirstSize<lungstream_client_options>::value);
-static_assert(sizeof(lungstream_discovery_options) ==
-              FirstSize<lungstream_discovery_options>::value);
-static_assert(sizeof(lungstream_frame_info) == FirstSize<lungstream_frame_info>::value);
-static_assert(sizeof(lungstream_stream_info) == FirstSize<lungstream_stream_info>::value);
-static_assert(sizeof(lungstream_fiducial) == FirstSize<lungstream_fiducial>::value);
-static_assert(sizeof(lungstream_stats) == FirstSize<lungstream_stats>::value);
+// neighbour or an explicit reserved field). `last` is each struct's newest
+// field.
+#define LUNGSTREAM_ENDS_AT(T, last) \
+  static_assert(sizeof(T) == offsetof(T, last) + sizeof(T::last), #T " has tail padding")
+LUNGSTREAM_ENDS_AT(lungstream_client_options, security_dir);
+LUNGSTREAM_ENDS_AT(lungstream_discovery_options, security_dir);
+LUNGSTREAM_ENDS_AT(lungstream_frame_info, positions_mm);
+LUNGSTREAM_ENDS_AT(lungstream_stream_info, generation);
+LUNGSTREAM_ENDS_AT(lungstream_fiducial, position_mm);
+LUNGSTREAM_ENDS_AT(lungstream_stats, stale_periods);
+#undef LUNGSTREAM_ENDS_AT
 
 // Reads the caller's struct into *out (which holds the defaults). False when
 // struct_size is too small, or names fields this library does not know that

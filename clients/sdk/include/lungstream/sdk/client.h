@@ -68,6 +68,10 @@ struct ClientOptions {
   std::chrono::milliseconds stale_after{500};
   // No verified frame for this long, or the server's writers gone: lost.
   std::chrono::milliseconds lost_after{5000};
+  // DDS Security: one participant's folder as deploy/security/make-pki.sh
+  // writes it; empty: an unsecured participant. A folder that does not
+  // validate makes create() fail with io, never an unsecured run.
+  std::string security_dir;
 };
 
 enum class ConnectionState {
@@ -111,7 +115,8 @@ class LUNGSTREAM_SDK_API Client {
 
   // Joins the domain and starts the worker thread. Errors: invalid_argument
   // for options out of range; io when DDS cannot create the participant or
-  // the endpoints (the message names the setting or file Cyclone refused).
+  // the endpoints, or the security folder does not validate (the message
+  // names the setting or file Cyclone refused).
   static Result<std::unique_ptr<Client>> create(const ClientOptions& options);
   ~Client();  // stops the worker thread and leaves the domain
   Client(const Client&) = delete;
@@ -147,6 +152,9 @@ struct DiscoveryOptions {
   std::string dds_config;  // as ClientOptions::dds_config
   std::chrono::milliseconds wait{1000};
   std::size_t max_streams = 1024;  // at most this many entries (a hostile domain stays bounded)
+  // As ClientOptions::security_dir; initialized so that callers' brace
+  // lists that end before it compile without -Wmissing-field-initializers.
+  std::string security_dir{};
 };
 
 // The streams that announce themselves on the domain within options.wait,

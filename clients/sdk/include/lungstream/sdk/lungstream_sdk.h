@@ -134,6 +134,7 @@ typedef struct lungstream_discovery_options {
   const char* dds_config; /* NULL: CYCLONEDDS_URI or Cyclone's defaults */
   uint32_t wait_ms;       /* how long to listen; 0: 1000 ms */
   uint32_t max_streams;   /* at most this many entries; 0: 1024 */
+  const char* security_dir; /* as in lungstream_client_options */
 } lungstream_discovery_options;
 
 #define LUNGSTREAM_DEFAULT_DOMAIN 0xFFFFFFFFu
@@ -178,6 +179,10 @@ typedef struct lungstream_client_options {
   uint32_t stale_after_ms; /* 0: 500 */
   uint32_t lost_after_ms;  /* 0: 5000 */
   uint32_t reorder_wait_ms; /* how long a frame waits for its reference; 0: 60 */
+  /* DDS Security: one participant's folder as deploy/security/make-pki.sh
+   * writes it. NULL or "": an unsecured participant. A folder that does not
+   * validate makes lungstream_client_create fail (never an unsecured run). */
+  const char* security_dir;
 } lungstream_client_options;
 
 LUNGSTREAM_SDK_API void lungstream_client_options_init(lungstream_client_options* options);
