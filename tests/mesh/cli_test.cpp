@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "hostile_files.h"
 #include "lungstream/mesh/mesh.h"
 #include "test_files.h"
 
@@ -107,6 +108,39 @@ TEST(MeshCli, BrokenFilesGiveOneLineAndTheirExitCode) {
     expect_one_line_error(run(dir, "info '" + path + "'"), code, path);
     expect_one_line_error(run(dir, "convert '" + path + "' --out '" + (dir / "x.ply").string() + "'"), code, path);
   }
+}
+
+// Files that crashed the program or sent it allocating gigabytes: one line,
+// exit code 2, whatever their name.
+TEST(MeshCli, HostileFilesGiveOneLineNotACrash) {
+  TempDir dir;
+  const std::string uri = "data:application/octet-stream;base64," +
+                          testing::base64(testing::gltf_buffer(testing::box(100)));
+  const std::string nested = testing::gltf_text(testing::box(100), uri, testing::chain_of_nodes(100'000));
+  write_bytes(dir / "nested.gltf", nested);
+  write_bytes(dir / "nested.obj", nested);
+  write_bytes(dir / "big", testing::ply_claiming(std::uint64_t{1} << 31));
+  write_bytes(dir / "big.stl", testing::ply_claiming(std::uint64_t{1} << 31));
+  fs::create_directory(dir / "mesh");
+  write_bytes(dir / "secret.bin", testing::gltf_buffer(testing::box(100)));
+  write_bytes(dir / "mesh" / "up.gltf", testing::gltf_text(testing::box(100), "../secret.bin"));
+  const std::pair<std::string, std::string> cases[] = {
+      {"nested.gltf", "deeper than the limit of 256 levels"},
+      {"nested.obj", "deeper than the limit of 256 levels"},
+      {"big", "more than the limit of 33554432"},
+      {"big.stl", "more than the limit of 33554432"},
+      {"mesh/up.gltf", "leads outside the mesh's folder"}};
+  for (const auto& [name, reason] : cases) {
+    SCOPED_TRACE(name);
+    const ProgramRun r = run(dir, "info '" + (dir / name).string() + "'");
+    expect_one_line_error(r, 2, (dir / name).string());
+    EXPECT_NE(r.err.find(reason), std::string::npos) << r.err;
+  }
+  // The flag lets a trusted file reach outside.
+  const ProgramRun allowed =
+      run(dir, "-q info '" + (dir / "mesh/up.gltf").string() + "' --allow-outside-references --json");
+  ASSERT_EQ(allowed.code, 0) << allowed.err;
+  EXPECT_EQ(nlohmann::json::parse(allowed.out)["vertices"], 8);
 }
 
 TEST(MeshCli, BadOptionsAreBadInput) {

@@ -13,6 +13,7 @@ namespace {
 
 using testing::TempDir;
 using testing::box;
+using testing::expect_refused;
 using testing::write_bytes;
 namespace fs = std::filesystem;
 
@@ -104,15 +105,6 @@ TEST(Units, GuessFromLargestExtent) {
 }
 
 // --- broken input ------------------------------------------------------------
-
-void expect_refused(const Result<LoadedMesh>& r, Error::Code code, const fs::path& path,
-                    const std::string& reason) {
-  ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.error().code, code) << r.error().message;
-  EXPECT_NE(r.error().message.find(path.string()), std::string::npos) << r.error().message;
-  EXPECT_NE(r.error().message.find(reason), std::string::npos) << r.error().message;
-  EXPECT_EQ(r.error().message.find('\n'), std::string::npos) << r.error().message;
-}
 
 TEST(LoadBroken, EmptyFile) {
   TempDir dir;

@@ -47,6 +47,16 @@ inline void write_bytes(const fs::path& path, const std::string& bytes) {
   out.write(bytes.data(), std::streamsize(bytes.size()));
 }
 
+// A refusal of bad input: `code`, one line naming `path` and `reason`.
+inline void expect_refused(const Result<LoadedMesh>& r, Error::Code code, const fs::path& path,
+                           const std::string& reason) {
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, code) << r.error().message;
+  EXPECT_NE(r.error().message.find(path.string()), std::string::npos) << r.error().message;
+  EXPECT_NE(r.error().message.find(reason), std::string::npos) << r.error().message;
+  EXPECT_EQ(r.error().message.find('\n'), std::string::npos) << r.error().message;
+}
+
 inline std::string random_bytes(std::size_t n, unsigned seed) {
   std::mt19937 rng(seed);
   std::string bytes(n, '\0');
@@ -142,17 +152,25 @@ inline std::string base64(const std::string& bytes) {
   return out;
 }
 
-// A text glTF with the buffer embedded as a data URI, positions in metres.
-inline std::string gltf_text(const Mesh& m) {
+// The glTF buffer of `m`: positions, then indices.
+inline std::string gltf_buffer(const Mesh& m) {
   std::string bin(reinterpret_cast<const char*>(m.positions.data()), 4 * m.positions.size());
-  const std::size_t position_bytes = bin.size();
   bin.append(reinterpret_cast<const char*>(m.indices.data()), 4 * m.indices.size());
+  return bin;
+}
+
+// A text glTF whose buffer (gltf_buffer) is at `uri`, and whose nodes are
+// `nodes` (a JSON list; the default places the mesh once).
+inline std::string gltf_text(const Mesh& m, const std::string& uri,
+                             const std::string& nodes = "[{\"mesh\":0}]") {
+  const std::size_t position_bytes = 4 * m.positions.size();
+  const std::size_t buffer_bytes = position_bytes + 4 * m.indices.size();
   const Bounds b = bounds(m.positions);
   auto num = [](double x) { return std::to_string(x); };
   return std::string("{\"asset\":{\"version\":\"2.0\"},\"scene\":0,\"scenes\":[{\"nodes\":[0]}],") +
-         "\"nodes\":[{\"mesh\":0}],\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0}," +
-         "\"indices\":1,\"mode\":4}]}],\"buffers\":[{\"byteLength\":" + std::to_string(bin.size()) +
-         ",\"uri\":\"data:application/octet-stream;base64," + base64(bin) + "\"}]," +
+         "\"nodes\":" + nodes + ",\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0}," +
+         "\"indices\":1,\"mode\":4}]}],\"buffers\":[{\"byteLength\":" + std::to_string(buffer_bytes) +
+         ",\"uri\":\"" + uri + "\"}]," +
          "\"bufferViews\":[{\"buffer\":0,\"byteOffset\":0,\"byteLength\":" +
          std::to_string(position_bytes) + "},{\"buffer\":0,\"byteOffset\":" +
          std::to_string(position_bytes) + ",\"byteLength\":" + std::to_string(4 * m.indices.size()) +
@@ -161,6 +179,11 @@ inline std::string gltf_text(const Mesh& m) {
          num(b.min[1]) + "," + num(b.min[2]) + "],\"max\":[" + num(b.max[0]) + "," + num(b.max[1]) +
          "," + num(b.max[2]) + "]},{\"bufferView\":1,\"componentType\":5125,\"count\":" +
          std::to_string(m.indices.size()) + ",\"type\":\"SCALAR\"}]}";
+}
+
+// A text glTF with the buffer embedded as a data URI, positions in metres.
+inline std::string gltf_text(const Mesh& m) {
+  return gltf_text(m, "data:application/octet-stream;base64," + base64(gltf_buffer(m)));
 }
 
 }  // namespace lungstream::mesh::testing

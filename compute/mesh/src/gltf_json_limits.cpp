@@ -55,26 +55,52 @@ const json& list(const json& doc, const char* key) {
   return doc.contains(key) ? doc[key] : kEmpty;
 }
 
-// The JSON, refusing nesting deeper than kMaxJsonDepth (assimp's JSON reader
-// recurses once per level). Deeper values are dropped while parsing, so a
-// hostile file costs no more than its bytes.
+// A first pass over the JSON that only follows its nesting, and stops at
+// the first level deeper than kMaxJsonDepth (assimp's JSON reader recurses
+// once per level) or the first syntax error.
+struct NestingScan : nlohmann::json_sax<json> {
+  std::size_t depth = 0;
+  bool too_deep = false;
+  std::size_t error_byte = 0;
+
+  bool enter() {
+    too_deep = ++depth > kMaxJsonDepth;
+    return !too_deep;
+  }
+  bool leave() {
+    --depth;
+    return true;
+  }
+  bool null() override { return true; }
+  bool boolean(bool) override { return true; }
+  bool number_integer(number_integer_t) override { return true; }
+  bool number_unsigned(number_unsigned_t) override { return true; }
+  bool number_float(number_float_t, const string_t&) override { return true; }
+  bool string(string_t&) override { return true; }
+  bool binary(binary_t&) override { return true; }
+  bool start_object(std::size_t) override { return enter(); }
+  bool key(string_t&) override { return true; }
+  bool end_object() override { return leave(); }
+  bool start_array(std::size_t) override { return enter(); }
+  bool end_array() override { return leave(); }
+  bool parse_error(std::size_t byte, const std::string&,
+                   const nlohmann::detail::exception&) override {
+    error_byte = byte;
+    return false;
+  }
+};
+
 Result<json> parse_bounded(const Asset& asset, std::string_view text) {
   while (!text.empty() && (text.back() == '\0' || text.back() == ' '))
     text.remove_suffix(1);  // GLB padding
-  std::size_t deepest = 0;
-  const json::parser_callback_t keep = [&](int depth, json::parse_event_t, json&) {
-    deepest = std::max(deepest, std::size_t(depth));
-    return std::size_t(depth) < kMaxJsonDepth;
-  };
-  json doc;
-  try {
-    doc = json::parse(text.begin(), text.end(), keep);
-  } catch (const json::parse_error& e) {
-    return asset.error("JSON is malformed at byte " + std::to_string(e.byte));
+  NestingScan scan;
+  if (!json::sax_parse(text.begin(), text.end(), &scan)) {
+    if (scan.too_deep)
+      return asset.error("JSON is nested deeper than the limit of " +
+                         std::to_string(kMaxJsonDepth) + " levels");
+    return asset.error("JSON is malformed at byte " + std::to_string(scan.error_byte));
   }
-  if (deepest >= kMaxJsonDepth)
-    return asset.error("JSON is nested deeper than the limit of " + std::to_string(kMaxJsonDepth) +
-                       " levels");
+  json doc = json::parse(text.begin(), text.end(), nullptr, false);
   if (!doc.is_object()) return asset.error("JSON is not an object");
   return doc;
 }

@@ -42,8 +42,11 @@ Result<std::vector<std::size_t>> parents_of(const fs::path& path, const json& no
       if (!child) return child.error();
       if (parent[*child] != kNoParent)
         return parse_error(path.string() + ": glTF node " + std::to_string(*child) +
-                           " has two parents (nodes " + std::to_string(parent[*child]) + " and " +
-                           std::to_string(n) + "); glTF nodes must form trees");
+                           (parent[*child] == n
+                                ? " is listed twice as a child of node " + std::to_string(n)
+                                : " has two parents (nodes " + std::to_string(parent[*child]) +
+                                      " and " + std::to_string(n) + ")") +
+                           "; glTF nodes must form trees");
       parent[*child] = n;
     }
   }

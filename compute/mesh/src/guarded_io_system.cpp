@@ -29,15 +29,20 @@ fs::path GuardedIoSystem::permitted(const char* file) const {
 }
 
 void GuardedIoSystem::remember_refusal(const char* file) const {
-  const std::string name = file == nullptr ? "" : file;
+  const std::string name = fs::path(file).lexically_normal().string();
   if (std::find(refused_.begin(), refused_.end(), name) == refused_.end()) refused_.push_back(name);
+}
+
+// A name that is simply missing is no refusal.
+void GuardedIoSystem::remember_if_present(const char* file) const {
+  std::error_code ec;
+  if (file != nullptr && fs::exists(fs::path(file), ec)) remember_refusal(file);
 }
 
 bool GuardedIoSystem::Exists(const char* file) const {
   const fs::path path = permitted(file);
   if (path.empty()) {
-    std::error_code ec;
-    if (file != nullptr && fs::exists(fs::path(file), ec)) remember_refusal(file);
+    remember_if_present(file);
     return false;
   }
   return DefaultIOSystem::Exists(path.c_str());
@@ -48,7 +53,7 @@ Assimp::IOStream* GuardedIoSystem::Open(const char* file, const char* mode) {
                        std::strchr(mode, 'a') == nullptr && std::strchr(mode, '+') == nullptr;
   const fs::path path = reading ? permitted(file) : fs::path{};
   if (path.empty()) {
-    remember_refusal(file);
+    remember_if_present(file);
     return nullptr;
   }
   return DefaultIOSystem::Open(path.c_str(), mode);

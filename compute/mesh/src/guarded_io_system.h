@@ -31,6 +31,7 @@ class GuardedIoSystem : public Assimp::DefaultIOSystem {
   // The real path to open for `file`, or empty when it may not be read.
   std::filesystem::path permitted(const char* file) const;
   void remember_refusal(const char* file) const;
+  void remember_if_present(const char* file) const;
 
   std::filesystem::path mesh_;
   std::string importer_name_;

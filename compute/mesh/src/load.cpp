@@ -99,7 +99,9 @@ Result<LoadedMesh> load_file(const fs::path& path, const LoadOptions& options) {
     Assimp::Importer importer;
     // assimp picks its importer by the name's extension: give it the one the
     // content calls for. The importer owns (and deletes) the IO system.
-    const std::string importer_name = name + "." + std::string(importer_extension(*format));
+    const bool named_right = extension_names(lower_extension(path), *format);
+    const std::string importer_name =
+        named_right ? name : name + "." + std::string(importer_extension(*format));
     auto io = std::make_unique<GuardedIoSystem>(path, importer_name, *folder,
                                                 options.allow_outside_references);
     const GuardedIoSystem& guard = *io;
@@ -159,8 +161,7 @@ Result<LoadedMesh> load_file(const fs::path& path, const LoadOptions& options) {
   if (!loaded) return loaded;
   loaded->report.non_triangles_skipped = skipped;
   loaded->report.format = std::string(content_format_name(*format));
-  const std::string ext = lower_extension(path);
-  loaded->report.format_differs_from_name = !extension_names(ext, *format);
+  loaded->report.format_differs_from_name = !extension_names(lower_extension(path), *format);
   loaded->report.references_refused = std::move(refused);
   return loaded;
 }
