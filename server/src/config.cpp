@@ -12,6 +12,7 @@
 #include <fstream>
 #include <vector>
 
+#include "lungstream/proto/security.h"
 #include "lungstream/pv/patient_options.h"
 #include "pv_fit.h"
 
@@ -98,6 +99,11 @@ void add_options(CLI::App& app, RawOptions& raw) {
   app.add_option("--dds-config", c.dds_config,
                  "Cyclone DDS configuration: XML text, file://PATH or PATH "
                  "(default: CYCLONEDDS_URI)")
+      ->group(stream);
+  app.add_option("--security", c.security_dir,
+                 "DDS Security: this server's folder from deploy/security/make-pki.sh "
+                 "(refuses to start if it does not validate). Without it the domain is "
+                 "unsecured: for loopback and closed test networks only")
       ->group(stream);
 
   const char* run = "Running";
@@ -255,6 +261,8 @@ Result<std::optional<ServerConfig>> parse_command_line(std::span<const std::stri
   auto dds_config = resolve_dds_config(c.dds_config);
   if (!dds_config) return dds_config.error();
   c.dds_config = *dds_config;
+  if (!c.security_dir.empty())
+    if (auto status = dds::check_security_folder(c.security_dir); !status) return status.error();
   if (auto status = resolve_patient(app, raw, c); !status) return status.error();
   return std::optional<ServerConfig>{std::move(c)};
 }
@@ -281,9 +289,11 @@ std::string describe(const ServerConfig& c) {
                      c.threads == 0 ? std::string("(all)") : std::to_string(c.threads));
   out += fmt::format("\n  stream: id {}, {} Hz, keyframe every {} s ({} frames)", c.stream_id,
                      c.rate_hz, c.keyframe_interval_s, c.keyframe_interval_frames());
-  out += fmt::format("\n  dds: domain {}, config {}",
+  out += fmt::format("\n  dds: domain {}, config {}, security {}",
                      c.domain ? std::to_string(*c.domain) : std::string("(Cyclone default)"),
-                     dds_config);
+                     dds_config,
+                     c.security_dir.empty() ? "OFF (unsecured: loopback and closed test networks only)"
+                                            : c.security_dir);
   out += fmt::format(
       "\n  run: duration {}, stats-json {}, metrics every {} s, http {}",
       c.duration_s > 0 ? fmt::format("{} s", c.duration_s) : std::string("until signalled"),

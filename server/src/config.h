@@ -51,6 +51,7 @@ struct ServerConfig {
   // DDS.
   std::optional<std::uint32_t> domain;  // empty: Cyclone's default domain
   std::string dds_config;               // XML or file://PATH; empty: CYCLONEDDS_URI
+  std::string security_dir;             // DDS Security folder; empty: unsecured
   // Running and reporting.
   double duration_s = 0.0;  // 0: until SIGINT or SIGTERM
   std::string stats_json;

@@ -99,7 +99,8 @@ int Server::setup() {
   if (!pipeline) return report(pipeline.error());
   pipeline_ = std::move(pipeline).value();
 
-  auto publisher = StreamPublisher::create({config_.stream_id, config_.domain, config_.dds_config});
+  auto publisher = StreamPublisher::create(
+      {config_.stream_id, config_.domain, config_.dds_config, config_.security_dir});
   if (!publisher) return report(publisher.error());
   publisher_.emplace(std::move(publisher).value());
 

@@ -18,6 +18,7 @@ Result<StreamPublisher> StreamPublisher::create(const PublisherOptions& options)
   dds::ParticipantOptions participant_options;
   participant_options.domain = options.domain.value_or(dds::kDefaultDomain);
   participant_options.config = options.dds_config;
+  participant_options.security_dir = options.security_dir;
   auto participant = dds::Participant::create(participant_options);
   if (!participant) return participant.error();
   auto stream = dds::Writer::create(*participant, proto::kStreamTopic);

@@ -23,6 +23,7 @@ struct PublisherOptions {
   std::string stream_id;
   std::optional<std::uint32_t> domain;  // empty: Cyclone's default
   std::string dds_config;               // empty: CYCLONEDDS_URI
+  std::string security_dir;             // empty: unsecured
 };
 
 struct MatchedReaders {

@@ -1,0 +1,205 @@
+// A secured deployment end to end: lungstream-server and lungstream-client
+// as processes with --security folders of the test PKI, over real Cyclone DDS
+// on the loopback profile (domains 70-79), and a capture of the loopback
+// traffic. The test process holds at most one secured participant per domain
+// (Cyclone 0.10 gives later ones the first one's permissions).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <csignal>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "lungstream/proto/dds.h"
+#include "pki.h"
+#include "process.h"
+#include "stream_watch.h"
+
+namespace lungstream {
+namespace {
+
+using namespace std::chrono_literals;
+using testing::Process;
+using testing::test_pki;
+using Json = nlohmann::json;
+
+class SecuredStream : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    setenv("CYCLONEDDS_URI", (std::string("file://") + LUNGSTREAM_LOOPBACK_PROFILE).c_str(), 1);
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    out_ = std::filesystem::path(LUNGSTREAM_TEST_OUT) / info->name();
+    std::filesystem::remove_all(out_);
+    std::filesystem::create_directories(out_);
+    static const std::map<std::string, std::uint32_t> domains{
+        {"APermittedHeadsetVerifiesTheSecuredStream", 70},
+        {"ParticipantsWithoutAPermittedIdentityGetNoFrames", 71},
+        {"ABadFolderStopsTheServerAndTheClientAtStart", 72},
+        {"ALoopbackCaptureHoldsStreamInfoBytesOnlyWithoutSecurity", 73}};
+    const auto found = domains.find(info->name());
+    ASSERT_NE(found, domains.end()) << "give " << info->name() << " a domain of its own";
+    domain_ = found->second;
+  }
+
+  std::string path(const std::string& name) const { return (out_ / name).string(); }
+
+  // A folder of the test PKI, or "" for none.
+  static std::vector<std::string> security(const std::string& folder) {
+    if (folder.empty()) return {};
+    return {"--security", folder};
+  }
+
+  Process server(const std::string& folder, std::uint32_t domain) {
+    std::vector<std::string> argv{LUNGSTREAM_SERVER_BIN, "--domain", std::to_string(domain),
+                                  "--stream-id", "lung", "--mesh", "builtin:10000",
+                                  "--stats-json", path("server.json")};
+    for (const std::string& a : security(folder)) argv.push_back(a);
+    return Process::spawn(argv, path("server.log"));
+  }
+
+  Process client(const std::string& name, const std::string& folder, double seconds) {
+    std::vector<std::string> argv{LUNGSTREAM_CLIENT_BIN, "--domain", std::to_string(domain_),
+                                  "--stream-id", "lung", "--duration-s", std::to_string(seconds),
+                                  "--stats-json", path(name + ".json"), "--client-id", name};
+    for (const std::string& a : security(folder)) argv.push_back(a);
+    return Process::spawn(argv, path(name + ".log"));
+  }
+
+  // An in-process headset that has verified a frame: the server is up.
+  std::unique_ptr<sdk::Client> watch(const std::string& folder) {
+    sdk::ClientOptions o;
+    o.domain = domain_;
+    o.stream_id = "lung";
+    o.client_id = "test-watcher";
+    o.security_dir = folder;
+    auto watcher = testing::watch_stream(o, 120s);
+    if (!watcher) throw std::runtime_error(watcher.error().message);
+    EXPECT_NE((*watcher)->latest(), nullptr) << testing::read_file(path("server.log"));
+    return std::move(watcher).value();
+  }
+
+  Json json(const std::string& name) const {
+    const std::string text = testing::read_file(path(name + ".json"));
+    EXPECT_FALSE(text.empty()) << "no " << path(name + ".json");
+    return text.empty() ? Json::object() : Json::parse(text);
+  }
+
+  static void expect_exit(Process& p, int code) {
+    EXPECT_EQ(p.wait(60s), std::optional<int>(code)) << testing::read_file(p.log_path());
+  }
+
+  // The serialized StreamInfo of the stream on `domain`, read as a headset.
+  static std::vector<std::uint8_t> stream_info(std::uint32_t domain, const std::string& folder) {
+    auto participant = dds::Participant::create({domain, {}, folder}).value();
+    auto reader = dds::Reader::create(participant, proto::kStreamTopic).value();
+    std::vector<std::uint8_t> bytes;
+    for (int i = 0; i < 2400 && bytes.empty(); ++i) {  // up to 120 s
+      reader.take([&](const dds::EnvelopeView& e) { bytes.assign(e.payload.begin(), e.payload.end()); });
+      if (bytes.empty()) std::this_thread::sleep_for(50ms);
+    }
+    return bytes;
+  }
+
+  // Captures the loopback traffic of domain's ports while a server streams,
+  // and tells whether it holds a distinctive window of the StreamInfo.
+  bool capture_holds_stream_info(std::uint32_t domain, bool secured, const std::string& capture) {
+    // Cyclone's ports for a domain: 7400 + 250 * domain and the 250 above.
+    const unsigned first_port = 7400 + 250 * domain;
+    Process tcpdump = Process::spawn(
+        {LUNGSTREAM_TCPDUMP, "-i", "lo", "-U", "-w", capture, "udp", "portrange",
+         std::to_string(first_port) + "-" + std::to_string(first_port + 249)},
+        capture + ".log");
+    for (int i = 0; i < 600 && testing::read_file(capture + ".log").find("listening on") ==
+                                   std::string::npos;
+         ++i)
+      std::this_thread::sleep_for(50ms);
+    EXPECT_NE(testing::read_file(capture + ".log").find("listening on"), std::string::npos)
+        << testing::read_file(capture + ".log");
+    Process s = server(secured ? test_pki().folder("server") : "", domain);
+    const std::vector<std::uint8_t> info =
+        stream_info(domain, secured ? test_pki().folder("headset-1") : "");
+    s.signal(SIGTERM);
+    EXPECT_EQ(s.wait(60s), std::optional<int>(0)) << testing::read_file(s.log_path());
+    tcpdump.signal(SIGINT);
+    EXPECT_EQ(tcpdump.wait(60s), std::optional<int>(0)) << testing::read_file(capture + ".log");
+    EXPECT_GT(info.size(), 4096u) << "no StreamInfo read";
+    if (info.size() <= 4096) return false;
+    // 48 bytes of the topology, well inside the first DDS fragment.
+    const auto window = info.begin() + 2048;
+    const std::string packets = testing::read_file(capture);
+    const auto same = [](char a, std::uint8_t b) { return static_cast<std::uint8_t>(a) == b; };
+    return std::search(packets.begin(), packets.end(), window, window + 48, same) != packets.end();
+  }
+
+  std::filesystem::path out_;
+  std::uint32_t domain_ = 0;
+};
+
+TEST_F(SecuredStream, APermittedHeadsetVerifiesTheSecuredStream) {
+  Process s = server(test_pki().folder("server"), domain_);
+  watch(test_pki().folder("headset-2")).reset();
+  Process headset = client("headset", test_pki().folder("headset-1"), 4);
+  expect_exit(headset, 0);
+  s.signal(SIGTERM);
+  expect_exit(s, 0);
+  const Json c = json("headset");
+  EXPECT_GE(c["frames_verified"].get<double>(), 30) << c.dump();
+  EXPECT_EQ(c["checksum_failures"], 0) << c.dump();
+  EXPECT_EQ(c["vertices"], json("server")["vertices"]);
+}
+
+TEST_F(SecuredStream, ParticipantsWithoutAPermittedIdentityGetNoFrames) {
+  Process s = server(test_pki().folder("server"), domain_);
+  auto watcher = watch(test_pki().folder("headset-2"));
+  Process permitted = client("permitted", test_pki().folder("headset-1"), 4);
+  Process no_certificate = client("no-certificate", "", 4);
+  Process other_ca = client("other-ca", test_pki().foreign_folder("headset-1"), 4);
+  expect_exit(permitted, 0);
+  expect_exit(no_certificate, 0);
+  expect_exit(other_ca, 0);
+  // An expired identity does not even join.
+  Process expired = client("expired", test_pki().folder("headset-expired"), 4);
+  EXPECT_NE(expired.wait(60s), std::optional<int>(0));
+  EXPECT_NE(testing::read_file(expired.log_path()).find("certificate expired"), std::string::npos)
+      << testing::read_file(expired.log_path());
+  s.signal(SIGTERM);
+  expect_exit(s, 0);
+  EXPECT_GE(json("permitted")["frames_verified"].get<double>(), 30);
+  for (const char* name : {"no-certificate", "other-ca"}) {
+    const Json c = json(name);
+    EXPECT_EQ(c["frames_received"], 0) << name << ": " << c.dump();
+  }
+}
+
+TEST_F(SecuredStream, ABadFolderStopsTheServerAndTheClientAtStart) {
+  const std::vector<std::pair<std::string, std::string>> bad{
+      {"server-tampered-governance", "governance.p7s: signature does not verify"},
+      {"server-tampered-permissions", "permissions.p7s: signature does not verify"},
+      {"headset-expired", "identity.pem: certificate expired"},
+      {"headset-future", "identity.pem: certificate not yet valid"},
+      {"foreign-identity", "identity.pem: not signed by the identity CA"}};
+  for (const auto& [name, reason] : bad) {
+    Process s = server(test_pki().folder(name), domain_);
+    expect_exit(s, 2);
+    EXPECT_NE(testing::read_file(s.log_path()).find(reason), std::string::npos)
+        << name << ": " << testing::read_file(s.log_path());
+    Process c = client("client", test_pki().folder(name), 1);
+    EXPECT_NE(c.wait(60s), std::optional<int>(0)) << name;
+    EXPECT_NE(testing::read_file(c.log_path()).find(reason), std::string::npos)
+        << name << ": " << testing::read_file(c.log_path());
+  }
+}
+
+TEST_F(SecuredStream, ALoopbackCaptureHoldsStreamInfoBytesOnlyWithoutSecurity) {
+  ASSERT_EQ(::geteuid(), 0u) << "tcpdump on lo needs root (as tests/run.sh and CI run)";
+  EXPECT_TRUE(capture_holds_stream_info(domain_, false, path("unsecured.pcap")))
+      << "the unsecured capture does not hold the StreamInfo: the test could not fail";
+  EXPECT_FALSE(capture_holds_stream_info(domain_ + 1, true, path("secured.pcap")))
+      << "StreamInfo bytes on the wire of a secured run";
+}
+
+}  // namespace
+}  // namespace lungstream
