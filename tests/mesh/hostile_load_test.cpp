@@ -130,6 +130,19 @@ TEST(HostileGltf, ClaimsBeyondTheBufferAreRefused) {
                           "buffers[0] claims 4000000000 bytes, its data holds 240");
 }
 
+TEST(HostileGltf, DracoPrimitivesAreRefused) {
+  TempDir dir;
+  std::string draco = testing::gltf_text(box(100));
+  const std::string mode = "\"mode\":4";
+  draco.replace(draco.find(mode), mode.size(),
+                mode +
+                    ",\"extensions\":{\"KHR_draco_mesh_compression\":{\"bufferView\":0,"
+                    "\"attributes\":{\"POSITION\":0}}}");
+  write_bytes(dir / "draco.gltf", draco);
+  expect_refused(load_file(dir / "draco.gltf", {}), Error::Code::parse, dir / "draco.gltf",
+                 "primitives[0] is Draco-compressed");
+}
+
 TEST(HostileText, CountsAreCheckedBeforeAssimpStoresThem) {
   TempDir dir;
   std::string face = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf";

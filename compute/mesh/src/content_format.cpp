@@ -48,45 +48,33 @@ bool is_exact_binary_stl(std::string_view head, std::uintmax_t file_size) {
   return file_size == 84 + 50 * std::uintmax_t(facets);
 }
 
+struct FormatNames {
+  ContentFormat format;
+  std::string_view name, extension;
+};
+constexpr std::array<FormatNames, 6> kNames = {{{ContentFormat::obj, "OBJ", "obj"},
+                                                {ContentFormat::stl_ascii, "ASCII STL", "stl"},
+                                                {ContentFormat::stl_binary, "binary STL", "stl"},
+                                                {ContentFormat::ply, "PLY", "ply"},
+                                                {ContentFormat::gltf, "glTF", "gltf"},
+                                                {ContentFormat::glb, "GLB", "glb"}}};
+
+const FormatNames* names_of(ContentFormat format) {
+  for (const FormatNames& names : kNames)
+    if (names.format == format) return &names;
+  return nullptr;
+}
+
 }  // namespace
 
 std::string_view content_format_name(ContentFormat format) {
-  switch (format) {
-    case ContentFormat::obj:
-      return "OBJ";
-    case ContentFormat::stl_ascii:
-      return "ASCII STL";
-    case ContentFormat::stl_binary:
-      return "binary STL";
-    case ContentFormat::ply:
-      return "PLY";
-    case ContentFormat::gltf:
-      return "glTF";
-    case ContentFormat::glb:
-      return "GLB";
-    case ContentFormat::unknown:
-      break;
-  }
-  return "unknown";
+  const FormatNames* names = names_of(format);
+  return names ? names->name : "unknown";
 }
 
 std::string_view importer_extension(ContentFormat format) {
-  switch (format) {
-    case ContentFormat::obj:
-      return "obj";
-    case ContentFormat::stl_ascii:
-    case ContentFormat::stl_binary:
-      return "stl";
-    case ContentFormat::ply:
-      return "ply";
-    case ContentFormat::gltf:
-      return "gltf";
-    case ContentFormat::glb:
-      return "glb";
-    case ContentFormat::unknown:
-      break;
-  }
-  return "";
+  const FormatNames* names = names_of(format);
+  return names ? names->extension : "";
 }
 
 bool extension_names(std::string_view extension, ContentFormat format) {

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <string>
 #include <string_view>
 
 #include "lungstream/mesh/mesh.h"
@@ -32,6 +33,15 @@ Status check_gltf_limits(const std::filesystem::path& path, std::uintmax_t size,
 // external uri (inside the folder of `path` unless allowed).
 Status check_gltf_json(const std::filesystem::path& path, std::string_view json,
                        const std::uint64_t* binary_chunk_bytes, const LoadOptions& options);
+
+// Ok when `count` <= `limit`; else "PATH: CLAIM COUNT NOUN, more than the
+// limit of LIMIT" (e.g. "the STL holds", "triangles").
+inline Status within_limit(const std::filesystem::path& path, const std::string& claim,
+                           std::uintmax_t count, const std::string& noun, std::uintmax_t limit) {
+  if (count <= limit) return Ok{};
+  return parse_error(path.string() + ": " + claim + " " + std::to_string(count) + " " + noun +
+                     ", more than the limit of " + std::to_string(limit));
+}
 
 // Limits a file's own structure sets whatever the options say.
 constexpr std::size_t kMaxJsonDepth = 64;  // glTF's schema needs about 8 levels

@@ -341,6 +341,12 @@ Result<std::vector<MeshSize>> mesh_sizes(const Asset& asset, const json& meshes,
       if (!primitives[p].is_object() || !primitives[p].contains("attributes") ||
           !primitives[p]["attributes"].is_object())
         return asset.error(at + ".attributes is missing");
+      // Draco's stream declares its own counts, which only decoding reveals.
+      if (primitives[p].contains("extensions") && primitives[p]["extensions"].is_object() &&
+          primitives[p]["extensions"].contains("KHR_draco_mesh_compression"))
+        return asset.error(at +
+                           " is Draco-compressed (KHR_draco_mesh_compression): not read, its "
+                           "decoded size cannot be checked before decoding");
       std::uint64_t vertices = 0;
       if (primitives[p]["attributes"].contains("POSITION")) {
         auto position = asset.index(primitives[p]["attributes"], "POSITION", at + ".attributes",

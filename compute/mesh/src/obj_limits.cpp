@@ -1,6 +1,8 @@
 // OBJ: assimp makes a vertex of every face corner (welding is ours, later), so
 // the corners of faces, lines and points count against max_vertices, as do
 // the positions themselves; a face of n corners makes n - 2 triangles.
+#include <algorithm>
+
 #include "format_limits.h"
 #include "text_statements.h"
 
@@ -15,15 +17,11 @@ Status check_obj_limits(const std::filesystem::path& path, const LoadOptions& op
   });
   if (!read) return io_error(path.string() + ": cannot be read");
   const std::uintmax_t vertices = std::max(positions, corners);
-  if (vertices > options.max_vertices)
-    return parse_error(path.string() + ": the OBJ holds " + std::to_string(vertices) +
-                       " vertices (positions or face corners), more than the limit of " +
-                       std::to_string(options.max_vertices));
-  if (triangles > options.max_triangles)
-    return parse_error(path.string() + ": the OBJ's faces make " + std::to_string(triangles) +
-                       " triangles, more than the limit of " +
-                       std::to_string(options.max_triangles));
-  return Ok{};
+  if (auto status = within_limit(path, "the OBJ holds", vertices,
+                                 "vertices (positions or face corners)", options.max_vertices);
+      !status)
+    return status;
+  return within_limit(path, "the OBJ's faces make", triangles, "triangles", options.max_triangles);
 }
 
 }  // namespace lungstream::mesh

@@ -34,10 +34,8 @@ Status check_against_options(const fs::path& path, const Element& element,
   const std::uintmax_t limit = element.name == "vertex" ? options.max_vertices
                                : element.name == "face" ? options.max_triangles
                                                         : ~std::uintmax_t{0};
-  if (element.count <= limit) return Ok{};
-  return parse_error(path.string() + ": the PLY header announces " + std::to_string(element.count) +
-                     " " + element.name + " elements, more than the limit of " +
-                     std::to_string(limit));
+  return within_limit(path, "the PLY header announces", element.count, element.name + " elements",
+                      limit);
 }
 
 }  // namespace

@@ -14,15 +14,11 @@ namespace {
 
 Status check_soup(const fs::path& path, std::uintmax_t facets, std::uintmax_t vertices,
                   const LoadOptions& options) {
-  if (facets > options.max_triangles)
-    return parse_error(path.string() + ": the STL holds " + std::to_string(facets) +
-                       " triangles, more than the limit of " +
-                       std::to_string(options.max_triangles));
-  if (vertices > options.max_vertices)
-    return parse_error(path.string() + ": the STL holds " + std::to_string(vertices) +
-                       " vertices before welding, more than the limit of " +
-                       std::to_string(options.max_vertices));
-  return Ok{};
+  if (auto status = within_limit(path, "the STL holds", facets, "triangles", options.max_triangles);
+      !status)
+    return status;
+  return within_limit(path, "the STL holds", vertices, "vertices before welding",
+                      options.max_vertices);
 }
 
 }  // namespace
