@@ -55,6 +55,9 @@ Result<StreamModel> build_stream_model(const StreamModelOptions& options) {
     return invalid_argument(loaded->source + ": " + std::to_string(m.vertex_count()) +
                             " vertices, more than the codec's " +
                             std::to_string(codec::kMaxVertexCount));
+  if (loaded->report.format_differs_from_name)
+    spdlog::warn("mesh {}: the content is {}, whatever the name says: read as {}", loaded->source,
+                 loaded->report.format, loaded->report.format);
   spdlog::info("mesh {}: {} vertices, {} triangles, {:.2f} ml, loaded in {:.0f} ms", loaded->source,
                m.vertex_count(), m.triangle_count(), mesh::volume_ml(m), ms_since(t0));
 
