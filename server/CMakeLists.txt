@@ -10,6 +10,8 @@ add_library(lungstream_server_core STATIC
   src/metrics_registry.cpp
   src/http_endpoint.cpp
   src/control.cpp
+  src/status_board.cpp
+  src/control_receiver.cpp
   src/stream_model.cpp
   src/keyframe_policy.cpp
   src/frame_pipeline.cpp

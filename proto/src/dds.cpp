@@ -3,8 +3,10 @@
 #include "lungstream/proto/dds.h"
 
 #include <algorithm>
+#include <atomic>
 #include <memory>
 #include <stdexcept>
+#include <type_traits>
 
 #include "lungstream/proto/security.h"
 #include "lungstream/v1/envelope.h"
@@ -25,24 +27,71 @@ void check(dds_return_t rc, std::string_view what) {
   if (rc < 0) throw std::runtime_error("DDS: " + std::string(what) + " failed: " + retcode_name(rc));
 }
 
-// Topic and endpoint for one spec; the topic QoS matches the endpoints'.
-// dds_create_writer and dds_create_reader share this signature.
+const dds_topic_descriptor_t* descriptor(proto::EnvelopeType envelope) {
+  return envelope == proto::EnvelopeType::small ? &lungstream_v1_SmallEnvelope_desc
+                                                : &lungstream_v1_Envelope_desc;
+}
+
+// Topic and endpoint for one spec; the topic QoS matches the endpoints'. A
+// filter, when given, is set on the topic before the endpoint exists (Cyclone
+// reads it unlocked). dds_create_writer and dds_create_reader share this
+// signature.
 using CreateEndpoint = dds_entity_t (*)(dds_entity_t, dds_entity_t, const dds_qos_t*,
                                         const dds_listener_t*);
 
 Status make_endpoint(const Participant& participant, const proto::TopicSpec& spec,
-                     std::string_view kind, CreateEndpoint create, Entity& topic, Entity& endpoint,
-                     std::string& name) {
+                     const dds_qos_t* qos, std::string_view kind, CreateEndpoint create,
+                     Entity& topic, Entity& endpoint, std::string& name,
+                     const dds_topic_filter* filter = nullptr) {
   name = std::string(spec.name);
-  const QosPtr qos(make_qos(spec));
-  const dds_entity_t t = dds_create_topic(participant.handle(), &lungstream_v1_Envelope_desc,
-                                          name.c_str(), qos.get(), nullptr);
+  const dds_entity_t t =
+      dds_create_topic(participant.handle(), descriptor(spec.envelope), name.c_str(), qos, nullptr);
   if (t < 0) return refused("topic " + name, t);
   topic = Entity(t);
-  const dds_entity_t e = create(participant.handle(), t, qos.get(), nullptr);
+  if (filter != nullptr) check(dds_set_topic_filter_extended(t, filter), "filter on " + name);
+  const dds_entity_t e = create(participant.handle(), t, qos, nullptr);
   if (e < 0) return refused(std::string(kind) + " on " + name, e);
   endpoint = Entity(e);
   return Ok{};
+}
+
+constexpr std::size_t kSmallStreamIdMax = sizeof(lungstream_v1_SmallEnvelope::stream_id) - 1;
+
+const char* stream_id_of(const lungstream_v1_Envelope& e) { return e.stream_id; }
+const char* stream_id_of(const lungstream_v1_SmallEnvelope& e) { return e.stream_id; }
+
+template <typename Sample>
+dds_return_t write_envelope(dds_entity_t writer, std::string_view stream_id, std::uint64_t seq,
+                            std::uint32_t protocol_version, std::span<const std::uint8_t> payload) {
+  Sample envelope{};
+  std::string id;  // the unbounded envelope wants a NUL-terminated string
+  if constexpr (std::is_same_v<Sample, lungstream_v1_SmallEnvelope>) {
+    stream_id.copy(envelope.stream_id, kSmallStreamIdMax);
+  } else {
+    id = std::string(stream_id);
+    envelope.stream_id = id.data();
+  }
+  envelope.seq = seq;
+  envelope.protocol_version = protocol_version;
+  envelope.payload._maximum = envelope.payload._length = static_cast<std::uint32_t>(payload.size());
+  // DDS serializes the sample before dds_write returns and never writes to it.
+  envelope.payload._buffer = const_cast<std::uint8_t*>(payload.data());
+  envelope.payload._release = false;
+  return dds_write(writer, &envelope);
+}
+
+template <typename Sample>
+EnvelopeView view_of(const void* sample, const dds_sample_info_t& info) {
+  const auto* e = static_cast<const Sample*>(sample);
+  EnvelopeView view;
+  const char* id = stream_id_of(*e);
+  view.stream_id = id != nullptr ? std::string_view(id) : std::string_view{};
+  view.seq = e->seq;
+  view.protocol_version = e->protocol_version;
+  view.payload = {e->payload._buffer, e->payload._length};
+  view.source_timestamp_ns = info.source_timestamp;
+  view.publication_handle = info.publication_handle;
+  return view;
 }
 
 }  // namespace
@@ -119,8 +168,10 @@ dds_qos_t* make_qos(const proto::TopicSpec& spec, std::chrono::milliseconds max_
 
 Result<Writer> Writer::create(const Participant& participant, const proto::TopicSpec& spec) {
   Writer w;
-  const Status made =
-      make_endpoint(participant, spec, "writer", &dds_create_writer, w.topic_, w.writer_, w.name_);
+  w.envelope_ = spec.envelope;
+  const QosPtr qos(make_qos(spec));
+  const Status made = make_endpoint(participant, spec, qos.get(), "writer", &dds_create_writer,
+                                    w.topic_, w.writer_, w.name_);
   if (!made) return made.error();
   return w;
 }
@@ -133,16 +184,18 @@ Status Writer::write(std::string_view stream_id, std::uint64_t seq,
 Status Writer::write(std::string_view stream_id, std::uint64_t seq, std::uint32_t protocol_version,
                      std::span<const std::uint8_t> payload) {
   if (payload.size() > UINT32_MAX) return invalid_argument("DDS: payload too large for an envelope");
-  const std::string id(stream_id);  // the envelope wants a NUL-terminated string
-  lungstream_v1_Envelope envelope{};
-  envelope.stream_id = const_cast<char*>(id.c_str());
-  envelope.seq = seq;
-  envelope.protocol_version = protocol_version;
-  envelope.payload._maximum = envelope.payload._length = static_cast<std::uint32_t>(payload.size());
-  // DDS serializes the sample before dds_write returns and never writes to it.
-  envelope.payload._buffer = const_cast<std::uint8_t*>(payload.data());
-  envelope.payload._release = false;
-  const dds_return_t rc = dds_write(writer_.handle(), &envelope);
+  dds_return_t rc = 0;
+  if (envelope_ == proto::EnvelopeType::small) {
+    if (payload.size() > proto::kSmallPayloadMaxBytes || stream_id.size() > kSmallStreamIdMax)
+      return invalid_argument("DDS: " + std::to_string(payload.size()) + "-byte payload or " +
+                              std::to_string(stream_id.size()) + "-byte stream id too large for " +
+                              name_);
+    rc = write_envelope<lungstream_v1_SmallEnvelope>(writer_.handle(), stream_id, seq,
+                                                     protocol_version, payload);
+  } else {
+    rc = write_envelope<lungstream_v1_Envelope>(writer_.handle(), stream_id, seq, protocol_version,
+                                                payload);
+  }
   if (rc < 0) return io_error("DDS: write on " + name_ + " failed: " + retcode_name(rc));
   return Ok{};
 }
@@ -153,10 +206,51 @@ std::uint32_t Writer::matched_readers() const {
   return status.current_count;
 }
 
-Result<Reader> Reader::create(const Participant& participant, const proto::TopicSpec& spec) {
+struct Reader::KeyFilter {
+  std::string stream_id;
+  std::atomic<std::uint64_t> dropped{0};
+};
+
+Reader::~Reader() = default;
+Reader::Reader(Reader&&) noexcept = default;
+Reader& Reader::operator=(Reader&&) noexcept = default;
+
+namespace {
+
+// Runs on Cyclone's receive thread for every sample of a key the reader has
+// no instance of yet, before the instance is made.
+template <typename Sample>
+bool same_stream(const void* sample, void* arg) {
+  auto* filter = static_cast<Reader::KeyFilter*>(arg);
+  const char* id = stream_id_of(*static_cast<const Sample*>(sample));
+  if (id != nullptr && filter->stream_id == id) return true;
+  filter->dropped.fetch_add(1, std::memory_order_relaxed);
+  return false;
+}
+
+}  // namespace
+
+Result<Reader> Reader::create(const Participant& participant, const proto::TopicSpec& spec,
+                              const ReaderOptions& options) {
   Reader r;
-  const Status made =
-      make_endpoint(participant, spec, "reader", &dds_create_reader, r.topic_, r.reader_, r.name_);
+  r.envelope_ = spec.envelope;
+  const QosPtr qos(make_qos(spec));
+  if (options.history_depth > 0) dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, options.history_depth);
+  if (options.max_instances > 0)
+    dds_qset_resource_limits(qos.get(), DDS_LENGTH_UNLIMITED, options.max_instances,
+                             DDS_LENGTH_UNLIMITED);
+  dds_topic_filter filter{};
+  if (!options.only_stream_id.empty()) {
+    r.filter_ = std::make_unique<KeyFilter>();
+    r.filter_->stream_id = options.only_stream_id;
+    filter.mode = DDS_TOPIC_FILTER_SAMPLE_ARG;
+    filter.f.sample_arg = spec.envelope == proto::EnvelopeType::small
+                              ? &same_stream<lungstream_v1_SmallEnvelope>
+                              : &same_stream<lungstream_v1_Envelope>;
+    filter.arg = r.filter_.get();
+  }
+  const Status made = make_endpoint(participant, spec, qos.get(), "reader", &dds_create_reader,
+                                    r.topic_, r.reader_, r.name_, r.filter_ ? &filter : nullptr);
   if (!made) return made.error();
   return r;
 }
@@ -164,6 +258,7 @@ Result<Reader> Reader::create(const Participant& participant, const proto::Topic
 std::size_t Reader::take(const std::function<void(const EnvelopeView&)>& visit,
                          std::size_t max_samples) {
   constexpr std::size_t kBatch = 16;
+  const bool small = envelope_ == proto::EnvelopeType::small;
   std::size_t taken = 0;
   while (taken < max_samples) {
     void* samples[kBatch] = {};
@@ -181,20 +276,25 @@ std::size_t Reader::take(const std::function<void(const EnvelopeView&)>& visit,
     } loan{reader_.handle(), samples, n};
     for (dds_return_t i = 0; i < n; ++i) {
       if (!infos[i].valid_data) continue;
-      const auto* e = static_cast<const lungstream_v1_Envelope*>(samples[i]);
-      EnvelopeView view;
-      view.stream_id = e->stream_id != nullptr ? std::string_view(e->stream_id) : std::string_view{};
-      view.seq = e->seq;
-      view.protocol_version = e->protocol_version;
-      view.payload = {e->payload._buffer, e->payload._length};
-      view.source_timestamp_ns = infos[i].source_timestamp;
-      view.publication_handle = infos[i].publication_handle;
-      visit(view);
+      visit(small ? view_of<lungstream_v1_SmallEnvelope>(samples[i], infos[i])
+                  : view_of<lungstream_v1_Envelope>(samples[i], infos[i]));
     }
     taken += static_cast<std::size_t>(n);
     if (static_cast<std::uint32_t>(n) < want) break;
   }
   return taken;
+}
+
+std::uint64_t Reader::filtered() const {
+  return filter_ ? filter_->dropped.load(std::memory_order_relaxed) : 0;
+}
+
+ReaderRefusals Reader::refused() const {
+  dds_sample_rejected_status_t rejected{};
+  dds_sample_lost_status_t lost{};
+  check(dds_get_sample_rejected_status(reader_.handle(), &rejected), "sample rejected status");
+  check(dds_get_sample_lost_status(reader_.handle(), &lost), "sample lost status");
+  return {rejected.total_count, lost.total_count};
 }
 
 std::uint32_t Reader::matched_writers() const {

@@ -71,7 +71,13 @@ void add_options(CLI::App& app, RawOptions& raw) {
         "--compliance", "--resistance", "--peep", "--breaths-per-min", "--ie"})
     app.get_option(name)->group(breathing);
   app.add_flag("--allow-breathing-changes", c.allow_breathing_changes,
-               "Apply BreathingChange control messages (default: refuse them)")
+               "Apply BreathingChange messages from lungstream/v1/breathing_control "
+               "(default: refuse them; on the control topic they are always refused)")
+      ->group(breathing);
+  app.add_option("--breathing-change-interval-s", c.breathing_change_interval_s,
+                 "Apply at most one breathing change (and republish StreamInfo once) per this "
+                 "many seconds; the newest change wins")
+      ->capture_default_str()
       ->group(breathing);
 
   const char* compute = "Deformer";
@@ -120,7 +126,9 @@ void add_options(CLI::App& app, RawOptions& raw) {
                  "Serve Prometheus metrics at http://ADDRESS:PORT/metrics (0: off)")
       ->capture_default_str()
       ->group(run);
-  app.add_option("--metrics-address", c.metrics_address, "IPv4 address the metrics endpoint binds")
+  app.add_option("--metrics-address", c.metrics_address,
+                 "IPv4 address the metrics endpoint binds (another than loopback exposes "
+                 "the metrics to the network and is logged as a warning)")
       ->capture_default_str()
       ->group(run);
 
@@ -171,6 +179,8 @@ Status check_values(const ServerConfig& c, const RawOptions& raw) {
   if (inet_pton(AF_INET, c.metrics_address.c_str(), &address) != 1)
     return invalid_argument("--metrics-address: '" + c.metrics_address +
                             "' is not an IPv4 address");
+  if (!in_range(c.breathing_change_interval_s, 0, 86400))
+    return invalid_argument("--breathing-change-interval-s must be in [0, 86400]");
   if (raw.domain < -1 || raw.domain > 232) return invalid_argument("--domain must be 0 to 232");
   if (!valid_stream_id(c.stream_id))
     return invalid_argument("--stream-id must be 1 to 128 printable characters without spaces");
@@ -283,7 +293,10 @@ std::string describe(const ServerConfig& c) {
       c.preset.empty() ? "(custom)" : c.preset, c.pv_fit.empty() ? "" : ", fit from " + c.pv_fit,
       p.pv.frc_ml, p.pv.tidal_ml, p.pattern.breaths_per_min, p.pattern.inspiratory_ratio,
       p.pattern.expiratory_ratio, p.pv.steps, fmt::join(p.pv.weights, ","),
-      fmt::join(p.pv.levels, ","), c.allow_breathing_changes ? "allowed" : "refused");
+      fmt::join(p.pv.levels, ","),
+      c.allow_breathing_changes
+          ? fmt::format("allowed (at most one per {} s)", c.breathing_change_interval_s)
+          : std::string("refused"));
   out += fmt::format("\n  deformer: {}, gpu {}, threads {}", deform::backend_name(c.deformer),
                      c.gpu.empty() ? "(best)" : c.gpu,
                      c.threads == 0 ? std::string("(all)") : std::to_string(c.threads));

@@ -48,6 +48,7 @@ struct ServerConfig {
   double rate_hz = 60.0;
   double keyframe_interval_s = 1.0;
   bool allow_breathing_changes = false;
+  double breathing_change_interval_s = 1.0;  // at most one change applied per interval
   // DDS.
   std::optional<std::uint32_t> domain;  // empty: Cyclone's default domain
   std::string dds_config;               // XML or file://PATH; empty: CYCLONEDDS_URI
@@ -57,7 +58,7 @@ struct ServerConfig {
   std::string stats_json;
   double metrics_interval_s = 5.0;
   std::uint16_t metrics_port = 0;  // 0: no HTTP endpoint
-  std::string metrics_address = "0.0.0.0";
+  std::string metrics_address = "127.0.0.1";  // loopback unless asked otherwise
   bool quiet = false;
 
   // Frames between scheduled keyframes (at least 1).

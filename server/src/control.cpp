@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+
 #include "lungstream/proto/proto.h"
 
 namespace lungstream::server {
@@ -40,11 +42,14 @@ Result<Breathing> apply_breathing_change(const Breathing& current,
 }
 
 ControlHandler::ControlHandler(std::string stream_id, bool allow_breathing_changes,
-                               Breathing breathing, BreathingCheck check)
+                               Breathing breathing, BreathingCheck check, ControlLimits limits)
     : stream_id_(std::move(stream_id)),
       allow_breathing_changes_(allow_breathing_changes),
+      limits_(limits),
+      check_(std::move(check)),
       breathing_(std::move(breathing)),
-      check_(std::move(check)) {}
+      clients_(limits.max_clients),
+      keyframe_bucket_(limits.keyframe_rate_per_s, limits.keyframe_burst, Clock::now()) {}
 
 namespace {
 
@@ -56,6 +61,14 @@ std::string printable(std::string_view text, std::size_t max_chars = 200) {
   return out;
 }
 
+// Client ids key the per-client table and appear in logs and --stats-json.
+bool valid_client_id(std::string_view id) {
+  if (id.empty() || id.size() > 128) return false;
+  for (const char ch : id)
+    if (ch <= 32 || ch >= 127) return false;
+  return true;
+}
+
 }  // namespace
 
 void ControlHandler::reject(const std::string& why) {
@@ -64,9 +77,36 @@ void ControlHandler::reject(const std::string& why) {
   last_rejection_ = printable(why);
 }
 
-void ControlHandler::handle(std::string_view envelope_stream_id,
+ControlHandler::Admission ControlHandler::admit(const v1::Control& control, std::uint64_t writer,
+                                                Clock::time_point now) {
+  BoundedTable<Client>::Entry& entry = clients_.find_or_add(control.client_id(), now, [&] {
+    Client c{TokenBucket(limits_.client_rate_per_s, limits_.client_burst, now), writer, 0, {}};
+    c.counts.client_id = control.client_id();
+    return c;
+  });
+  Client& client = entry.value;
+  if (client.writer != writer) {  // a restarted client counts its requests afresh
+    client.writer = writer;
+    client.last_request_seq = 0;
+  }
+  if (control.request_seq() <= client.last_request_seq) {
+    ++client.counts.duplicates;
+    return Admission::duplicate;
+  }
+  client.last_request_seq = control.request_seq();
+  if (!client.bucket.take(now)) {
+    ++client.counts.rate_limited;
+    return Admission::rate_limited;
+  }
+  ++client.counts.accepted;
+  return Admission::accepted;
+}
+
+void ControlHandler::handle(ControlTopic topic, std::string_view envelope_stream_id,
                             std::uint32_t envelope_protocol_version,
-                            std::span<const std::uint8_t> payload, Clock::time_point now) {
+                            std::span<const std::uint8_t> payload, std::uint64_t writer,
+                            Clock::time_point now) {
+  const std::lock_guard lock(mutex_);
   if (envelope_stream_id != stream_id_) {
     ++counters_.other_streams;  // another stream's control: not ours to judge
     return;
@@ -79,35 +119,115 @@ void ControlHandler::handle(std::string_view envelope_stream_id,
     reject(fmt::format("{} bytes, more than a control message can be", payload.size()));
   else if (auto control = proto::parse_control(payload, stream_id_); !control)
     reject(control.error().message);
-  else if (control->has_keyframe_request()) {
-    ++counters_.keyframe_requests;
-    ++unlogged_requests_;
-    keyframe_requested_ = true;
-  } else if (control->has_breathing_change()) {
-    if (!allow_breathing_changes_)
-      reject("breathing change refused (start with --allow-breathing-changes to permit them)");
-    else if (auto next = apply_breathing_change(breathing_, control->breathing_change()); !next)
-      reject("breathing change rejected: " + next.error().message);
-    else if (auto checked = check_ ? check_(*next) : Status(Ok{}); !checked)
-      reject("breathing change rejected: " + checked.error().message);
-    else {
-      ++counters_.breathing_changes;
-      breathing_ = *next;
-      pending_change_ = std::move(next).value();
-    }
-  } else {
-    reject("control message with no request");
-  }
-  flush_log(now);
+  else if (!valid_client_id(control->client_id()))
+    reject("control message without a valid client_id (1 to 128 printable characters)");
+  else if (topic == ControlTopic::control && control->has_keyframe_request())
+    handle_keyframe_request(*control, writer, now);
+  else if (topic == ControlTopic::control && control->has_breathing_change()) {
+    ++counters_.breathing_on_control;
+    reject("breathing change on the control topic refused (it belongs on " +
+           std::string(proto::kBreathingControlTopic.name) + ")");
+  } else if (topic == ControlTopic::breathing_control && control->has_breathing_change())
+    handle_breathing_change(*control, writer, now);
+  else
+    reject(topic == ControlTopic::control ? "control message with no request"
+                                          : "breathing control message without a change");
+  counters_.clients = clients_.size();
+  counters_.clients_evicted = clients_.evicted();
+  flush_log_locked(now, false);
 }
 
-bool ControlHandler::take_keyframe_request() { return std::exchange(keyframe_requested_, false); }
+bool ControlHandler::admitted(const v1::Control& control, std::uint64_t writer,
+                              Clock::time_point now, std::string_view what) {
+  switch (admit(control, writer, now)) {
+    case Admission::accepted:
+      return true;
+    case Admission::duplicate:
+      ++counters_.duplicates;
+      reject(fmt::format("duplicate request_seq {} from {}", control.request_seq(),
+                         control.client_id()));
+      return false;
+    case Admission::rate_limited:
+      ++counters_.rate_limited;
+      reject(fmt::format("{} over the rate of client {}", what, control.client_id()));
+      return false;
+  }
+  return false;
+}
 
-std::optional<Breathing> ControlHandler::take_breathing_change() {
+void ControlHandler::handle_keyframe_request(const v1::Control& control, std::uint64_t writer,
+                                             Clock::time_point now) {
+  if (!admitted(control, writer, now, "keyframe request")) return;
+  ++counters_.keyframe_requests;
+  ++unlogged_requests_;
+  keyframe_requested_ = true;
+}
+
+void ControlHandler::handle_breathing_change(const v1::Control& control, std::uint64_t writer,
+                                             Clock::time_point now) {
+  if (!allow_breathing_changes_) {
+    ++counters_.breathing_refused;
+    reject("breathing change refused (start with --allow-breathing-changes to permit them)");
+    return;
+  }
+  if (!admitted(control, writer, now, "breathing change")) return;
+  auto next = apply_breathing_change(breathing_, control.breathing_change());
+  if (!next) {
+    reject("breathing change rejected: " + next.error().message);
+    return;
+  }
+  if (auto checked = check_ ? check_(*next) : Status(Ok{}); !checked) {
+    reject("breathing change rejected: " + checked.error().message);
+    return;
+  }
+  ++counters_.breathing_changes;
+  if (pending_change_) ++counters_.breathing_coalesced;
+  breathing_ = *next;
+  pending_change_ = std::move(next).value();
+}
+
+bool ControlHandler::take_keyframe_request(Clock::time_point now) {
+  const std::lock_guard lock(mutex_);
+  if (!keyframe_requested_ || !keyframe_bucket_.take(now)) return false;
+  keyframe_requested_ = false;
+  return true;
+}
+
+std::optional<Breathing> ControlHandler::take_breathing_change(Clock::time_point now) {
+  const std::lock_guard lock(mutex_);
+  if (!pending_change_) return std::nullopt;
+  if (last_change_applied_ && now - *last_change_applied_ < limits_.breathing_interval)
+    return std::nullopt;
+  last_change_applied_ = now;
+  ++counters_.breathing_applied;
   return std::exchange(pending_change_, std::nullopt);
 }
 
+Breathing ControlHandler::breathing() const {
+  const std::lock_guard lock(mutex_);
+  return breathing_;
+}
+
+ControlCounters ControlHandler::counters() const {
+  const std::lock_guard lock(mutex_);
+  return counters_;
+}
+
+std::vector<ClientControlCounts> ControlHandler::clients() const {
+  const std::lock_guard lock(mutex_);
+  std::vector<ClientControlCounts> out;
+  for (const auto& [id, entry] : clients_.entries()) out.push_back(entry.value.counts);
+  std::sort(out.begin(), out.end(),
+            [](const auto& a, const auto& b) { return a.client_id < b.client_id; });
+  return out;
+}
+
 void ControlHandler::flush_log(Clock::time_point now, bool force) {
+  const std::lock_guard lock(mutex_);
+  flush_log_locked(now, force);
+}
+
+void ControlHandler::flush_log_locked(Clock::time_point now, bool force) {
   if (unlogged_requests_ == 0 && unlogged_rejections_ == 0) return;
   if (!force && now - last_log_ < std::chrono::seconds(1)) return;
   if (unlogged_requests_ > 0)

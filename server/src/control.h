@@ -1,32 +1,46 @@
-// What the server does with the control topic: every envelope is checked
-// (size, protocol version, parse_control against our stream id) before
-// anything looks at it; keyframe requests are coalesced into at most one
-// forced keyframe per frame; breathing changes are honoured only when the
-// server allows them, and only with values the PV model accepts.
+// What the server does with the client-to-server control topics: every
+// envelope is checked (size, protocol version, parse_control against our
+// stream id) before anything looks at it; then the sender's client_id is
+// admitted by the client table (duplicates by client_id + request_seq
+// dropped, a token bucket per client); keyframe requests are coalesced into
+// at most one forced keyframe per frame and at most keyframe_rate_per_s in
+// all (a request beyond that waits for the next token, it is never lost);
+// breathing changes come only on the breathing_control topic, only when the
+// server allows them, only with values the PV model accepts, and are
+// applied at most once per breathing_interval (the newest change wins).
 //
 // Contract: safe for untrusted input, whatever the bytes: a bad message is
-// rejected, counted and (at most once a second) logged, never thrown. An
-// envelope keyed with another stream's id is that stream's business and is
-// ignored silently. Not thread-safe (the frame loop owns it).
+// rejected, counted and (at most once a second) logged, never thrown. Per-
+// client state is bounded by ControlLimits::max_clients (the least recently
+// seen client is evicted). An envelope keyed with another stream's id is
+// that stream's business and is counted in other_streams only.
+// Thread-safe: the control receiver's thread calls handle(), the frame loop
+// the take_ functions; each call holds one mutex for one message.
 #pragma once
 
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <mutex>
 #include <optional>
 #include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
+#include "bounded_table.h"
+#include "lungstream/proto/proto.h"
 #include "lungstream/pv/pv.h"
 #include "lungstream/result.h"
 #include "lungstream/v1/control.pb.h"
+#include "token_bucket.h"
 
 namespace lungstream::server {
 
-// A Control message is a few dozen bytes; anything far larger is hostile.
-inline constexpr std::size_t kMaxControlBytes = 64 * 1024;
+// A Control message is a few dozen bytes; the SmallEnvelope bound already
+// keeps anything larger out of DDS.
+inline constexpr std::size_t kMaxControlBytes = proto::kSmallPayloadMaxBytes;
 
 // The breathing a stream runs: the patient and the preset name it came from.
 struct Breathing {
@@ -39,12 +53,38 @@ struct Breathing {
 Result<Breathing> apply_breathing_change(const Breathing& current,
                                          const v1::BreathingChange& change);
 
+// Which topic a control envelope came on.
+enum class ControlTopic { control, breathing_control };
+
+struct ControlLimits {
+  std::size_t max_clients = 256;      // per-client entries kept
+  double client_rate_per_s = 5.0;     // control messages per client
+  double client_burst = 10.0;
+  double keyframe_rate_per_s = 10.0;  // forced keyframes from requests, all clients
+  double keyframe_burst = 10.0;
+  std::chrono::milliseconds breathing_interval{1000};  // between applied changes
+};
+
 struct ControlCounters {
-  std::uint64_t received = 0;           // envelopes for this stream
-  std::uint64_t rejected = 0;           // of those, refused
-  std::uint64_t keyframe_requests = 0;  // accepted KeyframeRequests
-  std::uint64_t breathing_changes = 0;  // accepted BreathingChanges
-  std::uint64_t other_streams = 0;      // envelopes of other streams, ignored
+  std::uint64_t received = 0;              // envelopes for this stream, both topics
+  std::uint64_t rejected = 0;              // of those, refused (all reasons below included)
+  std::uint64_t keyframe_requests = 0;     // accepted KeyframeRequests
+  std::uint64_t breathing_changes = 0;     // accepted BreathingChanges
+  std::uint64_t breathing_applied = 0;     // of those, applied (the rest were coalesced)
+  std::uint64_t other_streams = 0;         // envelopes of other streams, ignored
+  std::uint64_t rate_limited = 0;          // refused by the sender's token bucket
+  std::uint64_t duplicates = 0;            // request_seq already seen from that client
+  std::uint64_t breathing_on_control = 0;  // BreathingChanges sent on the control topic
+  std::uint64_t breathing_refused = 0;     // BreathingChanges without --allow-breathing-changes
+  std::uint64_t breathing_coalesced = 0;   // accepted changes a newer one replaced unapplied
+  std::uint64_t clients = 0;               // clients in the table now
+  std::uint64_t clients_evicted = 0;       // entries pushed out by newer clients
+};
+
+// One client's counts, for --stats-json.
+struct ClientControlCounts {
+  std::string client_id;
+  std::uint64_t accepted = 0, rate_limited = 0, duplicates = 0;
 };
 
 class ControlHandler {
@@ -56,21 +96,26 @@ class ControlHandler {
   using BreathingCheck = std::function<Status(const Breathing&)>;
 
   ControlHandler(std::string stream_id, bool allow_breathing_changes, Breathing breathing,
-                 BreathingCheck check = {});
+                 BreathingCheck check = {}, ControlLimits limits = {});
 
-  // One envelope of the control topic, as DDS delivered it.
-  void handle(std::string_view envelope_stream_id, std::uint32_t envelope_protocol_version,
-              std::span<const std::uint8_t> payload, Clock::time_point now = Clock::now());
+  // One envelope of a control topic, as DDS delivered it; writer is the DDS
+  // publication handle (a new writer under a known client_id, a restarted
+  // client, starts its request_seq afresh).
+  void handle(ControlTopic topic, std::string_view envelope_stream_id,
+              std::uint32_t envelope_protocol_version, std::span<const std::uint8_t> payload,
+              std::uint64_t writer = 0, Clock::time_point now = Clock::now());
 
-  // Whether a keyframe was requested since the last call (true at most once
-  // for any number of requests in between).
-  bool take_keyframe_request();
-  // The breathing to switch to, when a change was accepted since the last
-  // call (the last one wins).
-  std::optional<Breathing> take_breathing_change();
+  // Whether a keyframe is due for the requests since the last true (true at
+  // most once for any number of requests in between, and no more often than
+  // the keyframe rate allows; a request waits, it is not dropped).
+  bool take_keyframe_request(Clock::time_point now = Clock::now());
+  // The breathing to switch to, when a change was accepted and the last one
+  // was applied at least breathing_interval ago (the newest change wins).
+  std::optional<Breathing> take_breathing_change(Clock::time_point now = Clock::now());
 
-  const Breathing& breathing() const { return breathing_; }
-  const ControlCounters& counters() const { return counters_; }
+  Breathing breathing() const;
+  ControlCounters counters() const;
+  std::vector<ClientControlCounts> clients() const;
 
   // Logs the requests and rejections since the last line, if any and if a
   // second has passed since then. handle() calls it; call it once per frame
@@ -78,14 +123,36 @@ class ControlHandler {
   void flush_log(Clock::time_point now = Clock::now(), bool force = false);
 
  private:
-  void reject(const std::string& why);
+  struct Client {
+    TokenBucket bucket;
+    std::uint64_t writer = 0;
+    std::uint64_t last_request_seq = 0;
+    ClientControlCounts counts;
+  };
+  enum class Admission { accepted, duplicate, rate_limited };
 
-  std::string stream_id_;
-  bool allow_breathing_changes_;
+  Admission admit(const v1::Control& control, std::uint64_t writer, Clock::time_point now);
+  // admit(), with a refusal counted and logged as `what`.
+  bool admitted(const v1::Control& control, std::uint64_t writer, Clock::time_point now,
+                std::string_view what);
+  void handle_keyframe_request(const v1::Control& control, std::uint64_t writer,
+                               Clock::time_point now);
+  void handle_breathing_change(const v1::Control& control, std::uint64_t writer,
+                               Clock::time_point now);
+  void reject(const std::string& why);
+  void flush_log_locked(Clock::time_point now, bool force);
+
+  const std::string stream_id_;
+  const bool allow_breathing_changes_;
+  const ControlLimits limits_;
+  const BreathingCheck check_;
+  mutable std::mutex mutex_;
   Breathing breathing_;
-  BreathingCheck check_;
+  BoundedTable<Client> clients_;
+  TokenBucket keyframe_bucket_;
   bool keyframe_requested_ = false;
   std::optional<Breathing> pending_change_;
+  std::optional<Clock::time_point> last_change_applied_;
   ControlCounters counters_;
   // Rate-limited logging.
   Clock::time_point last_log_{};

@@ -11,6 +11,7 @@
 #include <cerrno>
 #include <cstring>
 #include <thread>
+#include <vector>
 
 namespace lungstream::server {
 namespace {
@@ -58,22 +59,6 @@ std::size_t head_end(std::string_view data) {
   return crlf < lf ? crlf + 4 : lf + 2;
 }
 
-// Waits for fd to be ready for `events` in slices, so a stop is seen promptly.
-// Returns false on timeout, stop or error.
-bool wait_for(int fd, short events, Clock::time_point deadline, std::chrono::milliseconds slice,
-              const std::atomic<bool>& stopping) {
-  while (!stopping.load()) {
-    const auto left =
-        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
-    if (left.count() <= 0) return false;
-    pollfd p{fd, events, 0};
-    const int ready = ::poll(&p, 1, static_cast<int>(std::min(left, slice).count()));
-    if (ready > 0) return (p.revents & (events | POLLHUP | POLLERR)) != 0;
-    if (ready < 0 && errno != EINTR) return false;
-  }
-  return false;
-}
-
 }  // namespace
 
 std::string HttpResponse::serialize() const {
@@ -108,87 +93,159 @@ HttpResponse respond(std::string_view request_head,
   return ok;
 }
 
+bool is_loopback_address(std::string_view address) {
+  in_addr parsed{};
+  const std::string text(address);
+  return inet_pton(AF_INET, text.c_str(), &parsed) == 1 && (ntohl(parsed.s_addr) >> 24) == 127;
+}
+
+namespace {
+
+// One client connection: read the head, write the response, then drain
+// what the client still sends for a moment before closing, so the kernel
+// does not answer unread bytes with a reset that could destroy the response
+// before the client reads it (an oversized request, say).
+struct Connection {
+  enum class State { reading, writing, draining };
+  Fd fd;
+  State state = State::reading;
+  std::string data;  // the request so far, then the response
+  std::size_t sent = 0, drained = 0;
+  Clock::time_point deadline;
+};
+
+constexpr std::chrono::milliseconds kLinger{200};
+constexpr std::size_t kMaxDrainBytes = 65536;
+
+}  // namespace
+
 struct MetricsEndpoint::Impl {
   Options options;
   std::function<std::string()> body;
   Fd listener;
   std::atomic<bool> stopping{false};
-  std::atomic<std::uint64_t> served{0};
+  std::atomic<std::uint64_t> responses{0}, refused{0}, timeouts{0}, oversized{0};
+  std::vector<Connection> connections;
   std::thread thread;
 
   void run() {
+    std::vector<pollfd> polls;
     while (!stopping.load()) {
-      pollfd p{listener.get(), POLLIN, 0};
-      const int ready = ::poll(&p, 1, static_cast<int>(options.poll_interval.count()));
-      if (ready <= 0) continue;
+      polls.assign(1, pollfd{listener.get(), POLLIN, 0});
+      Clock::time_point wake = Clock::now() + options.poll_interval;
+      for (const Connection& c : connections) {
+        polls.push_back({c.fd.get(), c.state == Connection::State::writing ? short(POLLOUT) : short(POLLIN), 0});
+        wake = std::min(wake, c.deadline);
+      }
+      const auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(wake - Clock::now());
+      const int ready = ::poll(polls.data(), polls.size(),
+                               static_cast<int>(std::max<std::int64_t>(0, wait.count()) + 1));
+      if (ready < 0 && errno != EINTR) continue;
+      const Clock::time_point now = Clock::now();
+      // Connections first: accepting appends to the vector the polls index.
+      for (std::size_t i = 0; i < connections.size(); ++i)
+        if (polls[i + 1].revents != 0 || now >= connections[i].deadline) step(connections[i], now);
+      std::erase_if(connections, [](const Connection& c) { return c.fd.get() < 0; });
+      if ((polls[0].revents & POLLIN) != 0) accept_all(now);
+    }
+  }
+
+  void accept_all(Clock::time_point now) {
+    for (;;) {
       Fd client(::accept4(listener.get(), nullptr, nullptr, SOCK_CLOEXEC | SOCK_NONBLOCK));
-      if (client.get() < 0) continue;
-      serve(client.get());
+      if (client.get() < 0) return;
+      if (connections.size() >= options.max_connections) {
+        // One try, never a wait: a full endpoint refuses at once.
+        const std::string busy =
+            plain(503, "Service Unavailable", "too many connections").serialize();
+        (void)::send(client.get(), busy.data(), busy.size(), MSG_NOSIGNAL);
+        refused.fetch_add(1);
+        continue;
+      }
+      Connection c;
+      c.fd = std::move(client);
+      c.deadline = now + options.io_timeout;
+      connections.push_back(std::move(c));
     }
   }
 
-  void serve(int fd) {
-    const Clock::time_point deadline = Clock::now() + options.io_timeout;
-    std::string data;
-    std::size_t end = std::string::npos;
-    HttpResponse response;
+  void respond_with(Connection& c, const HttpResponse& response, Clock::time_point now) {
+    c.data = response.serialize();
+    c.sent = 0;
+    c.state = Connection::State::writing;
+    c.deadline = now + options.io_timeout;
+    responses.fetch_add(1);
+    step(c, now);  // most responses fit the socket buffer at once
+  }
+
+  void close(Connection& c) { c.fd = Fd(); }
+
+  void step(Connection& c, Clock::time_point now) {
+    switch (c.state) {
+      case Connection::State::reading:
+        return read_head(c, now);
+      case Connection::State::writing:
+        return write_response(c, now);
+      case Connection::State::draining:
+        return drain(c, now);
+    }
+  }
+
+  void read_head(Connection& c, Clock::time_point now) {
     char buffer[4096];
-    while (true) {
-      if (!wait_for(fd, POLLIN, deadline, options.poll_interval, stopping)) {
-        if (stopping.load()) return;
-        response = plain(408, "Request Timeout", "request head not received in time");
-        break;
-      }
-      const ssize_t n = ::recv(fd, buffer, sizeof buffer, 0);
-      if (n < 0 && (errno == EAGAIN || errno == EINTR)) continue;
-      if (n <= 0) return;  // the client went away
-      data.append(buffer, static_cast<std::size_t>(n));
-      end = head_end(data);
-      if (end != std::string::npos && end <= options.max_request_bytes) {
-        response = respond(std::string_view(data).substr(0, end), body);
-        break;
-      }
-      if (data.size() > options.max_request_bytes) {
-        response = plain(431, "Request Header Fields Too Large", "request head too large");
-        break;
+    for (;;) {
+      const ssize_t n = ::recv(c.fd.get(), buffer, sizeof buffer, 0);
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0 && errno == EAGAIN) break;
+      if (n <= 0) return close(c);  // the client went away
+      c.data.append(buffer, static_cast<std::size_t>(n));
+      const std::size_t end = head_end(c.data);
+      if (end != std::string::npos && end <= options.max_request_bytes)
+        return respond_with(c, respond(std::string_view(c.data).substr(0, end), body), now);
+      if (c.data.size() > options.max_request_bytes) {
+        oversized.fetch_add(1);
+        return respond_with(c, plain(431, "Request Header Fields Too Large", "request head too large"), now);
       }
     }
-    send_all(fd, response.serialize(), deadline);
-    served.fetch_add(1);
-    finish(fd, deadline);
+    if (now >= c.deadline) {
+      timeouts.fetch_add(1);
+      respond_with(c, plain(408, "Request Timeout", "request head not received in time"), now);
+    }
   }
 
-  void send_all(int fd, const std::string& bytes, Clock::time_point deadline) {
-    std::size_t sent = 0;
-    while (sent < bytes.size()) {
-      const ssize_t n = ::send(fd, bytes.data() + sent, bytes.size() - sent, MSG_NOSIGNAL);
+  void write_response(Connection& c, Clock::time_point now) {
+    while (c.sent < c.data.size()) {
+      const ssize_t n = ::send(c.fd.get(), c.data.data() + c.sent, c.data.size() - c.sent, MSG_NOSIGNAL);
       if (n > 0) {
-        sent += static_cast<std::size_t>(n);
+        c.sent += static_cast<std::size_t>(n);
         continue;
       }
-      if (n < 0 && (errno == EAGAIN || errno == EINTR)) {
-        if (!wait_for(fd, POLLOUT, deadline, options.poll_interval, stopping)) return;
-        continue;
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0 && errno == EAGAIN) {
+        if (now >= c.deadline) {
+          timeouts.fetch_add(1);
+          close(c);
+        }
+        return;
       }
-      return;
+      return close(c);
     }
+    ::shutdown(c.fd.get(), SHUT_WR);
+    c.state = Connection::State::draining;
+    c.deadline = std::min(c.deadline, now + kLinger);
   }
 
-  // Half-closes and reads what the client still sends for a moment, so the
-  // kernel does not answer unread bytes with a reset that could destroy the
-  // response before the client reads it (an oversized request, say).
-  void finish(int fd, Clock::time_point deadline) {
-    ::shutdown(fd, SHUT_WR);
-    const Clock::time_point linger =
-        std::min(deadline, Clock::now() + std::chrono::milliseconds(200));
+  void drain(Connection& c, Clock::time_point now) {
     char buffer[4096];
-    std::size_t drained = 0;
-    while (drained < 65536 && wait_for(fd, POLLIN, linger, options.poll_interval, stopping)) {
-      const ssize_t n = ::recv(fd, buffer, sizeof buffer, 0);
-      if (n < 0 && (errno == EAGAIN || errno == EINTR)) continue;
-      if (n <= 0) break;
-      drained += static_cast<std::size_t>(n);
+    for (;;) {
+      const ssize_t n = ::recv(c.fd.get(), buffer, sizeof buffer, 0);
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0 && errno == EAGAIN) break;
+      if (n <= 0) return close(c);
+      c.drained += static_cast<std::size_t>(n);
+      if (c.drained > kMaxDrainBytes) return close(c);
     }
+    if (now >= c.deadline) close(c);
   }
 };
 
@@ -207,7 +264,7 @@ Result<std::unique_ptr<MetricsEndpoint>> MetricsEndpoint::start(
   ::setsockopt(listener.get(), SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
   if (::bind(listener.get(), reinterpret_cast<const sockaddr*>(&address), sizeof address) != 0)
     return io_error("metrics endpoint: cannot bind " + where + ": " + std::strerror(errno));
-  if (::listen(listener.get(), 8) != 0)
+  if (::listen(listener.get(), 64) != 0)
     return io_error("metrics endpoint: cannot listen on " + where + ": " + std::strerror(errno));
   sockaddr_in bound{};
   socklen_t length = sizeof bound;
@@ -231,6 +288,11 @@ MetricsEndpoint::~MetricsEndpoint() {
   if (impl_->thread.joinable()) impl_->thread.join();
 }
 
-std::uint64_t MetricsEndpoint::requests_served() const { return impl_->served.load(); }
+std::uint64_t MetricsEndpoint::requests_served() const { return impl_->responses.load(); }
+
+MetricsEndpoint::Counters MetricsEndpoint::counters() const {
+  return {impl_->responses.load(), impl_->refused.load(), impl_->timeouts.load(),
+          impl_->oversized.load()};
+}
 
 }  // namespace lungstream::server

@@ -1,13 +1,18 @@
 // The metrics endpoint: a deliberately small HTTP/1.1 responder that serves
-// GET (and HEAD) /metrics on its own thread, one connection at a time, and
-// closes each connection after one response.
+// GET (and HEAD) /metrics on its own thread, up to max_connections at once
+// (one poll loop, non-blocking sockets), and closes each connection after one
+// response. It binds loopback unless told otherwise.
 //
 // Contract: safe against hostile clients. A request head is read up to
-// max_request_bytes (then 431), for at most io_timeout (then 408); anything
-// but GET/HEAD is 405, any other path 404, a malformed request line 400. The
-// thread polls with poll_interval, so the destructor returns within about
-// that long. The handler is called on the endpoint's thread and must be
-// thread-safe; it is called only for GET/HEAD /metrics.
+// max_request_bytes (then 431), and a connection lives at most io_timeout
+// from its accept for its request and as long again for the response (a
+// head not complete in time gets 408; slow or silent clients hold a slot no
+// longer than that); a connection beyond max_connections gets 503 at once;
+// anything but GET/HEAD is 405, any other path 404, a malformed request line
+// 400. Every refusal is counted (counters()). The thread polls with at most
+// poll_interval, so the destructor returns within about that long. The
+// handler is called on the endpoint's thread and must be thread-safe; it is
+// called only for GET/HEAD /metrics. Nothing here touches the frame loop.
 #pragma once
 
 #include <chrono>
@@ -40,14 +45,26 @@ inline constexpr std::string_view kPrometheusContentType =
 HttpResponse respond(std::string_view request_head,
                      const std::function<std::string()>& metrics_body);
 
+// Whether an IPv4 address in dotted form is on the loopback net (127/8).
+bool is_loopback_address(std::string_view address);
+
 class MetricsEndpoint {
  public:
   struct Options {
-    std::string address = "0.0.0.0";  // IPv4
-    std::uint16_t port = 0;           // 0: an ephemeral port (see port())
+    std::string address = "127.0.0.1";  // IPv4
+    std::uint16_t port = 0;             // 0: an ephemeral port (see port())
     std::size_t max_request_bytes = 8192;
+    std::size_t max_connections = 32;
     std::chrono::milliseconds io_timeout{2000};
     std::chrono::milliseconds poll_interval{100};
+  };
+
+  // What the endpoint served and refused so far.
+  struct Counters {
+    std::uint64_t responses = 0;            // every response sent, errors included
+    std::uint64_t connections_refused = 0;  // 503: max_connections were open
+    std::uint64_t timeouts = 0;             // 408 or a response not taken in time
+    std::uint64_t oversized = 0;            // 431
   };
 
   // Binds, listens and starts the thread. Errors: invalid_argument for an
@@ -60,6 +77,7 @@ class MetricsEndpoint {
 
   std::uint16_t port() const { return port_; }
   std::uint64_t requests_served() const;
+  Counters counters() const;
 
  private:
   struct Impl;

@@ -50,11 +50,38 @@ nlohmann::ordered_json RunStats::to_json() const {
                           {"keyframe", matched_readers.keyframe},
                           {"frame", matched_readers.frame}};
   j["rejected_control_messages"] = control.rejected;
+  nlohmann::ordered_json per_client = nlohmann::ordered_json::array();
+  for (const ClientControlCounts& c : control_clients)
+    per_client.push_back({{"client_id", c.client_id},
+                          {"accepted", c.accepted},
+                          {"rate_limited", c.rate_limited},
+                          {"duplicates", c.duplicates}});
   j["control"] = {{"received", control.received},
                   {"rejected", control.rejected},
                   {"keyframe_requests", control.keyframe_requests},
                   {"breathing_changes", control.breathing_changes},
-                  {"other_streams", control.other_streams}};
+                  {"breathing_applied", control.breathing_applied},
+                  {"other_streams", control.other_streams + dds.other_streams},
+                  {"rate_limited", control.rate_limited},
+                  {"duplicates", control.duplicates},
+                  {"breathing_on_control", control.breathing_on_control},
+                  {"breathing_refused", control.breathing_refused},
+                  {"breathing_coalesced", control.breathing_coalesced},
+                  {"clients", control.clients},
+                  {"clients_evicted", control.clients_evicted},
+                  {"per_client", per_client}};
+  j["status"] = {{"received", status.received},
+                 {"rejected", status.rejected},
+                 {"clients", status.clients},
+                 {"clients_evicted", status.clients_evicted},
+                 {"clients_reporting", status.clients_reporting},
+                 {"presentation_delay_ms_max", status.presentation_delay_ms_max},
+                 {"checksum_failures", status.checksum_failures}};
+  j["dds"] = {{"other_streams", dds.other_streams}, {"rejected", dds.rejected}, {"lost", dds.lost}};
+  j["http"] = {{"responses", http.responses},
+               {"connections_refused", http.connections_refused},
+               {"timeouts", http.timeouts},
+               {"oversized", http.oversized}};
   return j;
 }
 

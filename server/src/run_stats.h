@@ -9,14 +9,24 @@
 // deform_ms, quantize_ms, encode_ms, publish_ms, total_ms and
 // frame_interval_jitter_ms, cpu_ms (each {mean, p50, p99, max}), matched_readers
 // {stream, keyframe, frame} at the end, rejected_control_messages, control
-// {received, rejected, keyframe_requests, breathing_changes, other_streams}.
+// {received, rejected, keyframe_requests, breathing_changes, breathing_applied,
+// other_streams, rate_limited, duplicates, breathing_on_control,
+// breathing_refused, breathing_coalesced, clients, clients_evicted,
+// per_client [{client_id, accepted, rate_limited, duplicates}]}, status
+// {received, rejected, clients, clients_evicted, clients_reporting,
+// presentation_delay_ms_max, checksum_failures}, dds {other_streams,
+// rejected, lost} (what Cyclone dropped on the client-to-server readers),
+// http {responses, connections_refused, timeouts, oversized}.
 #pragma once
 
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "control.h"
+#include "control_receiver.h"
+#include "http_endpoint.h"
 #include "latency_histogram.h"
 #include "lungstream/result.h"
 #include "stream_publisher.h"
@@ -43,6 +53,10 @@ struct RunStats {
   LatencyHistogram frame_interval_jitter_ms;
   MatchedReaders matched_readers;
   ControlCounters control;
+  std::vector<ClientControlCounts> control_clients;  // at the end
+  StatusSummary status;
+  DdsRefusals dds;
+  MetricsEndpoint::Counters http;
 
   nlohmann::ordered_json to_json() const;
 };

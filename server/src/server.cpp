@@ -11,6 +11,7 @@
 #include <memory>
 
 #include "control.h"
+#include "control_receiver.h"
 #include "frame_pipeline.h"
 #include "http_endpoint.h"
 #include "keyframe_policy.h"
@@ -18,6 +19,7 @@
 #include "run_stats.h"
 #include "scheduler.h"
 #include "server_stats.h"
+#include "status_board.h"
 #include "stream_model.h"
 #include "stream_publisher.h"
 
@@ -53,7 +55,6 @@ class Server {
   int setup();
   int loop();
   void produce_frame(std::uint64_t slot, Clock::time_point frame_start);
-  void handle_control();
   void apply_breathing_changes(std::uint64_t slot);
   void observe();
   int finish();
@@ -66,6 +67,8 @@ class Server {
   std::optional<ServerStats> stats_;
   std::unique_ptr<MetricsEndpoint> endpoint_;
   std::unique_ptr<ControlHandler> control_;
+  std::unique_ptr<StatusBoard> status_;
+  std::unique_ptr<ControlReceiver> receiver_;
   std::optional<KeyframePolicy> keyframes_;
   v1::StreamInfo info_;
   std::optional<FrameScheduler> scheduler_;
@@ -104,10 +107,18 @@ int Server::setup() {
   if (!publisher) return report(publisher.error());
   publisher_.emplace(std::move(publisher).value());
 
+  ControlLimits limits;
+  limits.breathing_interval = std::chrono::milliseconds(
+      static_cast<std::int64_t>(std::llround(config_.breathing_change_interval_s * 1000)));
   control_ = std::make_unique<ControlHandler>(
       config_.stream_id, config_.allow_breathing_changes,
       Breathing{config_.patient, config_.preset},
-      [this](const Breathing& b) { return pipeline_->check_patient(b.patient); });
+      [this](const Breathing& b) { return pipeline_->check_patient(b.patient); }, limits);
+  status_ = std::make_unique<StatusBoard>(config_.stream_id);
+  auto receiver =
+      ControlReceiver::start(publisher_->participant(), config_.stream_id, *control_, *status_);
+  if (!receiver) return report(receiver.error());
+  receiver_ = std::move(receiver).value();
 
   RunStats identity;
   identity.stream_id = config_.stream_id;
@@ -127,6 +138,11 @@ int Server::setup() {
     if (!endpoint) return report(endpoint.error());
     endpoint_ = std::move(endpoint).value();
     spdlog::info("metrics at http://{}:{}/metrics", config_.metrics_address, endpoint_->port());
+    if (!is_loopback_address(config_.metrics_address))
+      spdlog::warn(
+          "the metrics endpoint listens on {}, not loopback: anyone who can reach it reads the "
+          "stream's metrics (use a firewall, or --metrics-address 127.0.0.1)",
+          config_.metrics_address);
   }
 
   StreamDescription description;
@@ -149,13 +165,6 @@ int Server::setup() {
   return program::kExitOk;
 }
 
-void Server::handle_control() {
-  publisher_->take_control([this](const dds::EnvelopeView& e) {
-    control_->handle(e.stream_id, e.protocol_version, e.payload);
-  });
-  control_->flush_log();
-}
-
 void Server::apply_breathing_changes(std::uint64_t slot) {
   const std::optional<Breathing> change = control_->take_breathing_change();
   if (!change) return;
@@ -170,9 +179,10 @@ void Server::apply_breathing_changes(std::uint64_t slot) {
   const pv::BreathingPattern& p = change->patient.pattern;
   spdlog::info(
       "breathing changed by a client: {} breaths/min, I:E {}:{}, TV {} ml{}; StreamInfo "
-      "republished, keyframe forced",
+      "republished (at most once per {} s, the newest change wins), keyframe forced",
       p.breaths_per_min, p.inspiratory_ratio, p.expiratory_ratio, change->patient.pv.tidal_ml,
-      change->preset.empty() ? "" : ", preset " + change->preset);
+      change->preset.empty() ? "" : ", preset " + change->preset,
+      config_.breathing_change_interval_s);
   keyframes_->force();
 }
 
@@ -180,7 +190,6 @@ void Server::produce_frame(std::uint64_t slot, Clock::time_point frame_start) {
   // A frame's CPU time starts when it was submitted ahead of its slot.
   const double cpu_start = ahead_cpu_start_ms_.value_or(process_cpu_ms());
   ahead_cpu_start_ms_.reset();
-  handle_control();
   apply_breathing_changes(slot);
   if (control_->take_keyframe_request()) keyframes_->request();
   const KeyframePolicy::Reason reason = keyframes_->decide(slot);
@@ -226,7 +235,9 @@ void Server::produce_frame(std::uint64_t slot, Clock::time_point frame_start) {
 }
 
 void Server::observe() {
-  stats_->observe(publisher_->matched_readers(), control_->counters(), scheduler_->skipped());
+  stats_->observe(publisher_->matched_readers(), control_->counters(), status_->summary(),
+                  receiver_->refusals(), scheduler_->skipped());
+  if (endpoint_) stats_->http_observed(endpoint_->counters());
 }
 
 int Server::loop() {
@@ -279,7 +290,7 @@ int Server::finish() {
   if (control_) {
     // Count what arrived since the last frame too, so the stats see every
     // control message delivered before the stop.
-    handle_control();
+    if (receiver_) receiver_->stop();
     control_->flush_log(now, /*force=*/true);
   }
   if (!stats_) return program::kExitOk;
@@ -289,7 +300,8 @@ int Server::finish() {
     if (stats_->frames_this_interval() > 0) spdlog::info("{}", stats_->interval_line(now));
     duration_s = ms_between(run_start_, now) / 1000.0;
   }
-  const RunStats totals = stats_->totals(duration_s);
+  RunStats totals = stats_->totals(duration_s);
+  if (control_) totals.control_clients = control_->clients();
   const int signal = stop_.signal_number();
   spdlog::info(
       "stopped ({}): {} frames published ({} keyframes, {} forced), {} skipped, {} write "

@@ -32,7 +32,32 @@ void declare_metrics(MetricsRegistry& m) {
   m.declare("lungstream_server_control_messages_rejected_total", T::counter,
             "Control messages rejected (malformed, wrong version or stream, refused)");
   m.declare("lungstream_server_keyframe_requests_total", T::counter, "Keyframe requests accepted");
-  m.declare("lungstream_server_breathing_changes_total", T::counter, "Breathing changes applied");
+  m.declare("lungstream_server_breathing_changes_total", T::counter,
+            "Breathing changes accepted (applied at most once per interval, the newest winning)");
+  m.declare("lungstream_server_breathing_changes_applied_total", T::counter,
+            "Breathing changes applied (each republishes StreamInfo)");
+  m.declare("lungstream_server_control_refused_total", T::counter,
+            "Control messages refused, by reason (part of the rejected total)");
+  m.declare("lungstream_server_control_clients", T::gauge,
+            "Clients in the control table (bounded; the least recently seen evicted)");
+  m.declare("lungstream_server_control_clients_evicted_total", T::counter,
+            "Control clients evicted from the table by newer ones");
+  m.declare("lungstream_server_dds_samples_dropped_total", T::counter,
+            "Client-to-server samples Cyclone dropped before the server saw them, by reason");
+  m.declare("lungstream_server_status_messages_total", T::counter,
+            "ClientStatus messages received for this stream");
+  m.declare("lungstream_server_status_messages_rejected_total", T::counter,
+            "ClientStatus messages rejected (malformed, wrong version, no client id)");
+  m.declare("lungstream_server_clients_reporting", T::gauge,
+            "Clients whose status arrived in the last 10 s");
+  m.declare("lungstream_server_client_presentation_delay_ms_max", T::gauge,
+            "Worst presentation delay the reporting clients state");
+  m.declare("lungstream_server_client_checksum_failures", T::gauge,
+            "Checksum failures the reporting clients state, summed");
+  m.declare("lungstream_server_http_responses_total", T::counter,
+            "Responses of the metrics endpoint, errors included");
+  m.declare("lungstream_server_http_refused_total", T::counter,
+            "Metrics endpoint connections refused or cut, by reason");
   m.declare("lungstream_server_vertices", T::gauge, "Vertices of the streamed mesh");
   m.declare("lungstream_server_rate_hz", T::gauge, "Configured frame rate");
 }
@@ -82,9 +107,12 @@ void ServerStats::publish_failed() {
 void ServerStats::frame_started(double jitter_ms) { stats_.frame_interval_jitter_ms.add(jitter_ms); }
 
 void ServerStats::observe(const MatchedReaders& readers, const ControlCounters& control,
+                          const StatusSummary& status, const DdsRefusals& dds,
                           std::uint64_t frames_skipped) {
   stats_.matched_readers = readers;
   stats_.control = control;
+  stats_.status = status;
+  stats_.dds = dds;
   stats_.frames_skipped = frames_skipped;
   export_counts();
 }
@@ -120,6 +148,36 @@ void ServerStats::export_counts() {
   m.set("lungstream_server_control_messages_rejected_total", as_double(s.control.rejected));
   m.set("lungstream_server_keyframe_requests_total", as_double(s.control.keyframe_requests));
   m.set("lungstream_server_breathing_changes_total", as_double(s.control.breathing_changes));
+  m.set("lungstream_server_breathing_changes_applied_total", as_double(s.control.breathing_applied));
+  const std::pair<const char*, std::uint64_t> refused[] = {
+      {"rate_limited", s.control.rate_limited},
+      {"duplicate", s.control.duplicates},
+      {"breathing_on_control", s.control.breathing_on_control},
+      {"breathing_not_allowed", s.control.breathing_refused}};
+  for (const auto& [reason, count] : refused)
+    m.set("lungstream_server_control_refused_total", as_double(count), {{"reason", reason}});
+  m.set("lungstream_server_control_clients", as_double(s.control.clients));
+  m.set("lungstream_server_control_clients_evicted_total", as_double(s.control.clients_evicted));
+  const std::pair<const char*, std::uint64_t> dropped[] = {
+      {"other_stream", s.dds.other_streams}, {"rejected", s.dds.rejected}, {"lost", s.dds.lost}};
+  for (const auto& [reason, count] : dropped)
+    m.set("lungstream_server_dds_samples_dropped_total", as_double(count), {{"reason", reason}});
+  m.set("lungstream_server_status_messages_total", as_double(s.status.received));
+  m.set("lungstream_server_status_messages_rejected_total", as_double(s.status.rejected));
+  m.set("lungstream_server_clients_reporting", as_double(s.status.clients_reporting));
+  m.set("lungstream_server_client_presentation_delay_ms_max", s.status.presentation_delay_ms_max);
+  m.set("lungstream_server_client_checksum_failures", as_double(s.status.checksum_failures));
+}
+
+void ServerStats::http_observed(const MetricsEndpoint::Counters& http) {
+  stats_.http = http;
+  metrics_.set("lungstream_server_http_responses_total", as_double(http.responses));
+  const std::pair<const char*, std::uint64_t> refused[] = {
+      {"too_many_connections", http.connections_refused},
+      {"timeout", http.timeouts},
+      {"oversized", http.oversized}};
+  for (const auto& [reason, count] : refused)
+    metrics_.set("lungstream_server_http_refused_total", as_double(count), {{"reason", reason}});
 }
 
 std::uint64_t ServerStats::frames_this_interval() const {

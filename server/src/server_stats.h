@@ -14,6 +14,8 @@
 #include <string>
 
 #include "control.h"
+#include "control_receiver.h"
+#include "http_endpoint.h"
 #include "metrics_registry.h"
 #include "run_stats.h"
 #include "stream_publisher.h"
@@ -43,7 +45,10 @@ class ServerStats {
   void frame_started(double jitter_ms);
   // The state of the world after a frame.
   void observe(const MatchedReaders& readers, const ControlCounters& control,
-               std::uint64_t frames_skipped);
+               const StatusSummary& status, const DdsRefusals& dds, std::uint64_t frames_skipped);
+
+  // What the metrics endpoint served and refused.
+  void http_observed(const MetricsEndpoint::Counters& http);
 
   // The log line of the interval since the last call (or the start), which
   // also updates the per-interval gauges; then starts the next interval.

@@ -5,13 +5,11 @@
 namespace lungstream::server {
 
 StreamPublisher::StreamPublisher(dds::Participant participant, dds::Writer stream,
-                                 dds::Writer keyframes, dds::Writer frames, dds::Reader control,
-                                 std::string stream_id)
+                                 dds::Writer keyframes, dds::Writer frames, std::string stream_id)
     : participant_(std::move(participant)),
       stream_writer_(std::move(stream)),
       keyframe_writer_(std::move(keyframes)),
       frame_writer_(std::move(frames)),
-      control_reader_(std::move(control)),
       stream_id_(std::move(stream_id)) {}
 
 Result<StreamPublisher> StreamPublisher::create(const PublisherOptions& options) {
@@ -27,15 +25,13 @@ Result<StreamPublisher> StreamPublisher::create(const PublisherOptions& options)
   if (!keyframes) return keyframes.error();
   auto frames = dds::Writer::create(*participant, proto::kFrameTopic);
   if (!frames) return frames.error();
-  auto control = dds::Reader::create(*participant, proto::kControlTopic);
-  if (!control) return control.error();
-  spdlog::info("DDS domain {}: stream {} on {}, {}, {}; control from {}",
+  spdlog::info("DDS domain {}: stream {} on {}, {}, {}",
                options.domain ? std::to_string(*options.domain) : std::string("(default)"),
                options.stream_id, proto::kStreamTopic.name, proto::kKeyframeTopic.name,
-               proto::kFrameTopic.name, proto::kControlTopic.name);
+               proto::kFrameTopic.name);
   return StreamPublisher(std::move(participant).value(), std::move(stream).value(),
                          std::move(keyframes).value(), std::move(frames).value(),
-                         std::move(control).value(), options.stream_id);
+                         options.stream_id);
 }
 
 Status StreamPublisher::publish(dds::Writer& writer, std::uint64_t seq,
@@ -58,11 +54,6 @@ Result<std::size_t> StreamPublisher::publish_frame(const v1::Frame& frame) {
   std::size_t bytes = 0;
   if (auto status = publish(writer, frame.seq(), frame, &bytes); !status) return status.error();
   return bytes;
-}
-
-std::size_t StreamPublisher::take_control(
-    const std::function<void(const dds::EnvelopeView&)>& visit, std::size_t max_samples) {
-  return control_reader_.take(visit, max_samples);
 }
 
 MatchedReaders StreamPublisher::matched_readers() const {

@@ -1,6 +1,7 @@
-// The DDS side of one stream: a participant in the configured domain, writers
-// for StreamInfo (transient-local), keyframes (transient-local) and predicted
-// frames (volatile), and a reader of the shared control topic.
+// The DDS side of one stream: a participant in the configured domain and
+// writers for StreamInfo (transient-local), keyframes (transient-local) and
+// predicted frames (volatile). The client-to-server topics are read by the
+// ControlReceiver, on this participant.
 //
 // Contract: create returns an io Error when Cyclone refuses the domain, its
 // configuration or an entity. Publishing returns an io Error when a reliable
@@ -9,7 +10,6 @@
 #pragma once
 
 #include <cstdint>
-#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -38,16 +38,14 @@ class StreamPublisher {
   // On the keyframe or the frame topic by frame.kind(). Returns the bytes of
   // the serialized Frame.
   Result<std::size_t> publish_frame(const v1::Frame& frame);
-  // Takes the control envelopes waiting now, at most max_samples (never blocks).
-  std::size_t take_control(const std::function<void(const dds::EnvelopeView&)>& visit,
-                           std::size_t max_samples = 256);
 
   MatchedReaders matched_readers() const;
   std::uint32_t domain() const { return participant_.domain(); }
+  const dds::Participant& participant() const { return participant_; }
 
  private:
   StreamPublisher(dds::Participant participant, dds::Writer stream, dds::Writer keyframes,
-                  dds::Writer frames, dds::Reader control, std::string stream_id);
+                  dds::Writer frames, std::string stream_id);
   Status publish(dds::Writer& writer, std::uint64_t seq,
                  const google::protobuf::MessageLite& message, std::size_t* bytes);
 
@@ -56,7 +54,6 @@ class StreamPublisher {
   dds::Writer stream_writer_;
   dds::Writer keyframe_writer_;
   dds::Writer frame_writer_;
-  dds::Reader control_reader_;
   std::string stream_id_;
   std::uint64_t stream_info_seq_ = 0;
   std::vector<std::uint8_t> buffer_;

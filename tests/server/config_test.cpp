@@ -55,10 +55,11 @@ TEST(ServerConfig, DefaultsAreTheDocumentedOnes) {
   EXPECT_FALSE(c.domain.has_value());
   EXPECT_EQ(c.deformer, deform::Backend::automatic);
   EXPECT_EQ(c.metrics_port, 0);
-  EXPECT_EQ(c.metrics_address, "0.0.0.0");
+  EXPECT_EQ(c.metrics_address, "127.0.0.1");  // loopback unless asked otherwise
   EXPECT_DOUBLE_EQ(c.metrics_interval_s, 5.0);
   EXPECT_DOUBLE_EQ(c.duration_s, 0.0);
   EXPECT_FALSE(c.allow_breathing_changes);
+  EXPECT_DOUBLE_EQ(c.breathing_change_interval_s, 1.0);
   EXPECT_EQ(c.preset, "normal");
   EXPECT_DOUBLE_EQ(c.patient.pattern.breaths_per_min, 15.0);
 }
@@ -77,7 +78,7 @@ TEST(ServerConfig, FlagBeatsEnvironmentBeatsFileBeatsDefault) {
   EXPECT_DOUBLE_EQ(c.keyframe_interval_s, 3.0);  // environment over file
   EXPECT_EQ(c.stream_id, "from-file");           // file over default
   EXPECT_EQ(c.metrics_port, 9100);               // file over default
-  EXPECT_EQ(c.metrics_address, "0.0.0.0");       // default
+  EXPECT_EQ(c.metrics_address, "127.0.0.1");     // default
   EXPECT_EQ(c.mesh, "builtin:100000");           // default
 }
 

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
 #include <random>
 #include <string>
 #include <vector>
@@ -39,9 +40,15 @@ v1::Control breathing_change(double breaths_per_min) {
 
 Breathing normal() { return {pv::Patient{}, "normal"}; }
 
-void send(ControlHandler& handler, const v1::Control& control,
-          const std::string& envelope = kStream, std::uint32_t version = proto::kProtocolVersion) {
-  handler.handle(envelope, version, bytes_of(control));
+// Each message a new request_seq (as a real client sends them) unless the
+// test says otherwise; breathing changes on their own topic.
+void send(ControlHandler& handler, v1::Control control, const std::string& envelope = kStream,
+          std::uint32_t version = proto::kProtocolVersion) {
+  static std::uint64_t next_seq = 1000;
+  control.set_request_seq(++next_seq);
+  const ControlTopic topic =
+      control.has_breathing_change() ? ControlTopic::breathing_control : ControlTopic::control;
+  handler.handle(topic, envelope, version, bytes_of(control));
 }
 
 TEST(ControlHandler, KeyframeRequestsAreCoalescedIntoOneForcedKeyframe) {
@@ -86,8 +93,8 @@ TEST(ControlHandler, AbsurdSizesAreRejectedUnparsed) {
   ControlHandler handler(kStream, false, normal());
   std::vector<std::uint8_t> huge = bytes_of(keyframe_request());
   huge.resize(kMaxControlBytes + 1, 0);
-  handler.handle(kStream, proto::kProtocolVersion, huge);
-  handler.handle(kStream, proto::kProtocolVersion, std::vector<std::uint8_t>(8 << 20, 0xff));
+  handler.handle(ControlTopic::control, kStream, proto::kProtocolVersion, huge);
+  handler.handle(ControlTopic::control, kStream, proto::kProtocolVersion, std::vector<std::uint8_t>(8 << 20, 0xff));
   EXPECT_EQ(handler.counters().rejected, 2u);
   EXPECT_FALSE(handler.take_keyframe_request());
 }
@@ -100,7 +107,7 @@ TEST(ControlHandler, RandomBytesAreRejectedAndNeverCrash) {
   for (int i = 0; i < 3000; ++i) {
     std::vector<std::uint8_t> payload(length(random));
     for (auto& b : payload) b = static_cast<std::uint8_t>(byte(random));
-    handler.handle(kStream, proto::kProtocolVersion, payload);
+    handler.handle(ControlTopic::control, kStream, proto::kProtocolVersion, payload);
   }
   EXPECT_EQ(handler.counters().received, 3000u);
   EXPECT_EQ(handler.counters().rejected, 3000u);
@@ -112,13 +119,14 @@ TEST(ControlHandler, EveryTruncationAndBitFlipOfAValidMessageIsHandled) {
   const std::vector<std::uint8_t> good = bytes_of(breathing_change(18));
   ControlHandler handler(kStream, true, normal());
   for (std::size_t n = 0; n < good.size(); ++n)
-    handler.handle(kStream, proto::kProtocolVersion, std::span(good.data(), n));
+    handler.handle(ControlTopic::breathing_control, kStream, proto::kProtocolVersion,
+                   std::span(good.data(), n));
   for (std::size_t i = 0; i < good.size() * 8; ++i) {
     std::vector<std::uint8_t> flipped = good;
     flipped[i / 8] = static_cast<std::uint8_t>(flipped[i / 8] ^ (1u << (i % 8)));
-    handler.handle(kStream, proto::kProtocolVersion, flipped);
+    handler.handle(ControlTopic::breathing_control, kStream, proto::kProtocolVersion, flipped);
   }
-  const ControlCounters& c = handler.counters();
+  const ControlCounters c = handler.counters();
   EXPECT_EQ(c.received, good.size() * 9);
   EXPECT_EQ(c.received, c.rejected + c.keyframe_requests + c.breathing_changes);
 }
@@ -168,6 +176,120 @@ TEST(ControlHandler, TheServersOwnCheckCanRefuseAChange) {
   send(handler, big);
   EXPECT_FALSE(handler.take_breathing_change());
   EXPECT_EQ(handler.counters().rejected, 1u);
+}
+
+v1::Control from(const std::string& client, std::uint64_t request_seq, v1::Control c = keyframe_request()) {
+  c.set_client_id(client);
+  c.set_request_seq(request_seq);
+  return c;
+}
+
+void deliver(ControlHandler& handler, ControlTopic topic, const v1::Control& c,
+             ControlHandler::Clock::time_point now, std::uint64_t writer = 1) {
+  handler.handle(topic, kStream, proto::kProtocolVersion, bytes_of(c), writer, now);
+}
+
+TEST(ControlHandler, ARepeatedRequestSeqIsADuplicateUntilTheWriterChanges) {
+  ControlHandler handler(kStream, false, normal());
+  const auto now = ControlHandler::Clock::now();
+  deliver(handler, ControlTopic::control, from("a", 5), now);
+  deliver(handler, ControlTopic::control, from("a", 5), now);  // delivered twice
+  deliver(handler, ControlTopic::control, from("a", 4), now);  // older
+  EXPECT_EQ(handler.counters().keyframe_requests, 1u);
+  EXPECT_EQ(handler.counters().duplicates, 2u);
+  // A restarted client (a new DDS writer) counts from 1 again.
+  deliver(handler, ControlTopic::control, from("a", 1), now, /*writer=*/2);
+  EXPECT_EQ(handler.counters().keyframe_requests, 2u);
+}
+
+TEST(ControlHandler, AFloodingClientIsRateLimitedAndNeverStarvesAnother) {
+  ControlLimits limits;
+  ControlHandler handler(kStream, false, normal(), {}, limits);
+  auto now = ControlHandler::Clock::now();
+  std::uint64_t flood_seq = 0, quiet_seq = 0, quiet_sent = 0;
+  for (int tick = 0; tick < 100; ++tick) {  // 10 s in 100 ms steps
+    for (int i = 0; i < 1000; ++i) deliver(handler, ControlTopic::control, from("flood", ++flood_seq), now, 1);
+    if (tick % 5 == 0) {
+      deliver(handler, ControlTopic::control, from("quiet", ++quiet_seq), now, 2);
+      ++quiet_sent;
+    }
+    now += std::chrono::milliseconds(100);
+  }
+  std::map<std::string, ClientControlCounts> clients;
+  for (const ClientControlCounts& c : handler.clients()) clients[c.client_id] = c;
+  EXPECT_EQ(clients["quiet"].accepted, quiet_sent);
+  EXPECT_EQ(clients["quiet"].rate_limited, 0u);
+  // The flood gets its own budget: the burst and the rate over 10 s.
+  EXPECT_LE(clients["flood"].accepted, limits.client_burst + limits.client_rate_per_s * 10 + 1);
+  EXPECT_GT(handler.counters().rate_limited, 90000u);
+}
+
+TEST(ControlHandler, NewClientIdsAtAnyRateKeepTheTableBoundedAndTheQuietClientServed) {
+  ControlLimits limits;
+  limits.max_clients = 64;
+  ControlHandler handler(kStream, false, normal(), {}, limits);
+  auto now = ControlHandler::Clock::now();
+  std::uint64_t quiet_seq = 0;
+  for (int round = 0; round < 50; ++round) {
+    for (int i = 0; i < 2000; ++i)
+      deliver(handler, ControlTopic::control, from("key-" + std::to_string(round * 2000 + i), 1), now, 3);
+    deliver(handler, ControlTopic::control, from("quiet", ++quiet_seq), now, 4);
+    now += std::chrono::milliseconds(500);
+  }
+  const ControlCounters c = handler.counters();
+  EXPECT_LE(c.clients, 64u);
+  EXPECT_GE(c.clients_evicted, 100000u - 64u);
+  std::uint64_t quiet_accepted = 0;
+  for (const ClientControlCounts& client : handler.clients())
+    if (client.client_id == "quiet") quiet_accepted = client.accepted;
+  // Evicted or not, the quiet client's requests within its own rate all pass.
+  EXPECT_EQ(c.keyframe_requests - 100000u, quiet_seq);
+  (void)quiet_accepted;
+}
+
+TEST(ControlHandler, ForcedKeyframesAreRateLimitedInTotalButARequestIsNeverLost) {
+  ControlLimits limits;
+  limits.keyframe_rate_per_s = 2;
+  limits.keyframe_burst = 1;
+  ControlHandler handler(kStream, false, normal(), {}, limits);
+  auto now = ControlHandler::Clock::now();
+  deliver(handler, ControlTopic::control, from("a", 1), now);
+  EXPECT_TRUE(handler.take_keyframe_request(now));
+  deliver(handler, ControlTopic::control, from("b", 1), now);
+  EXPECT_FALSE(handler.take_keyframe_request(now));  // no token yet: it waits
+  now += std::chrono::milliseconds(600);
+  EXPECT_TRUE(handler.take_keyframe_request(now));
+  EXPECT_FALSE(handler.take_keyframe_request(now));
+}
+
+TEST(ControlHandler, ABreathingChangeOnTheControlTopicIsRefusedEvenWhenAllowed) {
+  ControlHandler handler(kStream, true, normal());
+  v1::Control change = from("operator", 1, breathing_change(20));
+  deliver(handler, ControlTopic::control, change, ControlHandler::Clock::now());
+  EXPECT_FALSE(handler.take_breathing_change());
+  EXPECT_EQ(handler.counters().breathing_on_control, 1u);
+  EXPECT_EQ(handler.counters().rejected, 1u);
+}
+
+TEST(ControlHandler, BreathingChangesAreAppliedAtMostOncePerIntervalTheNewestWinning) {
+  ControlLimits limits;
+  limits.breathing_interval = std::chrono::seconds(1);
+  limits.client_burst = 100;
+  ControlHandler handler(kStream, true, normal(), {}, limits);
+  auto now = ControlHandler::Clock::now();
+  deliver(handler, ControlTopic::breathing_control, from("operator", 1, breathing_change(16)), now);
+  ASSERT_TRUE(handler.take_breathing_change(now));
+  for (std::uint64_t i = 0; i < 30; ++i)
+    deliver(handler, ControlTopic::breathing_control,
+            from("operator", 2 + i, breathing_change(10 + static_cast<double>(i % 10))), now);
+  EXPECT_FALSE(handler.take_breathing_change(now));  // inside the interval
+  now += std::chrono::milliseconds(1000);
+  auto change = handler.take_breathing_change(now);
+  ASSERT_TRUE(change);
+  EXPECT_DOUBLE_EQ(change->patient.pattern.breaths_per_min, 19.0);  // the newest
+  EXPECT_FALSE(handler.take_breathing_change(now + std::chrono::seconds(5)));
+  EXPECT_EQ(handler.counters().breathing_applied, 2u);
+  EXPECT_EQ(handler.counters().breathing_coalesced, 29u);
 }
 
 TEST(ApplyBreathingChange, APresetReplacesThePatientAndNamesIt) {

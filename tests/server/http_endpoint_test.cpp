@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <string>
+#include <vector>
 
 namespace lungstream::server {
 namespace {
@@ -127,6 +128,65 @@ TEST_F(MetricsEndpointTest, BinaryJunkIsAnsweredNotCrashedOn) {
   junk += "\r\n\r\n";
   const std::string r = exchange(endpoint_->port(), junk);
   EXPECT_EQ(r.substr(0, 9), "HTTP/1.1 ");
+}
+
+// A connected socket that sends nothing (or what the test drips into it).
+int connect_silently(std::uint16_t port) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(port);
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  EXPECT_EQ(::connect(fd, reinterpret_cast<const sockaddr*>(&address), sizeof address), 0);
+  return fd;
+}
+
+TEST(MetricsEndpoint, TenSlowClientsDoNotSilenceMetrics) {
+  MetricsEndpoint::Options options;
+  // Slow clients may hold their slot for a whole minute: a scrape must not
+  // queue behind them (the exchange gives up after 10 s).
+  options.io_timeout = std::chrono::seconds(60);
+  auto endpoint = MetricsEndpoint::start(options, [] { return std::string("up 1\n"); });
+  ASSERT_TRUE(endpoint) << endpoint.error().message;
+  const std::uint16_t port = (*endpoint)->port();
+  std::vector<int> slow;
+  for (int i = 0; i < 10; ++i) slow.push_back(connect_silently(port));
+  for (std::size_t i = 0; i < 5; ++i) ASSERT_EQ(::send(slow[i], "G", 1, MSG_NOSIGNAL), 1);  // one byte, then quiet
+  for (int round = 0; round < 3; ++round) {
+    const std::string response = exchange(port, "GET /metrics HTTP/1.1\r\n\r\n");
+    EXPECT_EQ(status_line(response), "HTTP/1.1 200 OK") << "round " << round;
+    EXPECT_NE(response.find("up 1"), std::string::npos);
+    for (std::size_t i = 0; i < 5; ++i) (void)::send(slow[i], "E", 1, MSG_NOSIGNAL);
+  }
+  for (const int fd : slow) ::close(fd);
+}
+
+TEST(MetricsEndpoint, BeyondMaxConnectionsAClientGets503AtOnce) {
+  MetricsEndpoint::Options options;
+  options.max_connections = 4;
+  options.io_timeout = std::chrono::seconds(60);
+  auto endpoint = MetricsEndpoint::start(options, [] { return std::string("up 1\n"); });
+  ASSERT_TRUE(endpoint) << endpoint.error().message;
+  std::vector<int> slow;
+  for (int i = 0; i < 4; ++i) slow.push_back(connect_silently((*endpoint)->port()));
+  // The four are accepted before the fifth arrives (accept runs in order).
+  std::string response;
+  for (int attempt = 0; attempt < 50; ++attempt) {
+    response = exchange((*endpoint)->port(), "GET /metrics HTTP/1.1\r\n\r\n");
+    if (status_line(response) == "HTTP/1.1 503 Service Unavailable") break;
+  }
+  EXPECT_EQ(status_line(response), "HTTP/1.1 503 Service Unavailable");
+  EXPECT_GE((*endpoint)->counters().connections_refused, 1u);
+  for (const int fd : slow) ::close(fd);
+}
+
+TEST(MetricsEndpoint, BindsLoopbackByDefault) {
+  EXPECT_EQ(MetricsEndpoint::Options{}.address, "127.0.0.1");
+  EXPECT_TRUE(is_loopback_address("127.0.0.1"));
+  EXPECT_TRUE(is_loopback_address("127.1.2.3"));
+  EXPECT_FALSE(is_loopback_address("0.0.0.0"));
+  EXPECT_FALSE(is_loopback_address("192.168.1.10"));
+  EXPECT_FALSE(is_loopback_address("not an address"));
 }
 
 TEST(MetricsEndpoint, ABusyPortOrABadAddressIsAnError) {

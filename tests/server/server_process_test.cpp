@@ -2,7 +2,10 @@
 // (no multicast, no other host). Every test uses its own domain id (101-119),
 // so they run in parallel. Nothing here asserts a wall-clock time: the
 // deadlines only keep a broken server from hanging the suite.
+#include <arpa/inet.h>
 #include <fcntl.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <spawn.h>
@@ -10,10 +13,12 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <chrono>
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <random>
@@ -80,6 +85,7 @@ class ServerProcess {
   }
 
   void signal(int number) { ::kill(pid_, number); }
+  pid_t pid() const { return pid_; }
   // The exit code, or nullopt when it did not exit in time or died of a signal.
   std::optional<int> wait_exit(std::chrono::seconds patience = kPatience) {
     const auto deadline = Clock::now() + patience;
@@ -112,14 +118,22 @@ nlohmann::json read_json(const std::filesystem::path& path) {
   return nlohmann::json::parse(in, nullptr, false);
 }
 
+dds::ParticipantOptions loopback_participant(std::uint32_t domain) {
+  dds::ParticipantOptions options;
+  options.domain = domain;
+  options.config = kLoopback;
+  return options;
+}
+
 // A subscriber in the test process: StreamInfo and both frame topics.
 struct Subscriber {
   explicit Subscriber(std::uint32_t domain)
-      : participant(dds::Participant::create({domain, kLoopback}).value()),
+      : participant(dds::Participant::create(loopback_participant(domain)).value()),
         stream(dds::Reader::create(participant, proto::kStreamTopic).value()),
         keyframes(dds::Reader::create(participant, proto::kKeyframeTopic).value()),
         frames(dds::Reader::create(participant, proto::kFrameTopic).value()),
-        control(dds::Writer::create(participant, proto::kControlTopic).value()) {}
+        control(dds::Writer::create(participant, proto::kControlTopic).value()),
+        breathing(dds::Writer::create(participant, proto::kBreathingControlTopic).value()) {}
 
   void poll() {
     stream.take([&](const dds::EnvelopeView& e) {
@@ -154,20 +168,23 @@ struct Subscriber {
     return n;
   }
 
-  void send(const v1::Control& c, std::string_view envelope_id,
-            std::uint32_t version = proto::kProtocolVersion) {
+  // A new request_seq per message, as a real client numbers them; on the
+  // control topic, or on breathing_control when asked.
+  void send(v1::Control c, std::string_view envelope_id,
+            std::uint32_t version = proto::kProtocolVersion, bool on_breathing_topic = false) {
+    c.set_request_seq(control_seq + 1);
     std::vector<std::uint8_t> bytes(c.ByteSizeLong());
     c.SerializeToArray(bytes.data(), static_cast<int>(bytes.size()));
-    send_bytes(bytes, envelope_id, version);
+    send_bytes(bytes, envelope_id, version, on_breathing_topic);
   }
   void send_bytes(std::span<const std::uint8_t> bytes, std::string_view envelope_id,
-                  std::uint32_t version = proto::kProtocolVersion) {
-    ASSERT_TRUE(control.write(envelope_id, ++control_seq, version, bytes));
+                  std::uint32_t version = proto::kProtocolVersion, bool on_breathing_topic = false) {
+    ASSERT_TRUE((on_breathing_topic ? breathing : control).write(envelope_id, ++control_seq, version, bytes));
   }
 
   dds::Participant participant;
   dds::Reader stream, keyframes, frames;
-  dds::Writer control;
+  dds::Writer control, breathing;
   std::uint64_t control_seq = 0;
   std::map<std::string, v1::StreamInfo> infos;
   std::size_t info_samples = 0;
@@ -433,14 +450,17 @@ TEST(ServerProcess, BreathingChangesWhenAllowedRepublishStreamInfo) {
                        dir / "server.log");
   ASSERT_TRUE(sub.poll_until([&] {
     return sub.infos.count("lung") && sub.keyframe_count("lung") == 1 &&
-           sub.control.matched_readers() >= 1;
+           sub.breathing.matched_readers() >= 1 && sub.control.matched_readers() >= 1;
   })) << server.log();
   v1::Control bad = keyframe_request("lung");
   bad.mutable_breathing_change()->set_breaths_per_min(1000);
-  sub.send(bad, "lung");
+  sub.send(bad, "lung", proto::kProtocolVersion, true);
+  v1::Control on_control = keyframe_request("lung");
+  on_control.mutable_breathing_change()->set_breaths_per_min(25);
+  sub.send(on_control, "lung");  // refused: breathing changes have a topic of their own
   v1::Control good = keyframe_request("lung");
   good.mutable_breathing_change()->set_breaths_per_min(20);
-  sub.send(good, "lung");
+  sub.send(good, "lung", proto::kProtocolVersion, true);
   ASSERT_TRUE(sub.poll_until([&] {
     return sub.infos["lung"].breathing().breaths_per_min() == 20.0 &&
            sub.keyframe_count("lung") >= 2;
@@ -449,7 +469,8 @@ TEST(ServerProcess, BreathingChangesWhenAllowedRepublishStreamInfo) {
   server.signal(SIGTERM);
   ASSERT_EQ(server.wait_exit(), 0) << server.log();
   const nlohmann::json stats = read_json(dir / "stats.json");
-  EXPECT_EQ(stats["rejected_control_messages"].get<int>(), 1);
+  EXPECT_EQ(stats["rejected_control_messages"].get<int>(), 2);
+  EXPECT_EQ(stats["control"]["breathing_on_control"].get<int>(), 1);
   EXPECT_EQ(stats["control"]["breathing_changes"].get<int>(), 1);
   EXPECT_GE(stats["forced_keyframes"].get<int>(), 1);
   EXPECT_NE(server.log().find("breathing changed"), std::string::npos);
@@ -514,6 +535,221 @@ TEST(ServerProcess, AReaderThatStopsTakingHoldsUpNeitherTheLoopNorOtherReaders) 
   EXPECT_EQ(stats["publish_errors"].get<int>(), 0) << server.log();
   EXPECT_EQ(stats["forced_keyframes"].get<int>(), 0) << server.log();
   EXPECT_GE(stats["frames_published"].get<std::uint64_t>(), first + kFrames);
+}
+
+// The resident memory of a process, from /proc/PID/status, in bytes.
+std::uint64_t rss_bytes(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.starts_with("VmRSS:")) return std::stoull(line.substr(6)) * 1024;
+  return 0;
+}
+
+// A hostile participant's writer of a client-to-server topic: the
+// SmallEnvelope type as it is announced, but serializing without the bound,
+// as a hand-made writer could.
+struct UnboundedSmallWriter {
+  UnboundedSmallWriter(const dds::Participant& participant, const proto::TopicSpec& spec) {
+    const dds_topic_descriptor_t& d = lungstream_v1_SmallEnvelope_desc;
+    // The 13 words idlc writes: key string, seq, version, payload, return,
+    // key offset. The payload's bound is the word after its offset.
+    constexpr std::size_t kPayloadOp = 7, kWords = 13;
+    ops.assign(d.m_ops, d.m_ops + kWords);
+    EXPECT_EQ(ops[kPayloadOp] & 0x00ff0000u, std::uint32_t{DDS_OP_TYPE_BSQ});
+    ops[kPayloadOp + 2] = UINT32_MAX;
+    descriptor = std::make_unique<dds_topic_descriptor_t>(d);
+    descriptor->m_ops = ops.data();
+    const std::string name(spec.name);
+    dds_qos_t* qos = dds::make_qos(spec);
+    topic = dds::Entity(dds_create_topic(participant.handle(), descriptor.get(), name.c_str(), qos, nullptr));
+    writer = dds::Entity(dds_create_writer(participant.handle(), topic.handle(), qos, nullptr));
+    dds_delete_qos(qos);
+  }
+  dds_return_t write(const std::string& key, std::span<const std::uint8_t> payload) {
+    lungstream_v1_SmallEnvelope e{};
+    key.copy(e.stream_id, sizeof e.stream_id - 1);
+    e.seq = ++seq;
+    e.protocol_version = proto::kProtocolVersion;
+    e.payload._length = e.payload._maximum = static_cast<std::uint32_t>(payload.size());
+    e.payload._buffer = const_cast<std::uint8_t*>(payload.data());
+    return dds_write(writer.handle(), &e);
+  }
+  std::uint32_t matched() const {
+    dds_publication_matched_status_t m{};
+    dds_get_publication_matched_status(writer.handle(), &m);
+    return m.current_count;
+  }
+  std::vector<std::uint32_t> ops;
+  std::unique_ptr<dds_topic_descriptor_t> descriptor;
+  dds::Entity topic, writer;
+  std::uint64_t seq = 0;
+};
+
+double slot_share(const nlohmann::json& stats) {
+  const double published = stats["frames_published"].get<double>();
+  return published / (published + stats["frames_skipped"].get<double>());
+}
+
+// A server streaming "lung" at 30 Hz, and a subscriber that saw its first frames.
+struct StreamingServer {
+  explicit StreamingServer(std::uint32_t domain)
+      : dir(scratch_dir()),
+        sub(domain),
+        server(server_args(domain, "lung", dir / "stats.json", {"--rate-hz", "30"}),
+               dir / "server.log") {
+    EXPECT_TRUE(sub.poll_until([&] { return sub.infos.count("lung") && frames().size() >= 10; }))
+        << server.log();
+  }
+  std::map<std::uint64_t, v1::Frame>& frames() { return sub.received["lung"]; }
+  // Polls until 60 more frames arrived (two seconds of stream).
+  void stream_on() {
+    const std::uint64_t from = frames().rbegin()->first;
+    EXPECT_TRUE(sub.poll_until([&] { return frames().rbegin()->first >= from + 60; })) << server.log();
+  }
+  // SIGTERM, and the stats file.
+  nlohmann::json stop() {
+    server.signal(SIGTERM);
+    EXPECT_EQ(server.wait_exit(), 0) << server.log();
+    return read_json(dir / "stats.json");
+  }
+  std::filesystem::path dir;
+  Subscriber sub;
+  ServerProcess server;
+};
+
+TEST(ServerProcess, NewKeysOnControlAndStatusCostNoMemoryAndTheStreamKeepsItsRate) {
+  StreamingServer run(120);
+  Subscriber& sub = run.sub;
+  dds::Writer status = dds::Writer::create(sub.participant, proto::kStatusTopic).value();
+  ASSERT_TRUE(sub.poll_until([&] {
+    return sub.control.matched_readers() >= 1 && status.matched_readers() >= 1;
+  })) << run.server.log();
+  const std::uint64_t rss_before = rss_bytes(run.server.pid());
+  // 40k new keys in about 20 s on each topic (more than 100k a minute),
+  // each sample carrying 16 KiB, while the stream runs.
+  const std::vector<std::uint8_t> filler(16 * 1024, 0x5a);
+  constexpr int kKeys = 40000;
+  for (int i = 0; i < kKeys; ++i) {
+    const std::string key = "flood-" + std::to_string(i);
+    (void)sub.control.write(key, 1, filler);
+    (void)status.write(key, 1, filler);
+    if (i % 200 == 0) {
+      sub.poll();
+      std::this_thread::sleep_for(100ms);
+    }
+  }
+  run.stream_on();
+  const std::uint64_t rss_after = rss_bytes(run.server.pid());
+  EXPECT_LT(rss_after, rss_before + (100u << 20))
+      << "RSS grew from " << rss_before << " to " << rss_after;
+  const nlohmann::json stats = run.stop();
+  ASSERT_TRUE(stats.is_object()) << run.server.log();
+  EXPECT_GE(slot_share(stats), 0.95) << stats.dump();
+  // Cyclone dropped them before they became instances, and said so.
+  EXPECT_GE(stats["dds"]["other_streams"].get<std::uint64_t>(), 2u * kKeys * 9 / 10);
+  EXPECT_EQ(stats["control"]["received"].get<int>(), 0);
+}
+
+TEST(ServerProcess, TenMegabyteControlSamplesNeitherReachTheServerNorCostItsSlots) {
+  StreamingServer run(121);
+  UnboundedSmallWriter attacker(run.sub.participant, proto::kControlTopic);
+  ASSERT_TRUE(run.sub.poll_until([&] { return attacker.matched() >= 1; })) << run.server.log();
+  v1::Control c = keyframe_request("lung");
+  std::vector<std::uint8_t> huge(10u << 20, 0);
+  c.SerializeToArray(huge.data(), static_cast<int>(c.ByteSizeLong()));  // a valid head, then junk
+  for (int i = 0; i < 40; ++i) {  // 10 a second
+    EXPECT_GE(attacker.write("lung", huge), 0);
+    run.sub.poll();
+    std::this_thread::sleep_for(100ms);
+  }
+  run.stream_on();
+  const nlohmann::json stats = run.stop();
+  ASSERT_TRUE(stats.is_object()) << run.server.log();
+  EXPECT_GE(slot_share(stats), 0.95) << stats.dump();
+  EXPECT_EQ(stats["control"]["received"].get<int>(), 0) << "an oversized sample reached the server";
+}
+
+TEST(ServerProcess, BreathingChangesAreRefusedWithoutTheFlagAndCoalescedWithIt) {
+  constexpr std::uint32_t kDomain = 122;
+  const auto dir = scratch_dir();
+  Subscriber sub(kDomain);
+  ServerProcess refusing(server_args(kDomain, "refusing", dir / "refusing.json", {"--rate-hz", "20"}),
+                         dir / "refusing.log");
+  ServerProcess allowing(server_args(kDomain, "allowing", dir / "allowing.json",
+                                     {"--rate-hz", "20", "--allow-breathing-changes",
+                                      "--breathing-change-interval-s", "1000"}),
+                         dir / "allowing.log");
+  ASSERT_TRUE(sub.poll_until([&] {
+    return sub.infos.count("refusing") && sub.infos.count("allowing") &&
+           sub.breathing.matched_readers() >= 2;
+  })) << refusing.log() << allowing.log();
+  for (const char* id : {"refusing", "allowing"})
+    for (int i = 0; i < 20; ++i) {
+      v1::Control change = keyframe_request(id);
+      change.mutable_breathing_change()->set_breaths_per_min(10 + i);
+      sub.send(change, id, proto::kProtocolVersion, true);
+    }
+  // The first change applies at once; the other 19 wait out the interval.
+  ASSERT_TRUE(sub.poll_until([&] { return sub.infos["allowing"].breathing().breaths_per_min() != 15.0; }))
+      << allowing.log();
+  const std::size_t infos_seen = sub.info_samples;
+  const std::size_t frames_before = sub.received["allowing"].size();
+  ASSERT_TRUE(sub.poll_until([&] { return sub.received["allowing"].size() >= frames_before + 20; }));
+  EXPECT_EQ(sub.info_samples, infos_seen) << "StreamInfo republished at the sender's rate";
+  refusing.signal(SIGTERM);
+  allowing.signal(SIGTERM);
+  ASSERT_EQ(refusing.wait_exit(), 0) << refusing.log();
+  ASSERT_EQ(allowing.wait_exit(), 0) << allowing.log();
+  const nlohmann::json r = read_json(dir / "refusing.json"), a = read_json(dir / "allowing.json");
+  // Every change that arrived was refused (a keep-last writer may drop some
+  // of a burst before they arrive; none may be applied).
+  EXPECT_GE(r["control"]["breathing_refused"].get<int>(), 1);
+  EXPECT_EQ(r["control"]["breathing_refused"], r["control"]["received"]);
+  EXPECT_EQ(r["control"]["breathing_applied"].get<int>(), 0);
+  EXPECT_EQ(a["control"]["breathing_applied"].get<int>(), 1);
+  // Several accepted (up to the client's burst), one applied: the rest waited.
+  EXPECT_GE(a["control"]["breathing_changes"].get<int>(), 2);
+  EXPECT_EQ(a["control"]["received"].get<int>(),
+            a["control"]["breathing_changes"].get<int>() + a["control"]["rejected"].get<int>());
+}
+
+// The local address of the TCP socket listening on port, from /proc/net/tcp.
+std::string listening_address(std::uint16_t port) {
+  std::ifstream in("/proc/net/tcp");
+  std::string line;
+  char wanted[8];
+  std::snprintf(wanted, sizeof wanted, ":%04X", port);
+  while (std::getline(in, line)) {
+    std::istringstream fields(line);
+    std::string slot, local, remote, state;
+    fields >> slot >> local >> remote >> state;
+    if (state == "0A" && local.size() > 5 && local.substr(local.size() - 5) == wanted)
+      return local.substr(0, local.size() - 5);
+  }
+  return {};
+}
+
+TEST(ServerProcess, TheMetricsEndpointBindsLoopbackByDefault) {
+  constexpr std::uint32_t kDomain = 123;
+  const auto dir = scratch_dir();
+  // A port free a moment ago (bound and released here).
+  const int probe = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  ASSERT_EQ(::bind(probe, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
+  socklen_t length = sizeof address;
+  ::getsockname(probe, reinterpret_cast<sockaddr*>(&address), &length);
+  const std::uint16_t port = ntohs(address.sin_port);
+  ::close(probe);
+  Subscriber sub(kDomain);
+  ServerProcess server(server_args(kDomain, "lung", dir / "stats.json",
+                                   {"--metrics-port", std::to_string(port)}),
+                       dir / "server.log");
+  ASSERT_TRUE(sub.poll_until([&] { return !listening_address(port).empty(); })) << server.log();
+  EXPECT_EQ(listening_address(port), "0100007F");  // 127.0.0.1, little-endian hex
+  server.signal(SIGTERM);
+  ASSERT_EQ(server.wait_exit(), 0) << server.log();
 }
 
 TEST(ServerProcess, BadInputExitsTwoWithOneErrorLine) {

@@ -29,7 +29,16 @@ TEST(ServerStats, TheLogLineTheMetricsAndTheStatsFileAgree) {
   stats.frame_published(frame(100, false));
   stats.publish_failed();
   stats.frame_published(frame(900, true, /*forced=*/true));
-  stats.observe({1, 2, 3}, ControlCounters{5, 1, 1, 0, 0}, 7);
+  ControlCounters control;
+  control.received = 5;
+  control.rejected = 1;
+  control.keyframe_requests = 1;
+  control.rate_limited = 1;
+  StatusSummary status;
+  status.clients_reporting = 2;
+  DdsRefusals dds;
+  dds.other_streams = 4;
+  stats.observe({1, 2, 3}, control, status, dds, 7);
 
   const nlohmann::ordered_json json = stats.totals(1.5).to_json();
   EXPECT_EQ(json["frames_published"], 3);
@@ -41,6 +50,10 @@ TEST(ServerStats, TheLogLineTheMetricsAndTheStatsFileAgree) {
   EXPECT_EQ(json["duration_s"], 1.5);
   EXPECT_EQ(json["matched_readers"]["frame"], 3);
   EXPECT_EQ(json["control"]["received"], 5);
+  EXPECT_EQ(json["control"]["rate_limited"], 1);
+  EXPECT_EQ(json["control"]["other_streams"], 4);
+  EXPECT_EQ(json["status"]["clients_reporting"], 2);
+  EXPECT_EQ(json["dds"]["other_streams"], 4);
 
   const MetricsRegistry& m = stats.metrics();
   EXPECT_EQ(m.get("lungstream_server_frames_published_total"), 3);

@@ -19,8 +19,10 @@ using namespace lungstream;
 
 int main(int argc, char** argv) {
   if (argc != 3) return 2;
-  auto participant =
-      dds::Participant::create({static_cast<std::uint32_t>(std::atoi(argv[1])), argv[2]});
+  dds::ParticipantOptions options;
+  options.domain = static_cast<std::uint32_t>(std::atoi(argv[1]));
+  options.config = argv[2];
+  auto participant = dds::Participant::create(options);
   if (!participant) return 1;
   std::vector<dds::Entity> readers;
   for (const proto::TopicSpec* spec : {&proto::kKeyframeTopic, &proto::kFrameTopic}) {

@@ -4,8 +4,9 @@
 // that hold several are declared in creation order, so destruction runs in
 // reverse.
 //
-// All topics carry the IDL Envelope (proto/lungstream/v1/envelope.idl) with
-// the QoS of a proto::TopicSpec. The domain's configuration comes from
+// A topic carries the IDL Envelope or SmallEnvelope
+// (proto/lungstream/v1/envelope.idl), as its proto::TopicSpec says, with the
+// spec's QoS. The domain's configuration comes from
 // CYCLONEDDS_URI (Cyclone's own rule) unless a Participant is given an
 // explicit one.
 //
@@ -22,6 +23,7 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <span>
 #include <string>
 #include <string_view>
@@ -113,7 +115,9 @@ class Writer {
 
   // Writes one envelope. Errors (io): a reliable write that timed out waiting
   // for slow readers (the sample is then dropped for them), or DDS refusing
-  // the sample; the message names the topic and the return code.
+  // the sample; the message names the topic and the return code. On a
+  // SmallEnvelope topic, invalid_argument for a payload over
+  // proto::kSmallPayloadMaxBytes or a stream id over 128 bytes.
   Status write(std::string_view stream_id, std::uint64_t seq, std::span<const std::uint8_t> payload);
   // The same with an explicit protocol_version in the envelope (tests that
   // publish wrong versions; the server always writes proto::kProtocolVersion).
@@ -130,12 +134,41 @@ class Writer {
   Entity topic_;
   Entity writer_;
   std::string name_;
+  proto::EnvelopeType envelope_ = proto::EnvelopeType::unbounded;
+};
+
+// What a reader of untrusted writers keeps (the server's readers of the
+// client-to-server topics).
+struct ReaderOptions {
+  // Not empty: a sample keyed with any other stream id is dropped inside
+  // Cyclone (a topic filter, which runs before a new key creates an
+  // instance), so foreign keys cost no reader state; Reader::filtered
+  // counts them.
+  std::string only_stream_id;
+  // Reader history per instance; 0: the spec's depth. History is not matched
+  // between writer and reader, so a reader may keep more than writers do.
+  std::int32_t history_depth = 0;
+  // Cyclone's resource limit on instances (-1: none). A sample of a further
+  // key is rejected (Reader::refused counts it).
+  std::int32_t max_instances = -1;
+};
+
+// What Cyclone refused on a reader: samples rejected by resource limits and
+// samples lost (overwritten or never delivered), as its statuses count them.
+struct ReaderRefusals {
+  std::uint64_t rejected = 0;
+  std::uint64_t lost = 0;
 };
 
 class Reader {
  public:
-  // Creates the topic and a reader with the spec's QoS. Errors (io).
-  static Result<Reader> create(const Participant& participant, const proto::TopicSpec& spec);
+  // Creates the topic and a reader with the spec's QoS (history and limits as
+  // options say). Errors (io).
+  static Result<Reader> create(const Participant& participant, const proto::TopicSpec& spec,
+                               const ReaderOptions& options = {});
+  ~Reader();
+  Reader(Reader&&) noexcept;
+  Reader& operator=(Reader&&) noexcept;
 
   // Takes every sample available now, at most max_samples, calling visit for
   // each one with valid data (disposals and unregistrations are skipped).
@@ -154,12 +187,21 @@ class Reader {
   std::vector<std::string> matched_writer_participants() const;
   std::string_view topic_name() const { return name_; }
   dds_entity_t handle() const { return reader_.handle(); }
+  // Samples dropped by the only_stream_id filter so far (thread-safe).
+  std::uint64_t filtered() const;
+  // Cyclone's rejected and lost counts so far.
+  ReaderRefusals refused() const;
+
+  struct KeyFilter;
 
  private:
   Reader() = default;
+  // The filter outlives the topic that calls it: declared first.
+  std::unique_ptr<KeyFilter> filter_;
   Entity topic_;
   Entity reader_;
   std::string name_;
+  proto::EnvelopeType envelope_ = proto::EnvelopeType::unbounded;
 };
 
 // Waits for data on several readers, or for wake() from another thread.

@@ -31,14 +31,23 @@ inline constexpr std::size_t kMaxMessageBytes = std::size_t{512} << 20;
 
 enum class Reliability { best_effort, reliable };
 enum class Durability { volatile_, transient_local };
+// Which IDL type a topic carries: Envelope (unbounded) or SmallEnvelope,
+// whose payload Cyclone bounds at kSmallPayloadMaxBytes (a larger sample is
+// dropped by its deserializer, before any reader history holds it).
+enum class EnvelopeType { unbounded, small };
 
-// A topic of the protocol: its DDS name (part of the contract) and the QoS
-// both ends create it with. history_depth is per instance (per stream id).
+// The payload bound of SmallEnvelope (envelope.idl says the same number).
+inline constexpr std::size_t kSmallPayloadMaxBytes = 64 * 1024;
+
+// A topic of the protocol: its DDS name (part of the contract), the QoS
+// both ends create it with and its sample type. history_depth is per
+// instance (per stream id).
 struct TopicSpec {
   std::string_view name;
   Reliability reliability;
   Durability durability;
   std::int32_t history_depth;
+  EnvelopeType envelope = EnvelopeType::unbounded;
 };
 
 // StreamInfo: a late joiner gets it at once.
@@ -50,12 +59,22 @@ inline constexpr TopicSpec kKeyframeTopic{"lungstream/v1/keyframe", Reliability:
 // Frames of kind PREDICTED: each names the frame it is predicted from.
 inline constexpr TopicSpec kFrameTopic{"lungstream/v1/frame", Reliability::reliable,
                                        Durability::volatile_, 4};
-// Control, client to server: keyframe requests, breathing changes.
+// Control, client to server: keyframe requests (a BreathingChange here is
+// refused).
 inline constexpr TopicSpec kControlTopic{"lungstream/v1/control", Reliability::reliable,
-                                         Durability::volatile_, 16};
+                                         Durability::volatile_, 16, EnvelopeType::small};
+// Control messages carrying a BreathingChange, operator to server: a topic of
+// their own, so DDS Security can grant it to the operator identity alone.
+inline constexpr TopicSpec kBreathingControlTopic{"lungstream/v1/breathing_control",
+                                                  Reliability::reliable, Durability::volatile_,
+                                                  4, EnvelopeType::small};
 // ClientStatus, client to server, for observability only.
 inline constexpr TopicSpec kStatusTopic{"lungstream/v1/status", Reliability::best_effort,
-                                        Durability::volatile_, 1};
+                                        Durability::volatile_, 1, EnvelopeType::small};
+// Breath samples, breathing-sensor gateway to server (the payload comes with
+// the gateway; the bound holds already).
+inline constexpr TopicSpec kBreathTopic{"lungstream/v1/breath", Reliability::best_effort,
+                                        Durability::volatile_, 8, EnvelopeType::small};
 
 // Parse one serialized message. Each returns a parse error when the bytes are
 // not a valid message, are larger than kMaxMessageBytes, or carry a
