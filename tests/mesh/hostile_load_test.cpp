@@ -192,6 +192,20 @@ TEST(HostileGltf, DeeplyNestedJsonGivesTheNestingErrorNotACrash) {
   expect_refused_in_child(dir / "deep.gltf", "JSON is nested deeper than the limit of 64 levels");
 }
 
+TEST(HostileGltf, MillionsOfJsonValuesAreRefusedBeforeTheirTreeIsBuilt) {
+  TempDir dir;
+  std::string gltf = testing::gltf_text(box(100));
+  std::string zeros = "[0";
+  for (int k = 0; k < 20'000; ++k) zeros += ",0";
+  gltf.insert(1, "\"extras\":" + zeros + "],");
+  write_bytes(dir / "values.gltf", gltf);
+  LoadOptions small;
+  small.max_scene_objects = 1'000;  // 16 values each: 16000
+  expect_refused(load_file(dir / "values.gltf", small), Error::Code::parse, dir / "values.gltf",
+                 "JSON holds more than the limit of 16000 values");
+  expect_box(load_file(dir / "values.gltf", {}), "glTF");
+}
+
 TEST(HostileGltf, NodesMustFormTrees) {
   TempDir dir;
   const std::string uri =

@@ -45,6 +45,8 @@ inline Status within_limit(const std::filesystem::path& path, const std::string&
 
 // Limits a file's own structure sets whatever the options say.
 constexpr std::size_t kMaxJsonDepth = 64;  // glTF's schema needs about 8 levels
+// 2^24 JSON values at the default max_scene_objects; a lung asset has a few hundred.
+constexpr std::uint64_t kJsonValuesPerSceneObject = 16;
 constexpr std::size_t kMaxPlyHeaderBytes = 65536;
 
 }  // namespace lungstream::mesh

@@ -55,29 +55,33 @@ const json& list(const json& doc, const char* key) {
   return doc.contains(key) ? doc[key] : kEmpty;
 }
 
-// A first pass over the JSON that only follows its nesting, and stops at
-// the first level deeper than kMaxJsonDepth (assimp's JSON reader recurses
-// once per level) or the first syntax error.
-struct NestingScan : nlohmann::json_sax<json> {
-  std::size_t depth = 0;
+// A first pass over the JSON that only follows its nesting and counts its
+// values, and stops at the first level deeper than kMaxJsonDepth (assimp's
+// JSON reader recurses once per level), at more values than `max_values`
+// (each costs both parsers a node in memory, far more than its bytes), or at
+// the first syntax error.
+struct ShapeScan : nlohmann::json_sax<json> {
+  explicit ShapeScan(std::uint64_t limit) : max_values(limit) {}
+  std::uint64_t max_values, values = 0;
+  std::size_t depth = 0, error_byte = 0;
   bool too_deep = false;
-  std::size_t error_byte = 0;
 
+  bool value() { return ++values <= max_values; }
   bool enter() {
     too_deep = ++depth > kMaxJsonDepth;
-    return !too_deep;
+    return !too_deep && value();
   }
   bool leave() {
     --depth;
     return true;
   }
-  bool null() override { return true; }
-  bool boolean(bool) override { return true; }
-  bool number_integer(number_integer_t) override { return true; }
-  bool number_unsigned(number_unsigned_t) override { return true; }
-  bool number_float(number_float_t, const string_t&) override { return true; }
-  bool string(string_t&) override { return true; }
-  bool binary(binary_t&) override { return true; }
+  bool null() override { return value(); }
+  bool boolean(bool) override { return value(); }
+  bool number_integer(number_integer_t) override { return value(); }
+  bool number_unsigned(number_unsigned_t) override { return value(); }
+  bool number_float(number_float_t, const string_t&) override { return value(); }
+  bool string(string_t&) override { return value(); }
+  bool binary(binary_t&) override { return value(); }
   bool start_object(std::size_t) override { return enter(); }
   bool key(string_t&) override { return true; }
   bool end_object() override { return leave(); }
@@ -93,11 +97,16 @@ struct NestingScan : nlohmann::json_sax<json> {
 Result<json> parse_bounded(const Asset& asset, std::string_view text) {
   while (!text.empty() && (text.back() == '\0' || text.back() == ' '))
     text.remove_suffix(1);  // GLB padding
-  NestingScan scan;
+  const std::uint64_t max_values = kJsonValuesPerSceneObject * asset.options.max_scene_objects;
+  ShapeScan scan(max_values);
   if (!json::sax_parse(text.begin(), text.end(), &scan)) {
     if (scan.too_deep)
       return asset.error("JSON is nested deeper than the limit of " +
                          std::to_string(kMaxJsonDepth) + " levels");
+    if (scan.values > max_values)
+      return asset.error("JSON holds more than the limit of " + std::to_string(max_values) +
+                         " values (" + std::to_string(kJsonValuesPerSceneObject) +
+                         " per max_scene_objects)");
     return asset.error("JSON is malformed at byte " + std::to_string(scan.error_byte));
   }
   json doc = json::parse(text.begin(), text.end(), nullptr, false);

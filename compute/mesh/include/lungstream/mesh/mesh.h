@@ -126,7 +126,8 @@ struct LoadReport {
   std::size_t triangles_reoriented = 0;   // flipped to agree with their neighbours
   std::size_t components_flipped = 0;     // closed pieces turned inside out to positive volume
   Topology topology;                      // of the cleaned mesh
-  std::string format;                     // what the content is: "OBJ", "binary STL", "PLY", "glTF", "GLB", ...
+  // What the content is: "OBJ", "ASCII STL", "binary STL", "PLY", "glTF", "GLB" or "builtin".
+  std::string format;
   bool format_differs_from_name = false;  // the extension names another format: the content decided
   std::vector<std::string> references_refused;  // files outside the folder the mesh asked for (not opened)
 };
