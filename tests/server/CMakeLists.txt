@@ -4,7 +4,7 @@
 # that reads bytes from the network (control messages, HTTP requests) in
 # lungstream_server_untrusted_tests, which CI runs again under ASan/UBSan; the
 # real binary over real Cyclone DDS on the loopback profile in
-# lungstream_server_process_tests (each test its own domain, 101-119).
+# lungstream_server_process_tests (each test its own domain, 101-139).
 add_executable(lungstream_server_tests
   scheduler_test.cpp config_test.cpp pv_fit_test.cpp latency_histogram_test.cpp
   stop_signal_test.cpp frame_pipeline_test.cpp keyframe_policy_test.cpp server_stats_test.cpp)

@@ -1,5 +1,5 @@
 // The real lungstream-server over real Cyclone DDS, on the loopback profile
-// (no multicast, no other host). Every test uses its own domain id (101-119),
+// (no multicast, no other host). Every test uses its own domain id (101-139),
 // so they run in parallel. Nothing here asserts a wall-clock time: the
 // deadlines only keep a broken server from hanging the suite.
 #include <arpa/inet.h>
@@ -668,6 +668,42 @@ TEST(ServerProcess, TenMegabyteControlSamplesNeitherReachTheServerNorCostItsSlot
   ASSERT_TRUE(stats.is_object()) << run.server.log();
   EXPECT_GE(slot_share(stats), 0.95) << stats.dump();
   EXPECT_EQ(stats["control"]["received"].get<int>(), 0) << "an oversized sample reached the server";
+}
+
+TEST(ServerProcess, AControlFloodFromOneClientDoesNotStarveAnothersKeyframeRequests) {
+  StreamingServer run(124);
+  // The flooder: a participant of its own, as a second headset would be.
+  dds::Participant flood_participant = dds::Participant::create(loopback_participant(124)).value();
+  dds::Writer flood = dds::Writer::create(flood_participant, proto::kControlTopic).value();
+  ASSERT_TRUE(run.sub.poll_until([&] {
+    return flood.matched_readers() >= 1 && run.sub.control.matched_readers() >= 1;
+  })) << run.server.log();
+  v1::Control request = keyframe_request("lung");
+  request.set_client_id("flooder");
+  constexpr int kQuietRequests = 10;
+  std::uint64_t flood_seq = 0;
+  for (int quiet = 0; quiet < kQuietRequests; ++quiet) {
+    for (int i = 0; i < 2000; ++i) {  // thousands a second between two quiet requests
+      request.set_request_seq(++flood_seq);
+      std::vector<std::uint8_t> bytes(request.ByteSizeLong());
+      request.SerializeToArray(bytes.data(), static_cast<int>(bytes.size()));
+      (void)flood.write("lung", flood_seq, bytes);
+    }
+    v1::Control mine = keyframe_request("lung");
+    mine.set_client_id("quiet-headset");
+    run.sub.send(mine, "lung");
+    run.sub.poll();
+    std::this_thread::sleep_for(300ms);
+  }
+  run.stream_on();
+  const nlohmann::json stats = run.stop();
+  ASSERT_TRUE(stats.is_object()) << run.server.log();
+  std::map<std::string, nlohmann::json> clients;
+  for (const nlohmann::json& c : stats["control"]["per_client"]) clients[c["client_id"]] = c;
+  ASSERT_TRUE(clients.count("quiet-headset")) << stats.dump();
+  EXPECT_EQ(clients["quiet-headset"]["accepted"].get<int>(), kQuietRequests) << stats.dump();
+  EXPECT_GT(clients["flooder"]["rate_limited"].get<int>(), 1000) << stats.dump();
+  EXPECT_GE(slot_share(stats), 0.95) << stats.dump();
 }
 
 TEST(ServerProcess, BreathingChangesAreRefusedWithoutTheFlagAndCoalescedWithIt) {
