@@ -56,7 +56,8 @@ Result<v1::StreamInfo> describe_stream(const StreamSetup& setup) {
 StreamDecoder::StreamDecoder(std::string stream_id, codec::StreamDecoder codec)
     : stream_id_(std::move(stream_id)), codec_(std::move(codec)) {}
 
-Result<StreamDecoder> StreamDecoder::create(const v1::StreamInfo& info) {
+Result<StreamDecoder> StreamDecoder::create(const v1::StreamInfo& info,
+                                            const codec::DescriptionLimits& limits) {
   if (info.protocol_version() != kProtocolVersion)
     return stream_error("protocol version " + std::to_string(info.protocol_version()) +
                         " is not the supported " + std::to_string(kProtocolVersion));
@@ -74,6 +75,7 @@ Result<StreamDecoder> StreamDecoder::create(const v1::StreamInfo& info) {
   params.grid.step_mm = info.grid().step_mm();
   params.topology = bytes_of(info.topology());
   params.basis = bytes_of(info.codec().basis());
+  params.limits = limits;
   Result<codec::StreamDecoder> decoder = codec::StreamDecoder::create(params);
   if (!decoder) return decoder.error();
   return StreamDecoder(info.stream_id(), std::move(decoder).value());

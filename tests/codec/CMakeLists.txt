@@ -10,6 +10,12 @@ target_link_libraries(lungstream_codec_untrusted_tests
   PRIVATE lungstream::codec GTest::gtest_main lungstream::warnings)
 lungstream_discover_tests(lungstream_codec_untrusted_tests LABELS codec untrusted)
 
+# Decompression bombs against the stream description (zstd makes them).
+add_executable(lungstream_codec_bomb_tests bomb_test.cpp)
+target_link_libraries(lungstream_codec_bomb_tests
+  PRIVATE lungstream::codec zstd::libzstd_shared GTest::gtest_main lungstream::warnings)
+lungstream_discover_tests(lungstream_codec_bomb_tests LABELS codec untrusted)
+
 # lungstream-bench codec end to end on a small lung: it exits 0 only when
 # every frame came back bit for bit, and prints every key of the issue.
 if(NOT LUNGSTREAM_SDK_ONLY)

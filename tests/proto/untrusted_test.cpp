@@ -127,6 +127,22 @@ TEST(Hostile, StreamInfo) {
   EXPECT_TRUE(refused(m)) << "index out of range";
 }
 
+TEST(Hostile, AStreamInfoBeyondTheDecodersOwnLimitsIsRefused) {
+  const Fixture p = make_fixture();
+  const v1::StreamInfo good = *describe_stream(setup_for(p));
+  codec::DescriptionLimits limits;
+  limits.max_vertices = good.vertex_count();
+  limits.max_triangles = good.triangle_count();
+  ASSERT_TRUE(StreamDecoder::create(good, limits).ok());
+  limits.max_triangles = good.triangle_count() - 1;
+  const Result<StreamDecoder> fewer_triangles = StreamDecoder::create(good, limits);
+  ASSERT_FALSE(fewer_triangles.ok());
+  EXPECT_NE(fewer_triangles.error().message.find("triangles"), std::string::npos);
+  limits.max_triangles = good.triangle_count();
+  limits.max_vertices = good.vertex_count() - 1;
+  EXPECT_FALSE(StreamDecoder::create(good, limits).ok());
+}
+
 TEST(Hostile, FrameMessages) {
   const Fixture p = make_fixture();
   Result<StreamDecoder> decoder = StreamDecoder::create(*describe_stream(setup_for(p)));

@@ -120,6 +120,13 @@ Result<Basis> decode_basis(std::span<const std::uint8_t> data,
                        std::to_string(detail::kMaxFractionBits));
   // Each section must at least hold its header: a cheap check before allocating.
   if (r.remaining() < (std::size_t{field_count} + 1) * 5) return parse_error("basis: truncated");
+  const std::size_t decoded_bytes =
+      (std::size_t{field_count} + 1) * std::size_t{vertex_count} * 3 * sizeof(std::int32_t);
+  if (decoded_bytes > kMaxBasisExpansion * data.size())
+    return parse_error("basis: " + std::to_string(data.size()) + " bytes claim " +
+                       std::to_string(field_count + 1) + " shapes of " +
+                       std::to_string(vertex_count) + " vertices, more than " +
+                       std::to_string(kMaxBasisExpansion) + " times their size decoded");
 
   Basis basis;
   basis.vertex_count_ = vertex_count;

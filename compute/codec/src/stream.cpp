@@ -18,6 +18,14 @@ Result<StreamDecoder> StreamDecoder::create(const StreamParams& params) {
   if (params.vertex_count == 0 || params.vertex_count > kMaxVertexCount)
     return stream_error("vertex count " + std::to_string(params.vertex_count) + " is outside [1, " +
                         std::to_string(kMaxVertexCount) + "]");
+  if (params.vertex_count > params.limits.max_vertices)
+    return stream_error(std::to_string(params.vertex_count) +
+                        " vertices, more than this decoder's limit of " +
+                        std::to_string(params.limits.max_vertices));
+  if (params.triangle_count > params.limits.max_triangles)
+    return stream_error(std::to_string(params.triangle_count) +
+                        " triangles, more than this decoder's limit of " +
+                        std::to_string(params.limits.max_triangles));
   if (Status s = validate(params.grid); !s) return stream_error(s.error().message);
 
   const Result<TopologyInfo> t = read_topology_info(params.topology);
@@ -26,6 +34,11 @@ Result<StreamDecoder> StreamDecoder::create(const StreamParams& params) {
     return stream_error("topology counts (" + std::to_string(t->vertex_count) + " vertices, " +
                         std::to_string(t->triangle_count) +
                         " triangles) differ from the stream's");
+  // A mesh has no unused vertices (meshes are cleaned), so the triangles,
+  // which the topology's bytes carry, bound the vertex count too.
+  if (std::size_t{params.vertex_count} > std::size_t{t->triangle_count} * 3)
+    return stream_error(std::to_string(params.vertex_count) + " vertices for " +
+                        std::to_string(t->triangle_count) + " triangles: some used by none");
 
   StreamDecoder d;
   d.vertex_count_ = params.vertex_count;

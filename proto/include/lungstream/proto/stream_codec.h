@@ -38,9 +38,11 @@ class StreamDecoder {
  public:
   // Checks the StreamInfo (protocol version, stream id, codec id, units) and
   // creates the codec's decoder from it (codec::StreamDecoder::create: format
-  // version, counts, grid, topology, basis). Returns a parse error naming the
-  // first problem. Allocates the indices and the basis.
-  static Result<StreamDecoder> create(const v1::StreamInfo& info);
+  // version, counts against the limits and the bytes that carry them, grid,
+  // topology, basis). Returns a parse error naming the first problem.
+  // Allocates the indices and the basis, only once the counts passed.
+  static Result<StreamDecoder> create(const v1::StreamInfo& info,
+                                      const codec::DescriptionLimits& limits = {});
 
   const std::string& stream_id() const { return stream_id_; }
   std::uint32_t vertex_count() const { return codec_.vertex_count(); }

@@ -41,6 +41,12 @@ inline constexpr std::uint8_t kFormatVersion = 1;
 inline constexpr std::uint32_t kMaxVertexCount = 1u << 24;    // 16M vertices, 192 MiB per frame
 inline constexpr std::uint32_t kMaxTriangleCount = 1u << 25;  // 32M triangles
 inline constexpr std::uint32_t kMaxBasisFields = 8;
+// A basis decodes to at most this many times its coded bytes, so a few
+// kilobytes never claim hundreds of megabytes of displacement fields (a real
+// basis holds the mesh's own shape and smooth fields: tests/codec measures
+// about 10). A topology has no such bound (a regular mesh's compresses
+// thousands of times); the decoder's triangle limit bounds it.
+inline constexpr std::size_t kMaxBasisExpansion = 256;
 
 inline constexpr double kDefaultStepMm = 0.1;
 
@@ -165,8 +171,9 @@ Result<std::size_t> encode_basis(const Basis& basis, std::span<std::uint8_t> out
 // Decodes a coded basis whose vertex count must equal expected_vertex_count
 // (at most kMaxVertexCount). Returns a parse error for anything malformed,
 // another vertex count, more than kMaxBasisFields fields, a field value beyond
-// kMaxFieldValue, or trailing bytes. Allocates the basis (12 bytes per vertex
-// per array) only after the header checks.
+// kMaxFieldValue, more than kMaxBasisExpansion times its bytes decoded, or
+// trailing bytes. Allocates the basis (12 bytes per vertex per array) only
+// after the header checks.
 Result<Basis> decode_basis(std::span<const std::uint8_t> data, std::uint32_t expected_vertex_count);
 
 // ---------------------------------------------------------------------------
@@ -257,6 +264,14 @@ class FrameDecoder {
 // (lungstream/proto/stream_codec.h) fills these from and into the StreamInfo
 // and Frame messages.
 
+// A decoder's own maxima for a stream description (a client's memory), below
+// the codec's limits; a description beyond them is refused before anything
+// is allocated for it.
+struct DescriptionLimits {
+  std::uint32_t max_vertices = kMaxVertexCount;
+  std::uint32_t max_triangles = kMaxTriangleCount;
+};
+
 // What a stream description holds for the codec. topology is
 // encode_topology's output, basis encode_basis's (empty for a stream without
 // a basis); both are caller-owned and read only while a StreamDecoder is
@@ -268,6 +283,7 @@ struct StreamParams {
   Grid grid;
   std::span<const std::uint8_t> topology;
   std::span<const std::uint8_t> basis;
+  DescriptionLimits limits;
 };
 
 enum class FrameKind : std::uint8_t {
@@ -287,9 +303,10 @@ struct FrameHeader {
 class StreamDecoder {
  public:
   // Checks the parameters (format version, vertex and triangle counts against
-  // the limits and the topology's header, the grid) and decodes topology and
-  // basis. Returns a parse error naming the first problem. Allocates the
-  // indices and the basis.
+  // the limits, the caller's maxima and the topology's header, every vertex
+  // used by a triangle, the grid) before it allocates, then decodes topology
+  // and basis (decode_basis: kMaxBasisExpansion). Returns a parse error
+  // naming the first problem. Allocates the indices and the basis.
   static Result<StreamDecoder> create(const StreamParams& params);
 
   std::uint32_t vertex_count() const { return vertex_count_; }
