@@ -99,6 +99,11 @@ nlohmann::ordered_json summary(const sdk::Stats& s, Observed& seen, double secon
   j["internal_errors"] = s.internal_errors;
   j["foreign_samples"] = s.foreign_samples;
   j["stale_periods"] = s.stale_periods;
+  j["rival_stream_infos"] = s.rival_stream_infos;
+  j["replays_refused"] = s.replays_refused;
+  j["frames_too_far_ahead"] = s.frames_too_far_ahead;
+  j["frames_unchained"] = s.frames_unchained;
+  j["keys_refused"] = s.keys_refused;
   j["seconds"] = seconds;
   return j;
 }

@@ -15,11 +15,18 @@ target_link_libraries(lungstream_sdk_tests
 lungstream_discover_tests(lungstream_sdk_tests LABELS sdk untrusted)
 
 add_executable(lungstream_sdk_dds_tests client_test.cpp identity_test.cpp lifetime_test.cpp
-  c_api_test.cpp)
+  c_api_test.cpp trust_test.cpp)
 target_link_libraries(lungstream_sdk_dds_tests
-  PRIVATE lungstream_sdk_internal GTest::gtest_main lungstream::warnings)
+  PRIVATE lungstream_sdk_internal lungstream_test_support zstd::libzstd_shared GTest::gtest_main
+          lungstream::warnings)
 target_compile_definitions(lungstream_sdk_dds_tests
   PRIVATE LUNGSTREAM_LOOPBACK_PROFILE="${PROJECT_SOURCE_DIR}/deploy/dds/loopback.xml")
+# A peer inventing stream ids, in a process of its own (trust_test.cpp).
+add_executable(lungstream_sdk_key_flood key_flood.cpp)
+target_link_libraries(lungstream_sdk_key_flood PRIVATE lungstream::proto lungstream::warnings)
+target_compile_definitions(lungstream_sdk_dds_tests
+  PRIVATE LUNGSTREAM_KEY_FLOOD="$<TARGET_FILE:lungstream_sdk_key_flood>")
+add_dependencies(lungstream_sdk_dds_tests lungstream_sdk_key_flood)
 lungstream_discover_tests(lungstream_sdk_dds_tests LABELS sdk dds untrusted)
 
 # Every allocation of the calling thread fails in turn: the C API answers

@@ -156,6 +156,10 @@ TEST_F(CApi, EveryFailingCallSaysWhyWithACodeAndAMessage) {
   EXPECT_EQ(lungstream_client_create(&o, &client), LUNGSTREAM_ERROR_INVALID_ARGUMENT);
   EXPECT_NE(std::strstr(lungstream_last_error(), "max_vertices"), nullptr);
   lungstream_client_options_init(&o);
+  o.max_triangles = 1u << 30;
+  EXPECT_EQ(lungstream_client_create(&o, &client), LUNGSTREAM_ERROR_INVALID_ARGUMENT);
+  EXPECT_NE(std::strstr(lungstream_last_error(), "max_triangles"), nullptr);
+  lungstream_client_options_init(&o);
   o.domain = 210;
   o.dds_config = "<CycloneDDS><Domain><Oops/></Domain></CycloneDDS>";
   EXPECT_EQ(lungstream_client_create(&o, &client), LUNGSTREAM_ERROR_IO);

@@ -33,7 +33,8 @@ TEST(Connection, GoesStaleWithoutFramesAndFollowsAgainWhenTheyReturn) {
   const auto stale = c.tick(t0 + 500ms);
   ASSERT_TRUE(stale);
   EXPECT_EQ(stale->state, ConnectionState::stale);
-  EXPECT_TRUE(c.may_be_replaced(t0 + 500ms));
+  // A live server that pauses keeps its stream: only lost hands it over.
+  EXPECT_FALSE(c.may_be_replaced(t0 + 500ms));
   EXPECT_EQ(c.stale_periods(), 1u);
   const auto back = c.frame_verified(t0 + 600ms);
   ASSERT_TRUE(back);
@@ -52,6 +53,7 @@ TEST(Connection, IsLostAfterLostAfterOrWhenTheServerLeaves) {
   EXPECT_EQ(lost->previous, ConnectionState::stale);
   EXPECT_EQ(lost->state, ConnectionState::lost);
   EXPECT_FALSE(quiet.tick(t0 + 10s));  // lost stays lost
+  EXPECT_TRUE(quiet.may_be_replaced(t0 + 10s));
 
   Connection gone(500ms, 2000ms);
   (void)gone.adopted(1, t0);

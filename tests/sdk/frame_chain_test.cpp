@@ -52,7 +52,8 @@ struct Delivered {
 FrameChain::Deliver collect(Delivered& d, const Stream& s) {
   return [&d, &s](const v1::Frame& f, std::span<const std::int32_t> q) {
     d.seqs.push_back(f.seq());
-    d.exact = d.exact && std::equal(q.begin(), q.end(), s.truth[f.seq()].begin());
+    d.exact = d.exact && f.seq() < s.truth.size() &&
+              std::equal(q.begin(), q.end(), s.truth[f.seq()].begin());
   };
 }
 
@@ -154,11 +155,16 @@ TEST(FrameChain, CorruptPayloadsAndChecksumsAreCountedNotShown) {
   bad_checksum.set_checksum(bad_checksum.checksum() ^ 1);
   v1::Frame bad_payload = s.frames[0];
   bad_payload.mutable_payload()->resize(bad_payload.payload().size() / 2);
-  chain.offer(bad_payload);  // seq 0, first wins: the real keyframe is dropped
-  chain.offer(s.frames[0]);
+  chain.offer(bad_payload);  // seq 0: refused, and the real keyframe behind it still counts
   chain.drain(now, collect(d, s));
   EXPECT_EQ(chain.counters().decode_errors, 1u);
   EXPECT_EQ(chain.keyframe_needed(), v1::KeyframeRequest::REASON_DECODE_ERROR);
+  chain.offer(bad_payload);
+  chain.offer(s.frames[0]);
+  chain.drain(now, collect(d, s));
+  EXPECT_EQ(chain.counters().decode_errors, 2u);
+  EXPECT_EQ(d.seqs, (std::vector<std::uint64_t>{0}));
+  EXPECT_FALSE(chain.keyframe_needed());
 
   FrameChain fresh(60ms);
   fresh.reset(s.decoder.get());
@@ -238,6 +244,91 @@ TEST(FrameChain, PendingFramesAreBounded) {
   chain.offer(s.frames[0]);  // too old now to help the frames still held
   chain.drain(now, collect(d, s));
   EXPECT_EQ(d.seqs, (std::vector<std::uint64_t>{0}));
+}
+
+// A chain of a 60 Hz stream that has verified frame 0 of s at `now`.
+struct Started {
+  FrameChain chain{60ms};
+  Delivered delivered;
+  Started(const Stream& s, Clock::time_point now) {
+    chain.reset(s.decoder.get(), 60.0);
+    chain.offer(s.frames[0], now);
+    chain.drain(now, collect(delivered, s));
+  }
+};
+
+v1::Frame with_wrong_checksum(v1::Frame f) {
+  f.set_checksum(f.checksum() ^ 1);
+  return f;
+}
+
+// A keyframe that decodes and verifies but lies far ahead of what the
+// stream's rate allows since the last verified frame: taken, it would make
+// every real frame after it stale for minutes.
+TEST(FrameChain, AFarAheadKeyframeIsDroppedAndTheRealFramesGoOn) {
+  Stream s(10, 100);
+  const auto now = Clock::now();
+  Started started(s, now);
+  FrameChain& chain = started.chain;
+  proto::StreamEncoder forger("lung", Stream::kVertices, nullptr);
+  chain.offer(forger.encode(5000, s.truth[0]).value(), now + 20ms);
+  chain.drain(now + 20ms, collect(started.delivered, s));
+  for (std::size_t k = 1; k < 10; ++k) chain.offer(s.frames[k], now + 40ms);
+  chain.drain(now + 40ms, collect(started.delivered, s));
+  EXPECT_EQ(started.delivered.seqs, (std::vector<std::uint64_t>{0, 1, 2, 3, 4, 5, 6, 7, 8, 9}));
+  EXPECT_TRUE(started.delivered.exact);
+  EXPECT_EQ(chain.counters().too_far_ahead, 1u);
+  EXPECT_EQ(chain.counters().stale, 0u);
+}
+
+TEST(FrameChain, TheWindowAheadGrowsWithTheTimeSinceTheLastVerifiedFrame) {
+  Stream s(2, 100);
+  const auto now = Clock::now();
+  Started started(s, now);
+  // 10 s without a frame (a paused app, a lossy link): the server's keyframe
+  // of 600 frames later is the stream going on, not an attack.
+  proto::StreamEncoder encoder("lung", Stream::kVertices, nullptr);
+  started.chain.offer(encoder.encode(600, s.truth[1]).value(), now + 10s);
+  std::vector<std::uint64_t> seqs;  // collect() knows the truth of seqs 0 and 1 only
+  started.chain.drain(now + 10s, [&](const v1::Frame& f, std::span<const std::int32_t> q) {
+    seqs.push_back(f.seq());
+    EXPECT_TRUE(std::equal(q.begin(), q.end(), s.truth[1].begin()));
+  });
+  EXPECT_EQ(seqs, (std::vector<std::uint64_t>{600}));
+  EXPECT_EQ(started.chain.counters().too_far_ahead, 0u);
+}
+
+// Frames that claim the next seq and are predicted from the newest verified
+// frame, but are not the server's (their reconstruction fails its checksum),
+// each arriving before the real one: the real frames still verify.
+TEST(FrameChain, ForgedNextSeqFramesDoNotStarveTheRealOnes) {
+  Stream s(30, 100);
+  auto now = Clock::now();
+  Started started(s, now);
+  FrameChain& chain = started.chain;
+  for (std::size_t k = 1; k < 30; ++k) {
+    now += 16ms;
+    chain.offer(with_wrong_checksum(s.frames[k]), now);
+    chain.offer(s.frames[k], now);
+    chain.drain(now, collect(started.delivered, s));
+  }
+  ASSERT_EQ(started.delivered.seqs.size(), 30u);
+  EXPECT_EQ(started.delivered.seqs.back(), 29u);
+  EXPECT_TRUE(started.delivered.exact);
+  EXPECT_EQ(chain.counters().checksum_failures, 29u);  // each forgery counted
+  EXPECT_EQ(chain.counters().gaps, 0u);
+  EXPECT_FALSE(chain.keyframe_needed());
+}
+
+TEST(FrameChain, AFewFramesAreKeptPerSeqAndTheRestCounted) {
+  Stream s(2, 100);
+  const auto now = Clock::now();
+  Started started(s, now);
+  for (std::size_t k = 0; k < FrameChain::kMaxCandidates + 3; ++k)
+    started.chain.offer(with_wrong_checksum(s.frames[1]), now);
+  started.chain.drain(now, collect(started.delivered, s));
+  EXPECT_EQ(started.chain.counters().unchained, 3u);
+  EXPECT_EQ(started.chain.counters().checksum_failures, FrameChain::kMaxCandidates);
 }
 
 }  // namespace

@@ -78,6 +78,27 @@ class Publisher {
     ++seq_;
   }
 
+  // A keyframe of the current positions under another seq, written by this
+  // server's own keyframe writer (as a peer spoofing its identity would).
+  void publish_keyframe_at(std::uint64_t seq) {
+    const v1::Frame f = encoder_.encode(seq, q_).value();
+    EXPECT_TRUE(keyframes_.write(id_, seq, bytes_of(f.SerializeAsString())));
+  }
+
+  // A predicted frame claiming the next seq, predicted from the newest one
+  // as a forger sees it (not the stream's own reconstruction), so on the
+  // real chain it decodes and fails its checksum. Written by this server's
+  // own frame writer.
+  void forge_next() {
+    if (previous_.empty()) return;
+    std::vector<std::int32_t> forged_reference = previous_, forged = previous_;
+    for (auto& v : forged_reference) v += static_cast<std::int32_t>(rng_() % 5) - 2;
+    for (auto& v : forged) v += static_cast<std::int32_t>(rng_() % 5) - 2;
+    proto::StreamEncoder forger(id_, kVertices, nullptr);
+    const v1::Frame f = forger.encode(seq_, forged, forged_reference, seq_ - 1).value();
+    EXPECT_TRUE(frames_.write(id_, seq_, bytes_of(f.SerializeAsString())));
+  }
+
   // The StreamInfo again with another breathing rate, as a server does after
   // a breathing change.
   void republish(double breaths_per_min) {

@@ -277,6 +277,8 @@ lungstream_result lungstream_client_create(const lungstream_client_options* opti
     if (c.lost_after_ms != 0) o.lost_after = std::chrono::milliseconds(c.lost_after_ms);
     if (c.reorder_wait_ms != 0) o.reorder_wait = std::chrono::milliseconds(c.reorder_wait_ms);
     if (c.security_dir != nullptr) o.security_dir = c.security_dir;
+    if (c.max_triangles != 0) o.max_triangles = c.max_triangles;
+    if (c.max_stream_ids != 0) o.max_stream_ids = c.max_stream_ids;
     auto client = Client::create(o);
     if (!client) return fail(client.error());
     auto handle = std::make_unique<lungstream_client>();
@@ -396,6 +398,11 @@ lungstream_result lungstream_client_stats(lungstream_client* client, lungstream_
     c.internal_errors = s.internal_errors;
     c.foreign_samples = s.foreign_samples;
     c.stale_periods = s.stale_periods;
+    c.rival_stream_infos = s.rival_stream_infos;
+    c.replays_refused = s.replays_refused;
+    c.frames_too_far_ahead = s.frames_too_far_ahead;
+    c.frames_unchained = s.frames_unchained;
+    c.keys_refused = s.keys_refused;
     return give(c, stats, "lungstream_stats");
   });
 }

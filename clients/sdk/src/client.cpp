@@ -75,12 +75,20 @@ Result<Endpoints> open_endpoints(const ClientOptions& o) {
   lungstream::Result<dds::Participant> participant =
       dds::Participant::create({o.domain, o.dds_config, o.security_dir});
   if (!participant) return io_failure(participant.error(), capture);
-  lungstream::Result<dds::Reader> stream = dds::Reader::create(*participant, kStreamInfos);
+  // Per-key state stays bounded: samples under another stream id than the
+  // one asked for are dropped inside Cyclone before they create an instance,
+  // and no reader holds more than max_stream_ids instances.
+  dds::ReaderOptions bounded;
+  bounded.only_stream_id = o.stream_id;
+  bounded.max_instances = static_cast<std::int32_t>(std::min<std::uint32_t>(o.max_stream_ids, 1u << 20));
+  lungstream::Result<dds::Reader> stream =
+      dds::Reader::create(*participant, kStreamInfos, bounded);
   if (!stream) return io_failure(stream.error(), capture);
   lungstream::Result<dds::Reader> keyframe =
-      dds::Reader::create(*participant, proto::kKeyframeTopic);
+      dds::Reader::create(*participant, proto::kKeyframeTopic, bounded);
   if (!keyframe) return io_failure(keyframe.error(), capture);
-  lungstream::Result<dds::Reader> frame = dds::Reader::create(*participant, proto::kFrameTopic);
+  lungstream::Result<dds::Reader> frame =
+      dds::Reader::create(*participant, proto::kFrameTopic, bounded);
   if (!frame) return io_failure(frame.error(), capture);
   lungstream::Result<dds::Writer> control =
       dds::Writer::create(*participant, proto::kControlTopic);
@@ -187,6 +195,11 @@ struct __attribute__((visibility("hidden"))) Client::Impl {
   void maybe_publish_status(Clock::time_point now);
   void reject(const std::string& what);
   void foreign(const std::string& what);
+  // A StreamInfo of the followed stream id from a writer other than the
+  // pinned one while it is live: reported, kept as a candidate, not followed.
+  void rival(const std::string& what);
+  // A StreamInfo whose start is not newer than the followed stream's.
+  void refuse_replay(const std::string& what);
   void publish_stats();
   void changed(const std::optional<StateEvent>& event);
   // Runs one of the application's callbacks: what it throws is logged and
@@ -286,6 +299,17 @@ void Client::Impl::reject(const std::string& what) {
     log::warn("rejected {} message(s); latest: {}", n, what);
 }
 
+void Client::Impl::refuse_replay(const std::string& what) {
+  ++counting.replays_refused;
+  if (const std::uint64_t n = foreign_log.count(Clock::now()))
+    log::warn("refused {} replayed StreamInfo(s) of stream '{}'; latest: {}", n, followed_id, what);
+}
+
+void Client::Impl::rival(const std::string& what) {
+  ++counting.rival_stream_infos;
+  foreign(what);
+}
+
 void Client::Impl::foreign(const std::string& what) {
   ++counting.foreign_samples;
   if (const std::uint64_t n = foreign_log.count(Clock::now()))
@@ -325,14 +349,21 @@ void Client::Impl::take_stream_infos(Clock::time_point now) {
     if (!info) return reject(info.error().message);
     std::string server = writer_of(dds.stream, e.publication_handle);
     if (server.empty()) return;  // its writer left already
-    if (description && server == description->server_id) {
-      if (info->stream_start_time_ns() == description->stream_start_time_ns)
-        return update(std::move(info).value());  // the same stream, republished
+    if (!description) return adopt(std::move(info).value(), std::move(server), now);
+    const std::int64_t start = info->stream_start_time_ns();
+    if (server == description->server_id && start == description->stream_start_time_ns)
+      return update(std::move(info).value());  // the same stream, republished
+    // Only a newer stream start may follow the pinned one: an older or equal
+    // one is a replay (of this server's stream or a recording of it).
+    if (start <= description->stream_start_time_ns)
+      return refuse_replay("a StreamInfo from server " + server + " that started at " +
+                           std::to_string(start) + " ns, not after the followed stream's " +
+                           std::to_string(description->stream_start_time_ns) + " ns");
+    if (server == description->server_id)  // the pinned server started its stream anew
       return adopt(std::move(info).value(), std::move(server), now);
-    }
-    if (description && !connection.may_be_replaced(now)) {
-      foreign("a StreamInfo from server " + server + " while " + description->server_id +
-              " is live");
+    if (!connection.may_be_replaced(now)) {
+      rival("a StreamInfo from server " + server + " while " + description->server_id +
+            " is live");
       candidate = Candidate{std::move(info).value(), std::move(server)};
       return;
     }
@@ -341,12 +372,12 @@ void Client::Impl::take_stream_infos(Clock::time_point now) {
 }
 
 void Client::Impl::adopt(v1::StreamInfo info, std::string server_id, Clock::time_point now) {
-  if (info.vertex_count() > options.max_vertices)
-    return reject("StreamInfo of " + std::to_string(info.vertex_count()) +
-                  " vertices, more than this client's limit of " +
-                  std::to_string(options.max_vertices));
   const auto started = Clock::now();
-  lungstream::Result<proto::StreamDecoder> created = proto::StreamDecoder::create(info);
+  // The counts are checked against the limits (and the basis against its
+  // bytes) before anything is allocated: a small StreamInfo cannot claim a
+  // large mesh beyond them.
+  lungstream::Result<proto::StreamDecoder> created =
+      proto::StreamDecoder::create(info, {options.max_vertices, options.max_triangles});
   if (!created) return reject(created.error().message);
   auto next = std::make_unique<proto::StreamDecoder>(std::move(created).value());
   auto d = std::make_shared<StreamDescription>();
@@ -354,7 +385,7 @@ void Client::Impl::adopt(v1::StreamInfo info, std::string server_id, Clock::time
   d->indices = next->take_indices();
   d->generation = counting.stream_changes + 1;
   const bool restart = description != nullptr;
-  chain.reset(next.get());  // all or nothing: a throw leaves the old decoder in use
+  chain.reset(next.get(), info.frame_rate_hz());  // all or nothing: a throw leaves the old decoder in use
   decoder = std::move(next);
   description = d;
   followed_id = d->stream_id;
@@ -524,8 +555,12 @@ void Client::Impl::publish_stats() {
   s.checksum_failures = c.checksum_failures;
   s.decode_errors = c.decode_errors;
   s.gaps = c.gaps;
-  s.rejected_messages += c.decode_errors + c.too_far_ahead;
+  s.rejected_messages += c.decode_errors + c.too_far_ahead + c.unchained;
+  s.frames_too_far_ahead = c.too_far_ahead;
+  s.frames_unchained = c.unchained;
   s.stale_periods = connection.stale_periods();
+  for (const dds::Reader* r : {&dds.stream, &dds.keyframe, &dds.frame})
+    s.keys_refused += r->filtered() + r->refused().rejected;
   const std::lock_guard lock(mutex);
   stats = s;
 }
@@ -562,6 +597,11 @@ Result<std::unique_ptr<Client>> Client::create(const ClientOptions& options) {
   if (options.max_vertices == 0 || options.max_vertices > codec::kMaxVertexCount)
     return Error{ErrorCode::invalid_argument, "max_vertices must be in [1, " +
                                                   std::to_string(codec::kMaxVertexCount) + "]"};
+  if (options.max_triangles == 0 || options.max_triangles > codec::kMaxTriangleCount)
+    return Error{ErrorCode::invalid_argument, "max_triangles must be in [1, " +
+                                                  std::to_string(codec::kMaxTriangleCount) + "]"};
+  if (options.max_stream_ids == 0)
+    return Error{ErrorCode::invalid_argument, "max_stream_ids must be at least 1"};
   if (options.stale_after.count() <= 0 || options.lost_after < options.stale_after)
     return Error{ErrorCode::invalid_argument,
                  "stale_after must be positive and lost_after at least stale_after"};

@@ -15,6 +15,7 @@ std::optional<StateEvent> Connection::adopted(std::uint64_t generation, Clock::t
   const bool first = generation_ == 0;
   generation_ = generation;
   last_progress_ = now;
+  verified_since_adoption_ = false;
   // The first stream stays "waiting" until its first frame.
   if (first) return std::nullopt;
   return become(ConnectionState::restarted, "a new server run was adopted");
@@ -22,6 +23,7 @@ std::optional<StateEvent> Connection::adopted(std::uint64_t generation, Clock::t
 
 std::optional<StateEvent> Connection::frame_verified(Clock::time_point now) {
   last_progress_ = now;
+  verified_since_adoption_ = true;
   return become(ConnectionState::following, "verified frames arrive");
 }
 
@@ -41,8 +43,8 @@ std::optional<StateEvent> Connection::tick(Clock::time_point now) {
 }
 
 bool Connection::may_be_replaced(Clock::time_point now) const {
-  return state_ == ConnectionState::stale || state_ == ConnectionState::lost ||
-         now - last_progress_ >= stale_after_;
+  return state_ == ConnectionState::lost ||
+         (!verified_since_adoption_ && now - last_progress_ >= stale_after_);
 }
 
 }  // namespace lungstream::sdk

@@ -30,8 +30,9 @@ class Connection {
 
   ConnectionState state() const { return state_; }
   // Whether another server may take over the stream id: the followed one is
-  // stale, lost, or has not produced a frame since it was adopted for longer
-  // than stale_after.
+  // lost, or has not produced a single verified frame in the stale_after
+  // since it was adopted. Stale is not enough: a live server that pauses
+  // keeps its stream.
   bool may_be_replaced(Clock::time_point now) const;
   std::uint64_t stale_periods() const { return stale_periods_; }
 
@@ -42,6 +43,7 @@ class Connection {
   ConnectionState state_ = ConnectionState::waiting;
   std::uint64_t generation_ = 0;
   Clock::time_point last_progress_{};  // the newest verified frame, or the adoption
+  bool verified_since_adoption_ = false;
   std::uint64_t stale_periods_ = 0;
 };
 

@@ -20,6 +20,10 @@ namespace lungstream::sdk {
 struct ChainCounters {
   std::uint64_t decoded = 0, verified = 0, checksum_failures = 0, decode_errors = 0, gaps = 0,
                 stale = 0, too_far_ahead = 0;
+  // Frames of a seq another frame of that seq won (verified first), or
+  // beyond kMaxCandidates for one seq: a forged frame never takes the real
+  // one's place.
+  std::uint64_t unchained = 0;
 };
 
 class FrameChain {
@@ -30,8 +34,14 @@ class FrameChain {
 
   // At most this many frames wait for their reference; beyond it the oldest go.
   static constexpr std::size_t kMaxPending = 16;
-  // Frames further than this ahead of the chain are refused (hostile seqs).
+  // Frames further than this ahead of the chain are refused (hostile seqs)
+  // when the stream's rate is not known.
   static constexpr std::uint64_t kMaxAhead = 100000;
+  // With a known rate, a frame may lie this many frames ahead of the newest
+  // verified one, plus twice what the rate produced since it was verified.
+  static constexpr std::uint64_t kAheadSlack = 120;
+  // Frames kept for one seq (the real one and some forged ones).
+  static constexpr std::size_t kMaxCandidates = 4;
 
   explicit FrameChain(std::chrono::milliseconds reorder_wait) : reorder_wait_(reorder_wait) {}
 
@@ -40,10 +50,12 @@ class FrameChain {
   // stream (a late joiner's keyframe may come before the StreamInfo) and
   // dropped when a stream replaces another. decoder may be null. All or
   // nothing: if the buffers cannot be allocated it throws and changes nothing.
-  void reset(proto::StreamDecoder* decoder);
+  // frame_rate_hz is the stream's (0: not known).
+  void reset(proto::StreamDecoder* decoder, double frame_rate_hz = 0.0);
 
-  // Takes a frame of this stream (already parsed and matched by stream id).
-  void offer(v1::Frame frame);
+  // Takes a frame of this stream (already parsed and matched by stream id),
+  // unless it is stale or further ahead than the stream's rate allows.
+  void offer(v1::Frame frame, Clock::time_point now = Clock::now());
 
   // Decodes every frame that can be, delivering the verified ones.
   void drain(Clock::time_point now, const Deliver& deliver);
@@ -58,13 +70,20 @@ class FrameChain {
   const std::string& last_error() const { return last_error_; }
 
  private:
+  using Candidates = std::vector<v1::Frame>;  // the frames that claim one seq, in arrival order
   bool decodable(const v1::Frame& frame) const;
-  void decode(const v1::Frame& frame, const Deliver& deliver);
+  bool any_decodable(const Candidates& candidates) const;
+  // Whether seq lies too far ahead of the chain at `now`.
+  bool too_far_ahead(std::uint64_t seq, Clock::time_point now) const;
+  // Returns whether the frame verified.
+  bool decode(const v1::Frame& frame, const Deliver& deliver, Clock::time_point now);
   void break_chain(v1::KeyframeRequest::Reason reason);
 
   std::chrono::milliseconds reorder_wait_;
   proto::StreamDecoder* decoder_ = nullptr;
-  std::map<std::uint64_t, v1::Frame> pending_;
+  double frame_rate_hz_ = 0.0;
+  std::map<std::uint64_t, Candidates> pending_;
+  Clock::time_point last_verified_at_{};  // when last_seq_ was verified
   std::optional<Clock::time_point> waiting_since_;  // when the head frame started waiting
   HugePageVector<std::int32_t> reference_, scratch_;
   bool has_reference_ = false;       // reference_ holds frame last_seq_

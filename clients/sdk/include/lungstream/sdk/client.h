@@ -56,6 +56,15 @@ struct ClientOptions {
   // A StreamInfo that describes more vertices than this is refused before
   // anything is allocated for it (at most 16M).
   std::uint32_t max_vertices = 1u << 22;
+  // The same for triangles (at most 32M): what bounds the memory a
+  // StreamInfo's topology may claim (12 bytes a triangle), since a topology
+  // compresses too well to be judged by its size. Its basis may decode to at
+  // most 256 times its bytes.
+  std::uint32_t max_triangles = 1u << 23;
+  // DDS instances (stream ids) each of the client's readers holds: samples
+  // under further stream ids are refused by DDS, so a peer that invents
+  // stream ids cannot grow the client's memory.
+  std::uint32_t max_stream_ids = 64;
   // Keyframe requests are sent at most this often while the chain is broken.
   std::chrono::milliseconds keyframe_request_interval{200};
   // How long a frame waits for the frame it is predicted from (the keyframe
@@ -106,6 +115,22 @@ struct Stats {
   // followed (a second server, or an impostor); never decoded.
   std::uint64_t foreign_samples = 0;
   std::uint64_t stale_periods = 0;      // times the state became stale
+  // StreamInfos of the followed stream id from another writer while the
+  // followed one is live (a second server, or an impostor): never followed
+  // until the pinned one is lost, and then only with a newer start.
+  std::uint64_t rival_stream_infos = 0;
+  // StreamInfos whose stream start is not newer than the followed stream's
+  // (a replay of a recording, or of this stream): refused.
+  std::uint64_t replays_refused = 0;
+  // Frames further ahead of the chain than the stream's rate allows since
+  // the last verified one: dropped, not waited for.
+  std::uint64_t frames_too_far_ahead = 0;
+  // Frames of a seq that another frame of that seq won, or beyond the few
+  // kept per seq (forged frames that do not chain): dropped.
+  std::uint64_t frames_unchained = 0;
+  // Samples DDS dropped before they reached the client: under a stream id
+  // other than ClientOptions::stream_id, or beyond max_stream_ids.
+  std::uint64_t keys_refused = 0;
 };
 
 class LUNGSTREAM_SDK_API Client {

@@ -183,6 +183,8 @@ typedef struct lungstream_client_options {
    * writes it. NULL or "": an unsecured participant. A folder that does not
    * validate makes lungstream_client_create fail (never an unsecured run). */
   const char* security_dir;
+  uint32_t max_triangles;  /* a larger StreamInfo is refused; 0: 8388608 */
+  uint32_t max_stream_ids; /* stream ids (DDS instances) a reader holds; 0: 64 */
 } lungstream_client_options;
 
 LUNGSTREAM_SDK_API void lungstream_client_options_init(lungstream_client_options* options);
@@ -249,6 +251,13 @@ typedef struct lungstream_stats {
   uint64_t frames_received, frames_decoded, frames_verified, checksum_failures, decode_errors,
       gaps, keyframe_requests, rejected_messages, stream_changes, bytes_received,
       internal_errors, foreign_samples, stale_periods;
+  /* Added after 0.2 (as lungstream::sdk::Stats): StreamInfos from a rival writer
+   * of the stream id while the followed one is live, replays refused (a
+   * start not newer than the followed one's), frames too far ahead of the
+   * stream's rate, frames that did not chain (a seq another frame won),
+   * samples DDS dropped under another stream id or beyond max_stream_ids. */
+  uint64_t rival_stream_infos, replays_refused, frames_too_far_ahead, frames_unchained,
+      keys_refused;
 } lungstream_stats;
 
 LUNGSTREAM_SDK_API lungstream_result lungstream_client_stats(lungstream_client* client,
