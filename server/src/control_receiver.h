@@ -26,7 +26,7 @@ namespace lungstream::server {
 struct DdsRefusals {
   std::uint64_t other_streams = 0;  // samples keyed with another stream id (filtered)
   std::uint64_t rejected = 0;       // refused by resource limits
-  std::uint64_t lost = 0;           // overwritten in the history or lost in transit
+  std::uint64_t lost = 0;           // Cyclone's SAMPLE_LOST: never delivered to the reader
 };
 
 class ControlReceiver {

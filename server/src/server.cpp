@@ -134,7 +134,18 @@ int Server::setup() {
     MetricsEndpoint::Options http;
     http.address = config_.metrics_address;
     http.port = config_.metrics_port;
-    auto endpoint = MetricsEndpoint::start(http, [this] { return stats_->metrics().exposition(); });
+    // The endpoint calls this on its one thread. At most ten expositions a
+    // second: a scrape flood cannot hold the registry's lock, which the
+    // frame loop takes to update its counts, more often than that.
+    auto body = [this, cached = std::string(), made = Clock::time_point{}]() mutable {
+      const Clock::time_point now = Clock::now();
+      if (cached.empty() || now - made >= std::chrono::milliseconds(100)) {
+        cached = stats_->metrics().exposition();
+        made = now;
+      }
+      return cached;
+    };
+    auto endpoint = MetricsEndpoint::start(http, std::move(body));
     if (!endpoint) return report(endpoint.error());
     endpoint_ = std::move(endpoint).value();
     spdlog::info("metrics at http://{}:{}/metrics", config_.metrics_address, endpoint_->port());
