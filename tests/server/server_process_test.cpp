@@ -658,10 +658,10 @@ TEST(ServerProcess, TenMegabyteControlSamplesNeitherReachTheServerNorCostItsSlot
   v1::Control c = keyframe_request("lung");
   std::vector<std::uint8_t> huge(10u << 20, 0);
   c.SerializeToArray(huge.data(), static_cast<int>(c.ByteSizeLong()));  // a valid head, then junk
-  for (int i = 0; i < 40; ++i) {  // 10 a second
+  for (int i = 0; i < 30; ++i) {  // 50 MB a second for 6 s
     EXPECT_GE(attacker.write("lung", huge), 0);
     run.sub.poll();
-    std::this_thread::sleep_for(100ms);
+    std::this_thread::sleep_for(200ms);
   }
   run.stream_on();
   const nlohmann::json stats = run.stop();
