@@ -29,43 +29,31 @@ TEST(SecurityPreflight, EveryFolderOfADeploymentValidates) {
   EXPECT_EQ(error_of(test_pki().foreign_folder("headset-1")), "");
 }
 
-TEST(SecurityPreflight, AMissingFileIsNamed) {
-  expect_error("no-permissions", "permissions.p7s", "missing");
+TEST(SecurityPreflight, AFolderThatIsNotThereIsNamed) {
   EXPECT_NE(error_of(test_pki().folder("nobody")).find("not a folder"), std::string::npos);
 }
 
-TEST(SecurityPreflight, AnExpiredCertificateIsRefused) {
-  expect_error("headset-expired", "identity.pem", "certificate expired");
-}
-
-TEST(SecurityPreflight, ACertificateNotYetValidIsRefused) {
-  expect_error("headset-future", "identity.pem", "certificate not yet valid");
-}
-
-TEST(SecurityPreflight, AnIdentityOfAnotherCaIsRefused) {
-  expect_error("foreign-identity", "identity.pem", "not signed by the identity CA");
-}
-
-TEST(SecurityPreflight, AKeyOfAnotherCertificateIsRefused) {
-  expect_error("wrong-key", "identity_key.pem", "not the key of");
-}
-
-TEST(SecurityPreflight, TamperedGovernanceOrPermissionsAreRefused) {
-  expect_error("server-tampered-governance", "governance.p7s", "signature does not verify");
-  expect_error("server-tampered-permissions", "permissions.p7s", "signature does not verify");
-}
-
-TEST(SecurityPreflight, PermissionsThatEndedAreRefused) {
-  expect_error("headset-permissions-ended", "permissions.p7s", "ended");
-}
-
-TEST(SecurityPreflight, PermissionsOfAnotherSubjectAreRefused) {
-  expect_error("other-subject", "permissions.p7s", "grants 'CN=headset-2");
-}
-
-TEST(SecurityPreflight, DocumentsOfAnotherPermissionsCaAreRefused) {
-  // The foreign PKI's permissions in our folder: signed, but not by our CA.
-  expect_error("foreign-permissions", "permissions.p7s", "signature does not verify");
+// Each broken folder of the test PKI (tests/security/pki.cpp), the file its
+// error names and the reason it gives.
+TEST(SecurityPreflight, EachBrokenFolderIsOneErrorNamingTheFileAndTheReason) {
+  const struct {
+    const char* folder;
+    const char* file;
+    const char* reason;
+  } broken[] = {
+      {"no-permissions", "permissions.p7s", "missing"},
+      {"headset-expired", "identity.pem", "certificate expired"},
+      {"headset-future", "identity.pem", "certificate not yet valid"},
+      {"foreign-identity", "identity.pem", "not signed by the identity CA"},
+      {"wrong-key", "identity_key.pem", "not the key of"},
+      {"server-tampered-governance", "governance.p7s", "signature does not verify"},
+      {"server-tampered-permissions", "permissions.p7s", "signature does not verify"},
+      // Signed, but by the foreign PKI's permissions CA.
+      {"foreign-permissions", "permissions.p7s", "signature does not verify"},
+      {"headset-permissions-ended", "permissions.p7s", "ended"},
+      {"other-subject", "permissions.p7s", "grants 'CN=headset-2"},
+  };
+  for (const auto& b : broken) expect_error(b.folder, b.file, b.reason);
 }
 
 }  // namespace

@@ -9,7 +9,6 @@
 #include <algorithm>
 #include <csignal>
 #include <filesystem>
-#include <map>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -30,18 +29,10 @@ class SecuredStream : public ::testing::Test {
  protected:
   void SetUp() override {
     setenv("CYCLONEDDS_URI", (std::string("file://") + LUNGSTREAM_LOOPBACK_PROFILE).c_str(), 1);
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    out_ = std::filesystem::path(LUNGSTREAM_TEST_OUT) / info->name();
+    out_ = std::filesystem::path(LUNGSTREAM_TEST_OUT) /
+           ::testing::UnitTest::GetInstance()->current_test_info()->name();
     std::filesystem::remove_all(out_);
     std::filesystem::create_directories(out_);
-    static const std::map<std::string, std::uint32_t> domains{
-        {"APermittedHeadsetVerifiesTheSecuredStream", 70},
-        {"ParticipantsWithoutAPermittedIdentityGetNoFrames", 71},
-        {"ABadFolderStopsTheServerAndTheClientAtStart", 72},
-        {"ALoopbackCaptureHoldsStreamInfoBytesOnlyWithoutSecurity", 73}};
-    const auto found = domains.find(info->name());
-    ASSERT_NE(found, domains.end()) << "give " << info->name() << " a domain of its own";
-    domain_ = found->second;
   }
 
   std::string path(const std::string& name) const { return (out_ / name).string(); }
@@ -135,10 +126,12 @@ class SecuredStream : public ::testing::Test {
   }
 
   std::filesystem::path out_;
+  // Each test sets its own (70-79), so a stray process of one never feeds another.
   std::uint32_t domain_ = 0;
 };
 
 TEST_F(SecuredStream, APermittedHeadsetVerifiesTheSecuredStream) {
+  domain_ = 70;
   Process s = server(test_pki().folder("server"), domain_);
   watch(test_pki().folder("headset-2")).reset();
   Process headset = client("headset", test_pki().folder("headset-1"), 4);
@@ -152,6 +145,7 @@ TEST_F(SecuredStream, APermittedHeadsetVerifiesTheSecuredStream) {
 }
 
 TEST_F(SecuredStream, ParticipantsWithoutAPermittedIdentityGetNoFrames) {
+  domain_ = 71;
   Process s = server(test_pki().folder("server"), domain_);
   auto watcher = watch(test_pki().folder("headset-2"));
   Process permitted = client("permitted", test_pki().folder("headset-1"), 4);
@@ -175,6 +169,7 @@ TEST_F(SecuredStream, ParticipantsWithoutAPermittedIdentityGetNoFrames) {
 }
 
 TEST_F(SecuredStream, ABadFolderStopsTheServerAndTheClientAtStart) {
+  domain_ = 72;
   const std::vector<std::pair<std::string, std::string>> bad{
       {"server-tampered-governance", "governance.p7s: signature does not verify"},
       {"server-tampered-permissions", "permissions.p7s: signature does not verify"},
@@ -194,6 +189,7 @@ TEST_F(SecuredStream, ABadFolderStopsTheServerAndTheClientAtStart) {
 }
 
 TEST_F(SecuredStream, ALoopbackCaptureHoldsStreamInfoBytesOnlyWithoutSecurity) {
+  domain_ = 73;  // and 74, secured
   ASSERT_EQ(::geteuid(), 0u) << "tcpdump on lo needs root (as tests/run.sh and CI run)";
   EXPECT_TRUE(capture_holds_stream_info(domain_, false, path("unsecured.pcap")))
       << "the unsecured capture does not hold the StreamInfo: the test could not fail";

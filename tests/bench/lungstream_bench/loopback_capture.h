@@ -1,0 +1,27 @@
+// Bytes on the wire of one DDS domain on the loopback interface: tcpdump
+// captures the headers of every UDP datagram on the domain's ports (Cyclone's
+// 250 ports from 7400 + 250 * domain), and the capture's datagram sizes are
+// summed. Needs root and tcpdump (deploy/install-deps.sh).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "process.h"
+
+namespace lungstream::bench {
+
+class LoopbackCapture {
+ public:
+  // Starts tcpdump and waits until it listens. Throws std::runtime_error
+  // when it does not start.
+  LoopbackCapture(std::uint32_t domain, const std::string& pcap_path);
+  // Stops the capture and returns the UDP payload bytes it saw.
+  double stop();
+
+ private:
+  std::string pcap_path_;
+  testing::Process tcpdump_;
+};
+
+}  // namespace lungstream::bench
