@@ -113,8 +113,8 @@ Status check_key(X509* cert, const SecurityFiles& files) {
 }
 
 // The signed text of an S/MIME document, verified against the permissions CA.
-Result<std::string> verified_document(const std::string& path, X509* ca,
-                                      const std::string& ca_path, std::time_t now) {
+Result<std::string> verified_document(const std::string& path, X509* ca, const std::string& ca_path,
+                                      std::time_t now) {
   auto bio = open(path);
   if (!bio) return bio.error();
   BIO* content = nullptr;
@@ -180,7 +180,8 @@ Status check_permissions(const std::string& xml, X509* cert, const SecurityFiles
   if (!from_t || !until_t)
     return invalid_argument(files.permissions + ": validity '" + *from + "' to '" + *until +
                             "' is not YYYY-MM-DDTHH:MM:SS");
-  if (now < *from_t) return invalid_argument(files.permissions + ": not yet valid (from " + *from + ")");
+  if (now < *from_t)
+    return invalid_argument(files.permissions + ": not yet valid (from " + *from + ")");
   if (now > *until_t) return invalid_argument(files.permissions + ": ended (on " + *until + ")");
   if (without_spaces(*subject) != without_spaces(subject_of(cert)))
     return invalid_argument(files.permissions + ": grants '" + *subject + "', not the subject '" +
@@ -192,9 +193,9 @@ Status check_permissions(const std::string& xml, X509* cert, const SecurityFiles
 
 SecurityFiles security_files(const std::string& folder) {
   const std::filesystem::path dir(folder);
-  return {(dir / "identity_ca.pem").string(),    (dir / "identity.pem").string(),
-          (dir / "identity_key.pem").string(),   (dir / "permissions_ca.pem").string(),
-          (dir / "governance.p7s").string(),     (dir / "permissions.p7s").string()};
+  return {(dir / "identity_ca.pem").string(),  (dir / "identity.pem").string(),
+          (dir / "identity_key.pem").string(), (dir / "permissions_ca.pem").string(),
+          (dir / "governance.p7s").string(),   (dir / "permissions.p7s").string()};
 }
 
 Status check_security_folder(const std::string& folder,

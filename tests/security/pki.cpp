@@ -25,7 +25,8 @@ void copy_with(const fs::path& from, const fs::path& to, const std::string& file
 // One byte of the signed text changed: the first `was` after `after` becomes `now`.
 void change_one_byte(const fs::path& file, const std::string& after, char was, char now) {
   std::string text(fs::file_size(file), '\0');
-  std::ifstream(file, std::ios::binary).read(text.data(), static_cast<std::streamsize>(text.size()));
+  std::ifstream(file, std::ios::binary)
+      .read(text.data(), static_cast<std::streamsize>(text.size()));
   const std::size_t at = text.find(was, text.find(after));
   if (at == std::string::npos) throw std::runtime_error("nothing to tamper in " + file.string());
   text[at] = now;
@@ -49,12 +50,15 @@ void remake_test_pki() {
   const fs::path foreign = pki.foreign;
   const std::string dir = pki.root;
   make_pki(dir + " --headsets 2 --days 1");
-  make_pki(dir + " --add headset-expired --role headset --not-before '2 days ago' "
-                 "--not-after '1 day ago'");
-  make_pki(dir + " --add headset-future --role headset --not-before 'now + 1 day' "
-                 "--not-after 'now + 2 days'");
-  make_pki(dir + " --add headset-permissions-ended --role headset --not-before '1 hour ago' "
-                 "--permissions-not-after '1 minute ago'");
+  make_pki(dir +
+           " --add headset-expired --role headset --not-before '2 days ago' "
+           "--not-after '1 day ago'");
+  make_pki(dir +
+           " --add headset-future --role headset --not-before 'now + 1 day' "
+           "--not-after 'now + 2 days'");
+  make_pki(dir +
+           " --add headset-permissions-ended --role headset --not-before '1 hour ago' "
+           "--permissions-not-after '1 minute ago'");
   make_pki(dir + " --add viewer --role headset --publish none");
   make_pki(pki.foreign + " --headsets 1 --days 1");
   const fs::path headset = root / "headset-1";
@@ -70,8 +74,8 @@ void remake_test_pki() {
   copy_with(headset, root / "foreign-permissions", "permissions.p7s",
             foreign / "headset-1" / "permissions.p7s");
   fs::copy(root / "server", root / "server-tampered-governance");
-  change_one_byte(root / "server-tampered-governance" / "governance.p7s",
-                  "<rtps_protection_kind>", 'E', 'N');
+  change_one_byte(root / "server-tampered-governance" / "governance.p7s", "<rtps_protection_kind>",
+                  'E', 'N');
   fs::copy(root / "server", root / "server-tampered-permissions");
   change_one_byte(root / "server-tampered-permissions" / "permissions.p7s", "<publish>", 'f', 'g');
   fs::copy(headset, root / "no-permissions");

@@ -44,17 +44,25 @@ class SecuredStream : public ::testing::Test {
   }
 
   Process server(const std::string& folder, std::uint32_t domain) {
-    std::vector<std::string> argv{LUNGSTREAM_SERVER_BIN, "--domain", std::to_string(domain),
-                                  "--stream-id", "lung", "--mesh", "builtin:10000",
-                                  "--stats-json", path("server.json")};
+    std::vector<std::string> argv{LUNGSTREAM_SERVER_BIN, "--domain",     std::to_string(domain),
+                                  "--stream-id",         "lung",         "--mesh",
+                                  "builtin:10000",       "--stats-json", path("server.json")};
     for (const std::string& a : security(folder)) argv.push_back(a);
     return Process::spawn(argv, path("server.log"));
   }
 
   Process client(const std::string& name, const std::string& folder, double seconds) {
-    std::vector<std::string> argv{LUNGSTREAM_CLIENT_BIN, "--domain", std::to_string(domain_),
-                                  "--stream-id", "lung", "--duration-s", std::to_string(seconds),
-                                  "--stats-json", path(name + ".json"), "--client-id", name};
+    std::vector<std::string> argv{LUNGSTREAM_CLIENT_BIN,
+                                  "--domain",
+                                  std::to_string(domain_),
+                                  "--stream-id",
+                                  "lung",
+                                  "--duration-s",
+                                  std::to_string(seconds),
+                                  "--stats-json",
+                                  path(name + ".json"),
+                                  "--client-id",
+                                  name};
     for (const std::string& a : security(folder)) argv.push_back(a);
     return Process::spawn(argv, path(name + ".log"));
   }
@@ -88,7 +96,8 @@ class SecuredStream : public ::testing::Test {
     auto reader = dds::Reader::create(participant, proto::kStreamTopic).value();
     std::vector<std::uint8_t> bytes;
     for (int i = 0; i < 2400 && bytes.empty(); ++i) {  // up to 120 s
-      reader.take([&](const dds::EnvelopeView& e) { bytes.assign(e.payload.begin(), e.payload.end()); });
+      reader.take(
+          [&](const dds::EnvelopeView& e) { bytes.assign(e.payload.begin(), e.payload.end()); });
       if (bytes.empty()) std::this_thread::sleep_for(50ms);
     }
     return bytes;
@@ -99,12 +108,12 @@ class SecuredStream : public ::testing::Test {
   bool capture_holds_stream_info(std::uint32_t domain, bool secured, const std::string& capture) {
     // Cyclone's ports for a domain: 7400 + 250 * domain and the 250 above.
     const unsigned first_port = 7400 + 250 * domain;
-    Process tcpdump = Process::spawn(
-        {LUNGSTREAM_TCPDUMP, "-i", "lo", "-U", "-w", capture, "udp", "portrange",
-         std::to_string(first_port) + "-" + std::to_string(first_port + 249)},
-        capture + ".log");
-    for (int i = 0; i < 600 && testing::read_file(capture + ".log").find("listening on") ==
-                                   std::string::npos;
+    Process tcpdump =
+        Process::spawn({LUNGSTREAM_TCPDUMP, "-i", "lo", "-U", "-w", capture, "udp", "portrange",
+                        std::to_string(first_port) + "-" + std::to_string(first_port + 249)},
+                       capture + ".log");
+    for (int i = 0;
+         i < 600 && testing::read_file(capture + ".log").find("listening on") == std::string::npos;
          ++i)
       std::this_thread::sleep_for(50ms);
     EXPECT_NE(testing::read_file(capture + ".log").find("listening on"), std::string::npos)

@@ -86,16 +86,27 @@ Json run_one(const StreamOptions& options, std::uint32_t vertices, int clients,
   StreamOptions o = options;
   if (!pki.empty()) o.domain -= 1;
   const std::filesystem::path dir =
-      std::filesystem::path(o.out) / (std::to_string(vertices) + "-" + std::to_string(clients) +
-                                      (pki.empty() ? "" : "-secured"));
+      std::filesystem::path(o.out) /
+      (std::to_string(vertices) + "-" + std::to_string(clients) + (pki.empty() ? "" : "-secured"));
   std::filesystem::create_directories(dir);
   const auto file = [&](const std::string& name) { return (dir / name).string(); };
   spdlog::info("builtin:{} with {} client(s), {} s at {} Hz (logs in {})", vertices, clients,
                o.seconds, o.rate_hz, dir.string());
-  std::vector<std::string> server_argv{
-      LUNGSTREAM_SERVER_BIN, "--mesh", "builtin:" + std::to_string(vertices), "--rate-hz",
-      std::to_string(o.rate_hz), "--domain", std::to_string(o.domain), "--stream-id", "bench",
-      "--deformer", o.deformer, "--dds-config", o.dds_config, "--stats-json", file("server.json")};
+  std::vector<std::string> server_argv{LUNGSTREAM_SERVER_BIN,
+                                       "--mesh",
+                                       "builtin:" + std::to_string(vertices),
+                                       "--rate-hz",
+                                       std::to_string(o.rate_hz),
+                                       "--domain",
+                                       std::to_string(o.domain),
+                                       "--stream-id",
+                                       "bench",
+                                       "--deformer",
+                                       o.deformer,
+                                       "--dds-config",
+                                       o.dds_config,
+                                       "--stats-json",
+                                       file("server.json")};
   for (std::string& a : security(pki, "server")) server_argv.push_back(std::move(a));
   Process server = Process::spawn(server_argv, file("server.log"));
   if (!wait_for_stream(o, security(pki, "headset-" + std::to_string(clients + 1)), 300s))
@@ -104,10 +115,18 @@ Json run_one(const StreamOptions& options, std::uint32_t vertices, int clients,
   std::optional<LoopbackCapture> capture;
   if (o.security) capture.emplace(o.domain, file("loopback.pcap"));
   for (int i = 0; i < clients; ++i) {
-    std::vector<std::string> argv{
-        LUNGSTREAM_CLIENT_BIN, "--domain", std::to_string(o.domain), "--stream-id", "bench",
-        "--dds-config", o.dds_config, "--duration-s", std::to_string(o.seconds), "--stats-json",
-        file("client" + std::to_string(i) + ".json"), "--quiet"};
+    std::vector<std::string> argv{LUNGSTREAM_CLIENT_BIN,
+                                  "--domain",
+                                  std::to_string(o.domain),
+                                  "--stream-id",
+                                  "bench",
+                                  "--dds-config",
+                                  o.dds_config,
+                                  "--duration-s",
+                                  std::to_string(o.seconds),
+                                  "--stats-json",
+                                  file("client" + std::to_string(i) + ".json"),
+                                  "--quiet"};
     for (std::string& a : security(pki, "headset-" + std::to_string(i + 1)))
       argv.push_back(std::move(a));
     running.push_back(Process::spawn(argv, file("client" + std::to_string(i) + ".log")));
@@ -165,7 +184,8 @@ Json run_one(const StreamOptions& options, std::uint32_t vertices, int clients,
 
 int run_stream(const StreamOptions& o) {
   if (o.security && o.domain == 0)
-    return report(invalid_argument("stream: --security needs --domain >= 1 (secured runs use DOMAIN - 1)"));
+    return report(
+        invalid_argument("stream: --security needs --domain >= 1 (secured runs use DOMAIN - 1)"));
   if (!(o.seconds > 0) || !(o.rate_hz > 0) || o.vertices.empty() || o.clients.empty())
     return report(invalid_argument("stream: --seconds and --rate-hz must be > 0, lists not empty"));
   for (int c : o.clients)
@@ -182,22 +202,22 @@ int run_stream(const StreamOptions& o) {
     return kExitOk;
   }
   std::printf("%9s %7s %8s %8s | %11s %11s %9s %9s %9s %9s %9s %11s | %9s %9s %9s %10s %8s\n",
-              "vertices", "clients", "deformer", "security", "frame p50", "frame p99", "cpu", "deform",
-              "quantize", "encode", "publish", "wire B/frame", "lat p50", "lat p99", "lat max", "steady p99",
-              "verified");
+              "vertices", "clients", "deformer", "security", "frame p50", "frame p99", "cpu",
+              "deform", "quantize", "encode", "publish", "wire B/frame", "lat p50", "lat p99",
+              "lat max", "steady p99", "verified");
   for (const Json& r : rows)
-    std::printf("%9u %7d %8s %8s | %8.2f ms %8.2f ms %6.2f ms %6.2f ms %6.2f ms %6.2f ms %6.2f ms "
-                "%11.0f | %6.2f ms %6.2f ms %6.2f ms %7.2f ms %7.1f%%\n",
-                r["vertices"].get<unsigned>(), r["clients"].get<int>(),
-                r["deformer"].get<std::string>().c_str(), r["security"].get<bool>() ? "on" : "off",
-                r["server_frame_ms_p50"].get<double>(),
-                r["server_frame_ms_p99"].get<double>(), r["server_cpu_ms_mean"].get<double>(),
-                r["deform_ms_mean"].get<double>(),
-                r["quantize_ms_mean"].get<double>(), r["encode_ms_mean"].get<double>(),
-                r["publish_ms_mean"].get<double>(), r["wire_bytes_per_frame"].get<double>(),
-                r["latency_ms_p50"].get<double>(),
-                r["latency_ms_p99"].get<double>(), r["latency_ms_max"].get<double>(),
-                r["steady_latency_ms_p99"].get<double>(), 100 * r["verified_share_min"].get<double>());
+    std::printf(
+        "%9u %7d %8s %8s | %8.2f ms %8.2f ms %6.2f ms %6.2f ms %6.2f ms %6.2f ms %6.2f ms "
+        "%11.0f | %6.2f ms %6.2f ms %6.2f ms %7.2f ms %7.1f%%\n",
+        r["vertices"].get<unsigned>(), r["clients"].get<int>(),
+        r["deformer"].get<std::string>().c_str(), r["security"].get<bool>() ? "on" : "off",
+        r["server_frame_ms_p50"].get<double>(), r["server_frame_ms_p99"].get<double>(),
+        r["server_cpu_ms_mean"].get<double>(), r["deform_ms_mean"].get<double>(),
+        r["quantize_ms_mean"].get<double>(), r["encode_ms_mean"].get<double>(),
+        r["publish_ms_mean"].get<double>(), r["wire_bytes_per_frame"].get<double>(),
+        r["latency_ms_p50"].get<double>(), r["latency_ms_p99"].get<double>(),
+        r["latency_ms_max"].get<double>(), r["steady_latency_ms_p99"].get<double>(),
+        100 * r["verified_share_min"].get<double>());
   return kExitOk;
 }
 

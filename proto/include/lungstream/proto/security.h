@@ -35,9 +35,8 @@ SecurityFiles security_files(const std::string& folder);
 // is not signed by the identity CA, the key is not the certificate's,
 // governance or permissions do not verify against the permissions CA, or
 // the permissions have ended, not begun, or name another subject.
-Status check_security_folder(const std::string& folder,
-                             std::chrono::system_clock::time_point now =
-                                 std::chrono::system_clock::now());
+Status check_security_folder(const std::string& folder, std::chrono::system_clock::time_point now =
+                                                            std::chrono::system_clock::now());
 
 // The folder holding Cyclone's security plugins (libdds_security_auth.so, _ac,
 // _crypto): the one found at build time, else next to libddsc, else its
