@@ -90,12 +90,12 @@ asn1() { date -u -d "@$1" +%Y%m%d%H%M%SZ; }
 now=$(date -u +%s)
 # Certificates start a minute back so a peer's slightly slow clock accepts them.
 start=$((now - 60))
-end=$((now + days * 86400))
+identity_end=$((now + days * 86400))
 [[ -z "$not_before" ]] || start=$(epoch_of --not-before "$not_before")
-[[ -z "$not_after" ]] || end=$(epoch_of --not-after "$not_after")
-permissions_end=$end
-[[ -z "$permissions_not_after" ]] || permissions_end=$(epoch_of --permissions-not-after "$permissions_not_after")
-((start < end)) || die "the validity ends before it begins"
+[[ -z "$not_after" ]] || identity_end=$(epoch_of --not-after "$not_after")
+permissions_requested_end=$identity_end
+[[ -z "$permissions_not_after" ]] || permissions_requested_end=$(epoch_of --permissions-not-after "$permissions_not_after")
+((start < identity_end)) || die "the validity ends before it begins"
 
 ca="$dir/ca"
 topic_prefix="lungstream/v1/"
@@ -190,10 +190,29 @@ topics_xml() {  # KIND LIST
   echo "        </topics></$1>"
 }
 
+# END (epoch seconds), or the end of the CA certificate CA_PEM when that comes
+# first: nothing a CA signs may outlive it (peers would refuse it then).
+within_ca() {  # END CA_PEM WHAT
+  local ca_end
+  ca_end=$(date -u -d "$(openssl x509 -in "$2" -noout -enddate | sed 's/^notAfter=//')" +%s) ||
+    die "$2: cannot read its end date"
+  if (($1 > ca_end)); then
+    echo "make-pki: $3 is cut to end with its CA $2, $(iso "$ca_end") UTC, not $(iso "$1")" >&2
+    echo "$ca_end"
+  else
+    echo "$1"
+  fi
+}
+
 make_participant() {  # NAME ROLE PUBLISH SUBSCRIBE
   local name="$1" out="$dir/$1"
   [[ "$name" =~ ^[A-Za-z0-9._-]+$ ]] || die "participant name '$name' has characters other than A-Z a-z 0-9 . _ -"
   [[ ! -e "$out" ]] || die "$out exists: not overwritten (remove it to re-issue)"
+  local end permissions_end
+  end=$(within_ca "$identity_end" "$ca/identity_ca.pem" "the identity of $name")
+  permissions_end=$(within_ca "$permissions_requested_end" "$ca/permissions_ca.pem" \
+    "the permissions of $name")
+  ((start < end && start < permissions_end)) || die "the CAs of $dir end before $name's validity begins"
   mkdir -p "$out"
   new_key "$out/identity_key.pem"
   openssl req -new -key "$out/identity_key.pem" -subj "/O=lungstream/CN=$name" -out "$ca/$name.csr"
@@ -263,4 +282,4 @@ add_one server server
 for ((i = 1; i <= headsets; i++)); do add_one "headset-$i" headset; done
 add_one gateway gateway
 add_one operator operator
-echo "make-pki: done; valid $(iso "$start") to $(iso "$end") UTC. Keep $ca private."
+echo "make-pki: done; valid $(iso "$start") to $(iso "$identity_end") UTC. Keep $ca private."

@@ -2,6 +2,7 @@
 # headsets over real Cyclone DDS on the loopback profile (domains 60-79).
 # The test PKI (deploy/security/make-pki.sh) is made once per ctest run by the
 # fixture security_test_pki, which every test here requires.
+find_package(OpenSSL REQUIRED)  # a test reads the certificates make-pki.sh issues
 add_library(lungstream_security_test_pki STATIC pki.cpp)
 target_compile_definitions(lungstream_security_test_pki PUBLIC
   LUNGSTREAM_MAKE_PKI="${PROJECT_SOURCE_DIR}/deploy/security/make-pki.sh"
@@ -35,7 +36,8 @@ endfunction()
 
 add_executable(lungstream_security_preflight_tests preflight_test.cpp)
 target_link_libraries(lungstream_security_preflight_tests
-  PRIVATE lungstream_security_test_pki lungstream::proto GTest::gtest_main lungstream::warnings)
+  PRIVATE lungstream_security_test_pki lungstream::proto OpenSSL::Crypto GTest::gtest_main
+          lungstream::warnings)
 lungstream_security_tests(lungstream_security_preflight_tests LABELS security untrusted)
 add_dependencies(lungstream_untrusted_tests lungstream_security_make_test_pki)
 

@@ -60,6 +60,7 @@ void remake_test_pki() {
            " --add headset-permissions-ended --role headset --not-before '1 hour ago' "
            "--permissions-not-after '1 minute ago'");
   make_pki(dir + " --add viewer --role headset --publish none");
+  make_pki(dir + " --add headset-outliving --role headset --not-after 'now + 30 days' 2>/dev/null");
   make_pki(pki.foreign + " --headsets 1 --days 1");
   const fs::path headset = root / "headset-1";
   copy_with(headset, root / "foreign-identity", "identity.pem",

@@ -1,6 +1,11 @@
 // The preflight of a --security folder: each way a folder can be wrong is one
 // error naming the file and the reason, and a deployment's folders pass.
 #include <gtest/gtest.h>
+#include <openssl/pem.h>
+#include <openssl/x509.h>
+
+#include <cstdio>
+#include <memory>
 
 #include "lungstream/proto/security.h"
 #include "pki.h"
@@ -54,6 +59,23 @@ TEST(SecurityPreflight, EachBrokenFolderIsOneErrorNamingTheFileAndTheReason) {
       {"other-subject", "permissions.p7s", "grants 'CN=headset-2"},
   };
   for (const auto& b : broken) expect_error(b.folder, b.file, b.reason);
+}
+
+std::unique_ptr<X509, decltype(&X509_free)> certificate(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "r");
+  if (f == nullptr) return {nullptr, &X509_free};
+  X509* cert = PEM_read_X509(f, nullptr, nullptr, nullptr);
+  std::fclose(f);
+  return {cert, &X509_free};
+}
+
+// Asked for 30 days under a CA of two, make-pki.sh issues it until the CA ends.
+TEST(MakePki, AnIdentityEndsNoLaterThanItsCa) {
+  const auto ca = certificate(test_pki().folder("headset-outliving") + "/identity_ca.pem");
+  const auto cert = certificate(test_pki().folder("headset-outliving") + "/identity.pem");
+  ASSERT_TRUE(ca && cert);
+  EXPECT_LE(ASN1_TIME_compare(X509_get0_notAfter(cert.get()), X509_get0_notAfter(ca.get())), 0);
+  EXPECT_EQ(error_of(test_pki().folder("headset-outliving")), "");
 }
 
 }  // namespace
