@@ -33,7 +33,7 @@ target_link_libraries(lungstream_proto_generated PRIVATE protobuf::libprotobuf C
 set_target_properties(lungstream_proto_generated PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_library(lungstream_proto STATIC src/parse.cpp src/dds.cpp src/protobuf_log.cpp src/stream_codec.cpp
-  src/security_preflight.cpp src/security_qos.cpp
+  src/security_preflight.cpp src/security_qos.cpp src/security_domain_config.cpp
   $<TARGET_OBJECTS:lungstream_proto_generated>)
 add_library(lungstream::proto ALIAS lungstream_proto)
 add_dependencies(lungstream_proto lungstream_proto_generated)

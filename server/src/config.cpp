@@ -271,6 +271,13 @@ Result<std::optional<ServerConfig>> parse_command_line(std::span<const std::stri
   auto dds_config = resolve_dds_config(c.dds_config);
   if (!dds_config) return dds_config.error();
   c.dds_config = *dds_config;
+  // DDS Security comes only through --security, whose folder is checked.
+  const char* uri = std::getenv("CYCLONEDDS_URI");
+  if (auto status = c.dds_config.empty()
+                        ? dds::refuse_domain_security(uri != nullptr ? uri : "", "CYCLONEDDS_URI")
+                        : dds::refuse_domain_security(c.dds_config, "--dds-config");
+      !status)
+    return status.error();
   if (!c.security_dir.empty())
     if (auto status = dds::check_security_folder(c.security_dir); !status) return status.error();
   if (auto status = resolve_patient(app, raw, c); !status) return status.error();

@@ -194,6 +194,28 @@ TEST(ServerConfig, DdsConfigPathsBecomeFileUris) {
             std::string::npos);
 }
 
+// DDS Security in Cyclone's XML would secure the domain past the checks of
+// --security: refused, wherever the XML comes from.
+TEST(ServerConfig, ASecuritySectionInTheDdsConfigIsRefused) {
+  const auto dir = scratch_dir();
+  const std::string secured =
+      "<CycloneDDS><Domain><Security><Authentication/></Security></Domain></CycloneDDS>";
+  const auto file = write_file(dir / "secured.xml", secured);
+  const auto old_name = write_file(dir / "old.xml", "<CycloneDDS><Domain><DDSSecurity>");
+  for (const std::string& config : {secured, file.string(), "file://" + old_name.string()}) {
+    const std::string message = parse_error({"--dds-config", config});
+    EXPECT_NE(message.find("use --security DIR"), std::string::npos) << message;
+  }
+  {
+    const ScopedEnv uri("CYCLONEDDS_URI", "<Tracing/>,file://" + file.string());
+    EXPECT_NE(parse_error({}).find("CYCLONEDDS_URI " + file.string()), std::string::npos);
+  }
+  // A comment naming the section, or another element starting alike, is no section.
+  const auto comment = write_file(dir / "comment.xml",
+                                  "<CycloneDDS><!-- <Security> is --security's --><SecurityX/>");
+  EXPECT_EQ(parse_ok({"--dds-config", comment.string()}).dds_config, "file://" + comment.string());
+}
+
 TEST(ServerConfig, BadValuesAreOneLineErrorsNamingTheFlag) {
   const auto dir = scratch_dir();
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {

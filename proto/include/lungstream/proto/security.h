@@ -38,6 +38,14 @@ SecurityFiles security_files(const std::string& folder);
 Status check_security_folder(const std::string& folder, std::chrono::system_clock::time_point now =
                                                             std::chrono::system_clock::now());
 
+// Refuses Cyclone configuration text (XML, file://PATH or PATH, or a comma
+// list of them, as --dds-config and CYCLONEDDS_URI hold) that has a
+// <Security> (or <DDSSecurity>) section: DDS Security for a whole domain
+// that the checks above never see; --security is the one way in. `source`
+// names the text in the error. Errors: invalid_argument when a section is
+// there, io when a named file exists but cannot be read.
+Status refuse_domain_security(const std::string& config, const std::string& source);
+
 // The folder holding Cyclone's security plugins (libdds_security_auth.so, _ac,
 // _crypto): the one found at build time, else next to libddsc, else its
 // Debian subfolder libddsc0debian. Errors (io): none has all three.
