@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include <spdlog/spdlog.h>
+
 #include "lungstream/proto/security.h"
 #include "lungstream/v1/envelope.h"
 
@@ -25,6 +27,17 @@ Error refused(std::string_view what, dds_return_t rc) {
 
 void check(dds_return_t rc, std::string_view what) {
   if (rc < 0) throw std::runtime_error("DDS: " + std::string(what) + " failed: " + retcode_name(rc));
+}
+
+// For the status reads the stats path makes every frame: a failure there must
+// not end the stream, so it is logged (once per process) and the caller
+// reports zeros.
+bool status_read(dds_return_t rc, std::string_view what) {
+  static std::atomic<bool> logged{false};
+  if (rc >= 0) return true;
+  if (!logged.exchange(true))
+    spdlog::warn("DDS: {} failed: {} (reported as 0 from now on)", what, retcode_name(rc));
+  return false;
 }
 
 const dds_topic_descriptor_t* descriptor(proto::EnvelopeType envelope) {
@@ -48,7 +61,9 @@ Status make_endpoint(const Participant& participant, const proto::TopicSpec& spe
       dds_create_topic(participant.handle(), descriptor(spec.envelope), name.c_str(), qos, nullptr);
   if (t < 0) return refused("topic " + name, t);
   topic = Entity(t);
-  if (filter != nullptr) check(dds_set_topic_filter_extended(t, filter), "filter on " + name);
+  if (filter != nullptr)
+    if (const dds_return_t rc = dds_set_topic_filter_extended(t, filter); rc < 0)
+      return refused("filter on " + name, rc);
   const dds_entity_t e = create(participant.handle(), t, qos, nullptr);
   if (e < 0) return refused(std::string(kind) + " on " + name, e);
   endpoint = Entity(e);
@@ -202,7 +217,9 @@ Status Writer::write(std::string_view stream_id, std::uint64_t seq, std::uint32_
 
 std::uint32_t Writer::matched_readers() const {
   dds_publication_matched_status_t status{};
-  check(dds_get_publication_matched_status(writer_.handle(), &status), "publication matched status");
+  if (!status_read(dds_get_publication_matched_status(writer_.handle(), &status),
+                   "publication matched status of " + name_))
+    return 0;
   return status.current_count;
 }
 
@@ -292,15 +309,19 @@ std::uint64_t Reader::filtered() const {
 ReaderRefusals Reader::refused() const {
   dds_sample_rejected_status_t rejected{};
   dds_sample_lost_status_t lost{};
-  check(dds_get_sample_rejected_status(reader_.handle(), &rejected), "sample rejected status");
-  check(dds_get_sample_lost_status(reader_.handle(), &lost), "sample lost status");
+  if (!status_read(dds_get_sample_rejected_status(reader_.handle(), &rejected),
+                   "sample rejected status of " + name_) ||
+      !status_read(dds_get_sample_lost_status(reader_.handle(), &lost),
+                   "sample lost status of " + name_))
+    return {};
   return {rejected.total_count, lost.total_count};
 }
 
 std::uint32_t Reader::matched_writers() const {
   dds_subscription_matched_status_t status{};
-  check(dds_get_subscription_matched_status(reader_.handle(), &status),
-        "subscription matched status");
+  if (!status_read(dds_get_subscription_matched_status(reader_.handle(), &status),
+                   "subscription matched status of " + name_))
+    return 0;
   return status.current_count;
 }
 

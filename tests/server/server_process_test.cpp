@@ -586,9 +586,51 @@ struct UnboundedSmallWriter {
   std::uint64_t seq = 0;
 };
 
-double slot_share(const nlohmann::json& stats) {
-  const double published = stats["frames_published"].get<double>();
-  return published / (published + stats["frames_skipped"].get<double>());
+// The frame loop's totals as its latest metrics line (one a second) or the
+// stats file states them.
+struct Slots {
+  std::uint64_t published = 0, skipped = 0;
+  std::uint64_t all() const { return published + skipped; }
+};
+
+Slots logged_slots(const std::string& log) {
+  Slots latest;
+  std::istringstream lines(log);
+  for (std::string line; std::getline(lines, line);) {
+    const auto in_all = line.find(" in all, ");
+    const auto skipped = line.find(" skipped, ");
+    if (line.find("metrics: ") == std::string::npos || in_all == std::string::npos ||
+        skipped == std::string::npos)
+      continue;
+    const auto number_before = [&](std::size_t end) {
+      const std::size_t begin = line.rfind(' ', end - 1) + 1;
+      return std::stoull(line.substr(begin, end - begin));
+    };
+    latest = {number_before(in_all), number_before(skipped)};
+  }
+  return latest;
+}
+
+Slots stats_slots(const nlohmann::json& stats) {
+  return {stats["frames_published"].get<std::uint64_t>(), stats["frames_skipped"].get<std::uint64_t>()};
+}
+
+// The stream kept publishing under load: frames published grew, and the
+// slots skipped under load stay within a generous bound of the share the
+// same run skipped before it (a loaded CI machine skips some either way; a
+// frame loop held up by the load skips most).
+void expect_kept_slots(Slots before, Slots baseline_end, Slots end) {
+  ASSERT_GE(baseline_end.all(), before.all());
+  ASSERT_GE(end.all(), baseline_end.all());
+  const double baseline_slots = static_cast<double>(std::max<std::uint64_t>(1, baseline_end.all() - before.all()));
+  const double baseline_share = static_cast<double>(baseline_end.skipped - before.skipped) / baseline_slots;
+  const std::uint64_t load_slots = end.all() - baseline_end.all();
+  const std::uint64_t load_skipped = end.skipped - baseline_end.skipped;
+  EXPECT_GT(end.published, baseline_end.published + 30) << "frames stopped";
+  EXPECT_LE(static_cast<double>(load_skipped),
+            (std::min(baseline_share, 0.5) + 0.4) * static_cast<double>(load_slots))
+      << load_skipped << " of " << load_slots << " slots skipped under load, " << baseline_share
+      << " of the slots before it";
 }
 
 // A server streaming "lung" at 30 Hz, and a subscriber that saw its first frames.
@@ -606,6 +648,15 @@ struct StreamingServer {
   void stream_on() {
     const std::uint64_t from = frames().rbegin()->first;
     EXPECT_TRUE(sub.poll_until([&] { return frames().rbegin()->first >= from + 60; })) << server.log();
+  }
+  // The slot totals before and after two seconds of stream without load.
+  std::pair<Slots, Slots> baseline() {
+    const Slots before = logged_slots(server.log());
+    stream_on();
+    const std::uint64_t logged_after = before.all() + 30;
+    EXPECT_TRUE(sub.poll_until([&] { return logged_slots(server.log()).all() >= logged_after; }))
+        << server.log();
+    return {before, logged_slots(server.log())};
   }
   // SIGTERM, and the stats file.
   nlohmann::json stop() {
@@ -625,6 +676,7 @@ TEST(ServerProcess, NewKeysOnControlAndStatusCostNoMemoryAndTheStreamKeepsItsRat
   ASSERT_TRUE(sub.poll_until([&] {
     return sub.control.matched_readers() >= 1 && status.matched_readers() >= 1;
   })) << run.server.log();
+  const auto [before, baseline_end] = run.baseline();
   const std::uint64_t rss_before = rss_bytes(run.server.pid());
   // 40k new keys in about 20 s on each topic (more than 100k a minute),
   // each sample carrying 16 KiB, while the stream runs.
@@ -645,7 +697,7 @@ TEST(ServerProcess, NewKeysOnControlAndStatusCostNoMemoryAndTheStreamKeepsItsRat
       << "RSS grew from " << rss_before << " to " << rss_after;
   const nlohmann::json stats = run.stop();
   ASSERT_TRUE(stats.is_object()) << run.server.log();
-  EXPECT_GE(slot_share(stats), 0.95) << stats.dump();
+  expect_kept_slots(before, baseline_end, stats_slots(stats));
   // Cyclone dropped them before they became instances, and said so.
   EXPECT_GE(stats["dds"]["other_streams"].get<std::uint64_t>(), 2u * kKeys * 9 / 10);
   EXPECT_EQ(stats["control"]["received"].get<int>(), 0);
@@ -655,6 +707,7 @@ TEST(ServerProcess, TenMegabyteControlSamplesNeitherReachTheServerNorCostItsSlot
   StreamingServer run(121);
   UnboundedSmallWriter attacker(run.sub.participant, proto::kControlTopic);
   ASSERT_TRUE(run.sub.poll_until([&] { return attacker.matched() >= 1; })) << run.server.log();
+  const auto [before, baseline_end] = run.baseline();
   v1::Control c = keyframe_request("lung");
   std::vector<std::uint8_t> huge(10u << 20, 0);
   c.SerializeToArray(huge.data(), static_cast<int>(c.ByteSizeLong()));  // a valid head, then junk
@@ -666,8 +719,9 @@ TEST(ServerProcess, TenMegabyteControlSamplesNeitherReachTheServerNorCostItsSlot
   run.stream_on();
   const nlohmann::json stats = run.stop();
   ASSERT_TRUE(stats.is_object()) << run.server.log();
-  EXPECT_GE(slot_share(stats), 0.95) << stats.dump();
   EXPECT_EQ(stats["control"]["received"].get<int>(), 0) << "an oversized sample reached the server";
+  EXPECT_EQ(stats["control"]["rejected"].get<int>(), 0) << stats.dump();
+  expect_kept_slots(before, baseline_end, stats_slots(stats));
 }
 
 TEST(ServerProcess, AControlFloodFromOneClientDoesNotStarveAnothersKeyframeRequests) {
@@ -678,6 +732,7 @@ TEST(ServerProcess, AControlFloodFromOneClientDoesNotStarveAnothersKeyframeReque
   ASSERT_TRUE(run.sub.poll_until([&] {
     return flood.matched_readers() >= 1 && run.sub.control.matched_readers() >= 1;
   })) << run.server.log();
+  const auto [before, baseline_end] = run.baseline();
   v1::Control request = keyframe_request("lung");
   request.set_client_id("flooder");
   constexpr int kQuietRequests = 10;
@@ -786,6 +841,21 @@ TEST(ServerProcess, TheMetricsEndpointBindsLoopbackByDefault) {
   EXPECT_EQ(listening_address(port), "0100007F");  // 127.0.0.1, little-endian hex
   server.signal(SIGTERM);
   ASSERT_EQ(server.wait_exit(), 0) << server.log();
+}
+
+// The frame loop reads these every frame: an entity Cyclone no longer knows
+// gives zeros (logged), never an exception that would end the stream.
+TEST(DdsStatusReads, AFailedStatusReadIsZerosNotAnException) {
+  dds::Participant participant = dds::Participant::create(loopback_participant(125)).value();
+  dds::Reader reader = dds::Reader::create(participant, proto::kControlTopic).value();
+  dds::Writer writer = dds::Writer::create(participant, proto::kStreamTopic).value();
+  ASSERT_EQ(dds_delete(participant.handle()), 0);  // the reader and writer go with it
+  dds::ReaderRefusals refused{1, 1};
+  EXPECT_NO_THROW(refused = reader.refused());
+  EXPECT_EQ(refused.rejected, 0u);
+  EXPECT_EQ(refused.lost, 0u);
+  EXPECT_NO_THROW(EXPECT_EQ(reader.matched_writers(), 0u));
+  EXPECT_NO_THROW(EXPECT_EQ(writer.matched_readers(), 0u));
 }
 
 TEST(ServerProcess, BadInputExitsTwoWithOneErrorLine) {

@@ -124,7 +124,8 @@ class Writer {
   Status write(std::string_view stream_id, std::uint64_t seq, std::uint32_t protocol_version,
                std::span<const std::uint8_t> payload);
 
-  // Readers matched now (publication-matched status).
+  // Readers matched now (publication-matched status); 0 when Cyclone cannot
+  // say (logged once, never thrown: the frame loop reads it).
   std::uint32_t matched_readers() const;
   std::string_view topic_name() const { return name_; }
   dds_entity_t handle() const { return writer_.handle(); }
@@ -176,7 +177,7 @@ class Reader {
   std::size_t take(const std::function<void(const EnvelopeView&)>& visit,
                    std::size_t max_samples = 64);
 
-  // Writers matched now (subscription-matched status).
+  // Writers matched now (subscription-matched status); 0 when Cyclone cannot say.
   std::uint32_t matched_writers() const;
   // The DDS participant of a matched writer (its GUID as 32 hex digits), from
   // an EnvelopeView's publication_handle; empty once that writer is gone.
@@ -189,7 +190,7 @@ class Reader {
   dds_entity_t handle() const { return reader_.handle(); }
   // Samples dropped by the only_stream_id filter so far (thread-safe).
   std::uint64_t filtered() const;
-  // Cyclone's rejected and lost counts so far.
+  // Cyclone's rejected and lost counts so far; zeros when Cyclone cannot say.
   ReaderRefusals refused() const;
 
   struct KeyFilter;
