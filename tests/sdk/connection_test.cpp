@@ -29,12 +29,12 @@ TEST(Connection, GoesStaleWithoutFramesAndFollowsAgainWhenTheyReturn) {
   (void)c.adopted(1, t0);
   (void)c.frame_verified(t0);
   EXPECT_FALSE(c.tick(t0 + 499ms));
-  EXPECT_FALSE(c.may_be_replaced(t0 + 499ms));
+  EXPECT_FALSE(c.may_be_replaced());
   const auto stale = c.tick(t0 + 500ms);
   ASSERT_TRUE(stale);
   EXPECT_EQ(stale->state, ConnectionState::stale);
-  // A live server that pauses keeps its stream: only lost hands it over.
-  EXPECT_FALSE(c.may_be_replaced(t0 + 500ms));
+  // A live server that pauses keeps its stream: only its leaving hands it over.
+  EXPECT_FALSE(c.may_be_replaced());
   EXPECT_EQ(c.stale_periods(), 1u);
   const auto back = c.frame_verified(t0 + 600ms);
   ASSERT_TRUE(back);
@@ -53,7 +53,8 @@ TEST(Connection, IsLostAfterLostAfterOrWhenTheServerLeaves) {
   EXPECT_EQ(lost->previous, ConnectionState::stale);
   EXPECT_EQ(lost->state, ConnectionState::lost);
   EXPECT_FALSE(quiet.tick(t0 + 10s));  // lost stays lost
-  EXPECT_TRUE(quiet.may_be_replaced(t0 + 10s));
+  // Lost by time while its writers are still matched: it keeps its stream.
+  EXPECT_FALSE(quiet.may_be_replaced());
 
   Connection gone(500ms, 2000ms);
   (void)gone.adopted(1, t0);
@@ -61,6 +62,9 @@ TEST(Connection, IsLostAfterLostAfterOrWhenTheServerLeaves) {
   const auto left = gone.server_gone();
   ASSERT_TRUE(left);
   EXPECT_EQ(left->state, ConnectionState::lost);
+  EXPECT_TRUE(gone.may_be_replaced());
+  (void)gone.frame_verified(t0 + 1s);  // it came back
+  EXPECT_FALSE(gone.may_be_replaced());
 }
 
 TEST(Connection, ANewServerRunIsRestartedUntilItsFirstFrame) {
@@ -82,12 +86,34 @@ TEST(Connection, ANewServerRunIsRestartedUntilItsFirstFrame) {
   EXPECT_EQ(following->generation, 2u);
 }
 
-TEST(Connection, ABrandNewStreamMayBeReplacedOnlyAfterStaleAfterWithoutFrames) {
+TEST(Connection, AStreamWithoutFramesYetIsNotReplacedWhileItsServerIsThere) {
   Connection c(500ms, 5000ms);
   const Clock::time_point t0{};
   (void)c.adopted(1, t0);
-  EXPECT_FALSE(c.may_be_replaced(t0 + 100ms));
-  EXPECT_TRUE(c.may_be_replaced(t0 + 500ms));
+  (void)c.tick(t0 + 10s);
+  EXPECT_FALSE(c.may_be_replaced());
+  (void)c.server_gone();
+  EXPECT_TRUE(c.may_be_replaced());
+}
+
+TEST(Connection, AContestedStreamIsAnEventOfItsOwnAndMarksTheStateEvents) {
+  Connection c(500ms, 5000ms);
+  const Clock::time_point t0{};
+  (void)c.adopted(1, t0);
+  (void)c.frame_verified(t0);
+  const auto contested = c.set_contested(true);
+  ASSERT_TRUE(contested);
+  EXPECT_TRUE(contested->contested);
+  EXPECT_EQ(contested->state, ConnectionState::following);
+  EXPECT_EQ(contested->previous, ConnectionState::following);
+  EXPECT_FALSE(c.set_contested(true));  // no change, no event
+  const auto stale = c.tick(t0 + 500ms);
+  ASSERT_TRUE(stale);
+  EXPECT_TRUE(stale->contested);
+  const auto clear = c.set_contested(false);
+  ASSERT_TRUE(clear);
+  EXPECT_FALSE(clear->contested);
+  EXPECT_FALSE(c.contested());
 }
 
 }  // namespace

@@ -8,7 +8,9 @@
 #include <zstd.h>
 
 #include <cstdio>
+#include <atomic>
 #include <fstream>
+#include <limits>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -34,24 +36,33 @@ void expect_verifying(Publisher& p, Client& client, std::uint64_t more) {
   })) << "the real stream stopped verifying";
 }
 
-TEST_F(Trust, AnImpostorWithACompleteStreamIsNotFollowedWhenTheServerPauses) {
+TEST_F(Trust, AnImpostorWithACompleteStreamIsNotFollowedWhileTheServerIsThere) {
   Publisher server(226, "lung", 100);
-  ClientOptions o = options_for(226);
-  o.stale_after = 200ms;
-  o.lost_after = 60s;  // only the server leaving may hand the stream over
+  ClientOptions o = options_for(226);  // the default lost_after
+  std::atomic<int> contested_events{0};  // outlives the client and its callback
   auto client = Client::create(o).value();
+  client->on_state([&](const StateEvent& e) {
+    if (e.contested) ++contested_events;
+  });
   ASSERT_TRUE(eventually([&] { return client->stream() != nullptr; }));
   expect_verifying(server, *client, 10);
   const std::string server_id = client->stream()->server_id;
 
   // A newer, complete stream under the same id from another participant,
-  // while the server pauses long enough to be stale.
+  // while the server pauses past lost_after (its writers still there).
   Publisher impostor(226, "lung", 200);
   ASSERT_TRUE(eventually([&] {
     impostor.step();
     std::this_thread::sleep_for(5ms);
     return client->stats().rival_stream_infos >= 1 &&
-           client->state() == ConnectionState::stale;
+           client->state() == ConnectionState::lost;
+  }));
+  // The impostor publishes its StreamInfo again after the loss by time.
+  impostor.republish(20.0);
+  ASSERT_TRUE(eventually([&] {
+    impostor.step();
+    std::this_thread::sleep_for(5ms);
+    return client->stats().rival_stream_infos >= 2 || client->stats().stream_changes > 1;
   }));
   for (int k = 0; k < 20; ++k) {
     impostor.step();
@@ -63,6 +74,67 @@ TEST_F(Trust, AnImpostorWithACompleteStreamIsNotFollowedWhenTheServerPauses) {
   EXPECT_EQ(client->stream()->stream_start_time_ns, 100);
   EXPECT_EQ(client->latest()->generation, 1u);
   EXPECT_GT(client->stats().foreign_samples, 0u);
+  EXPECT_TRUE(client->latest()->contested);
+  EXPECT_TRUE(contested_events.load() >= 1);
+}
+
+TEST_F(Trust, AStartFarInTheFutureIsRefusedSoARealRestartIsFollowed) {
+  std::optional<Publisher> server;
+  server.emplace(232, "lung", 100);
+  auto client = Client::create(options_for(232)).value();
+  ASSERT_TRUE(eventually([&] { return client->stream() != nullptr; }));
+  expect_verifying(*server, *client, 10);
+  // Followed, a start at the end of time would make every restart a replay.
+  Publisher impostor(232, "lung", std::numeric_limits<std::int64_t>::max());
+  ASSERT_TRUE(eventually([&] {
+    server->step();
+    std::this_thread::sleep_for(5ms);
+    return client->stats().rejected_messages >= 1;
+  }));
+  server.reset();
+  ASSERT_TRUE(eventually([&] { return client->state() == ConnectionState::lost; }));
+  for (int k = 0; k < 20; ++k) {
+    impostor.step();
+    std::this_thread::sleep_for(5ms);
+  }
+  EXPECT_EQ(client->stats().stream_changes, 1u);
+  Publisher restarted(232, "lung", 300);
+  ASSERT_TRUE(eventually([&] { return client->stats().stream_changes == 2; }));
+  expect_verifying(restarted, *client, 10);
+  EXPECT_EQ(client->stream()->stream_start_time_ns, 300);
+  EXPECT_EQ(client->stats().replays_refused, 0u);
+}
+
+TEST_F(Trust, InFollowAnyModeAPeersStreamIdsDoNotLockOutARestart) {
+  std::optional<Publisher> server;
+  server.emplace(80, "lung", 100);
+  ClientOptions o = options_for(80, "");
+  o.max_stream_ids = 4;
+  auto client = Client::create(o).value();
+  ASSERT_TRUE(eventually([&] { return client->stream() != nullptr; }));
+  expect_verifying(*server, *client, 10);
+  // A peer holds more stream ids than the readers may keep, on every topic.
+  auto peer = dds::Participant::create({80, {}, {}}).value();
+  std::vector<dds::Writer> writers;
+  for (const proto::TopicSpec* t : {&proto::kStreamTopic, &proto::kKeyframeTopic, &proto::kFrameTopic})
+    writers.push_back(dds::Writer::create(peer, *t).value());
+  const auto hold_ids = [&] {
+    const std::uint8_t junk[16] = {};
+    for (dds::Writer& w : writers)
+      // Refused (a timeout) where a reader is full: what counts is the client.
+      for (int k = 0; k < 16; ++k) (void)w.write("peer-" + std::to_string(k), 1, junk);
+  };
+  ASSERT_TRUE(eventually([&] { return writers.back().matched_readers() > 0; }));
+  hold_ids();
+  expect_verifying(*server, *client, 10);
+  // The server restarts while the peer keeps its ids.
+  server.reset();
+  ASSERT_TRUE(eventually([&] { return client->state() == ConnectionState::lost; }));
+  hold_ids();
+  Publisher restarted(80, "lung", 300);
+  ASSERT_TRUE(eventually([&] { return client->stats().stream_changes == 2; }));
+  expect_verifying(restarted, *client, 30);
+  EXPECT_GT(client->stats().keys_refused, 0u);
 }
 
 TEST_F(Trust, AReplayedStreamIsRefusedAndANewerRunIsFollowed) {

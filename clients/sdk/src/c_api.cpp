@@ -90,6 +90,7 @@ lungstream_frame_info info_of(const Frame& f, ConnectionState state) {
   info.state = to_c(state);
   info.vertex_count = static_cast<uint32_t>(f.positions_mm.size() / 3);
   info.positions_mm = f.positions_mm.data();
+  info.contested = f.contested ? 1 : 0;
   return info;
 }
 
@@ -450,6 +451,7 @@ lungstream_result lungstream_client_set_state_callback(lungstream_client* client
       event.previous = to_c(e.previous);
       event.generation = e.generation;
       event.reason = e.reason.c_str();
+      event.contested = e.contested ? 1 : 0;
       callback(&event, user);
     });
     return LUNGSTREAM_OK;

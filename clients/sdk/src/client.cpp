@@ -62,6 +62,34 @@ BreathingPhase phase_of(v1::BreathingPhase p) {
   }
 }
 
+// How far ahead of this machine's clock a stream may say it started (clock
+// skew between hosts): a later start is a forgery that, once followed, would
+// make every real restart look like a replay.
+constexpr std::int64_t kMaxStartAheadNs = 5'000'000'000;
+
+// The readers of the stream's topics, created together.
+struct Readers {
+  dds::Reader stream, keyframe, frame;
+};
+
+// Per-key state stays bounded: samples under another stream id than
+// `stream_id` (none if empty) are dropped inside Cyclone before they create
+// an instance, and no reader holds more than max_stream_ids instances.
+lungstream::Result<Readers> create_readers(const dds::Participant& participant,
+                                           const ClientOptions& o, const std::string& stream_id) {
+  dds::ReaderOptions bounded;
+  bounded.only_stream_id = stream_id;
+  bounded.max_instances = static_cast<std::int32_t>(std::min<std::uint32_t>(o.max_stream_ids, 1u << 20));
+  lungstream::Result<dds::Reader> stream = dds::Reader::create(participant, kStreamInfos, bounded);
+  if (!stream) return stream.error();
+  lungstream::Result<dds::Reader> keyframe =
+      dds::Reader::create(participant, proto::kKeyframeTopic, bounded);
+  if (!keyframe) return keyframe.error();
+  lungstream::Result<dds::Reader> frame = dds::Reader::create(participant, proto::kFrameTopic, bounded);
+  if (!frame) return frame.error();
+  return Readers{std::move(stream).value(), std::move(keyframe).value(), std::move(frame).value()};
+}
+
 // The endpoints a client needs, created together so a failure leaves nothing.
 struct Endpoints {
   dds::Participant participant;
@@ -75,21 +103,8 @@ Result<Endpoints> open_endpoints(const ClientOptions& o) {
   lungstream::Result<dds::Participant> participant =
       dds::Participant::create({o.domain, o.dds_config, o.security_dir});
   if (!participant) return io_failure(participant.error(), capture);
-  // Per-key state stays bounded: samples under another stream id than the
-  // one asked for are dropped inside Cyclone before they create an instance,
-  // and no reader holds more than max_stream_ids instances.
-  dds::ReaderOptions bounded;
-  bounded.only_stream_id = o.stream_id;
-  bounded.max_instances = static_cast<std::int32_t>(std::min<std::uint32_t>(o.max_stream_ids, 1u << 20));
-  lungstream::Result<dds::Reader> stream =
-      dds::Reader::create(*participant, kStreamInfos, bounded);
-  if (!stream) return io_failure(stream.error(), capture);
-  lungstream::Result<dds::Reader> keyframe =
-      dds::Reader::create(*participant, proto::kKeyframeTopic, bounded);
-  if (!keyframe) return io_failure(keyframe.error(), capture);
-  lungstream::Result<dds::Reader> frame =
-      dds::Reader::create(*participant, proto::kFrameTopic, bounded);
-  if (!frame) return io_failure(frame.error(), capture);
+  lungstream::Result<Readers> readers = create_readers(*participant, o, o.stream_id);
+  if (!readers) return io_failure(readers.error(), capture);
   lungstream::Result<dds::Writer> control =
       dds::Writer::create(*participant, proto::kControlTopic);
   if (!control) return io_failure(control.error(), capture);
@@ -97,8 +112,8 @@ Result<Endpoints> open_endpoints(const ClientOptions& o) {
   if (!status) return io_failure(status.error(), capture);
   lungstream::Result<dds::WaitSet> waitset = dds::WaitSet::create(*participant);
   if (!waitset) return io_failure(waitset.error(), capture);
-  Endpoints e{std::move(participant).value(), std::move(stream).value(),
-              std::move(keyframe).value(),    std::move(frame).value(),
+  Endpoints e{std::move(participant).value(), std::move(readers->stream),
+              std::move(readers->keyframe),   std::move(readers->frame),
               std::move(control).value(),     std::move(status).value(),
               std::move(waitset).value()};
   e.waitset.attach(e.stream);
@@ -163,13 +178,6 @@ class Throttle {
   std::uint64_t unlogged_ = 0;
 };
 
-// A StreamInfo from a server other than the one followed, kept until that
-// one may be replaced.
-struct Candidate {
-  v1::StreamInfo info;
-  std::string server_id;
-};
-
 }  // namespace
 
 // Hidden although Client is exported: nothing outside the library may see it.
@@ -181,6 +189,7 @@ struct __attribute__((visibility("hidden"))) Client::Impl {
         connection(options.stale_after, options.lost_after) {
     if (options.client_id.empty()) options.client_id = default_client_id();
     followed_id = options.stream_id;
+    reader_filter = options.stream_id;
   }
 
   void run();
@@ -191,13 +200,17 @@ struct __attribute__((visibility("hidden"))) Client::Impl {
   void update(v1::StreamInfo info);
   void deliver(const v1::Frame& frame, std::span<const std::int32_t> q);
   void check_server(Clock::time_point now);
+  // New readers filtered to `stream_id`; StreamInfos of the writers still
+  // matched arrive again on the new stream reader (transient-local).
+  void recreate_readers(const std::string& stream_id);
   void maybe_request_keyframe(Clock::time_point now);
   void maybe_publish_status(Clock::time_point now);
   void reject(const std::string& what);
   void foreign(const std::string& what);
   // A StreamInfo of the followed stream id from a writer other than the
-  // pinned one while it is live: reported, kept as a candidate, not followed.
-  void rival(const std::string& what);
+  // pinned one while that one's writers are there: reported, not followed,
+  // and the stream contested while that writer is there.
+  void rival(const std::string& what, const std::string& server);
   // A StreamInfo whose start is not newer than the followed stream's.
   void refuse_replay(const std::string& what);
   void publish_stats();
@@ -227,7 +240,9 @@ struct __attribute__((visibility("hidden"))) Client::Impl {
   std::unique_ptr<proto::StreamDecoder> decoder;
   std::shared_ptr<const StreamDescription> description;
   std::shared_ptr<FramePool> pool = std::make_shared<FramePool>();
-  std::optional<Candidate> candidate;
+  std::string rival_server;  // the newest rival StreamInfo's writer, while it is matched
+  std::string reader_filter;  // the stream id the readers filter on (empty: none)
+  std::uint64_t keys_refused_by_old_readers = 0;
   // Frames that came before the first StreamInfo (a late joiner's keyframe
   // may), with the server that wrote them.
   std::vector<std::pair<std::string, v1::Frame>> early_frames;
@@ -285,6 +300,10 @@ void Client::Impl::step() {
   take_stream_infos(now);
   take_frames(dds.keyframe);
   take_frames(dds.frame);
+  // Following any stream: from now on only the followed one's samples make
+  // instances, so a peer's many stream ids cannot crowd it out. Not inside
+  // a take, which the old readers would not survive.
+  if (description && reader_filter != followed_id) recreate_readers(followed_id);
   chain.drain(Clock::now(),
               [this](const v1::Frame& f, std::span<const std::int32_t> q) { deliver(f, q); });
   check_server(Clock::now());
@@ -305,8 +324,10 @@ void Client::Impl::refuse_replay(const std::string& what) {
     log::warn("refused {} replayed StreamInfo(s) of stream '{}'; latest: {}", n, followed_id, what);
 }
 
-void Client::Impl::rival(const std::string& what) {
+void Client::Impl::rival(const std::string& what, const std::string& server) {
   ++counting.rival_stream_infos;
+  rival_server = server;
+  changed(connection.set_contested(true));
   foreign(what);
 }
 
@@ -347,6 +368,10 @@ void Client::Impl::take_stream_infos(Clock::time_point now) {
       return reject("StreamInfo envelope of protocol version " + std::to_string(e.protocol_version));
     lungstream::Result<v1::StreamInfo> info = proto::parse_stream_info(e.payload, e.stream_id);
     if (!info) return reject(info.error().message);
+    if (info->stream_start_time_ns() > system_now_ns() + kMaxStartAheadNs)
+      return reject("a StreamInfo of stream '" + std::string(e.stream_id) + "' that starts " +
+                    std::to_string(info->stream_start_time_ns()) +
+                    " ns, more than 5 s ahead of this clock");
     std::string server = writer_of(dds.stream, e.publication_handle);
     if (server.empty()) return;  // its writer left already
     if (!description) return adopt(std::move(info).value(), std::move(server), now);
@@ -361,12 +386,12 @@ void Client::Impl::take_stream_infos(Clock::time_point now) {
                            std::to_string(description->stream_start_time_ns) + " ns");
     if (server == description->server_id)  // the pinned server started its stream anew
       return adopt(std::move(info).value(), std::move(server), now);
-    if (!connection.may_be_replaced(now)) {
-      rival("a StreamInfo from server " + server + " while " + description->server_id +
-            " is live");
-      candidate = Candidate{std::move(info).value(), std::move(server)};
-      return;
-    }
+    // Only once the pinned server's writers left, and only a StreamInfo
+    // received since (the readers are recreated then).
+    if (!connection.may_be_replaced())
+      return rival("a StreamInfo from server " + server + " while " + description->server_id +
+                   " is there",
+                   server);
     adopt(std::move(info).value(), std::move(server), now);
   });
 }
@@ -389,7 +414,6 @@ void Client::Impl::adopt(v1::StreamInfo info, std::string server_id, Clock::time
   decoder = std::move(next);
   description = d;
   followed_id = d->stream_id;
-  candidate.reset();
   ++counting.stream_changes;
   need_since.reset();
   log::info(
@@ -407,6 +431,29 @@ void Client::Impl::adopt(v1::StreamInfo info, std::string server_id, Clock::time
     if (server == d->server_id) chain.offer(std::move(frame));
   early_frames.clear();
   changed(connection.adopted(d->generation, now));
+  if (rival_server == d->server_id) {  // the rival is the followed server now
+    rival_server.clear();
+    changed(connection.set_contested(false));
+  }
+}
+
+void Client::Impl::recreate_readers(const std::string& stream_id) {
+  lungstream::Result<Readers> next = create_readers(dds.participant, options, stream_id);
+  if (!next) {
+    ++counting.internal_errors;
+    return log::error("client: cannot recreate the readers: {}", next.error().message);
+  }
+  for (const dds::Reader* r : {&dds.stream, &dds.keyframe, &dds.frame})
+    keys_refused_by_old_readers += r->filtered() + r->refused().rejected;
+  // Exchanged, not assigned over: a Reader destroyed whole deletes its DDS
+  // reader before the filter Cyclone calls (and detaches it from the waitset).
+  const Readers old{std::exchange(dds.stream, std::move(next->stream)),
+                    std::exchange(dds.keyframe, std::move(next->keyframe)),
+                    std::exchange(dds.frame, std::move(next->frame))};
+  dds.waitset.attach(dds.stream);
+  dds.waitset.attach(dds.keyframe);
+  dds.waitset.attach(dds.frame);
+  reader_filter = stream_id;
 }
 
 // A republished StreamInfo of the stream being followed (a breathing
@@ -466,6 +513,7 @@ void Client::Impl::deliver(const v1::Frame& f, std::span<const std::int32_t> q) 
   frame->checksum = f.checksum();
   frame->payload_bytes = f.payload().size();
   frame->stream = description;
+  frame->contested = connection.contested();
   frame->decoded_time_ns = system_now_ns();
   std::shared_ptr<const Frame> shared = std::move(frame);
   {
@@ -479,24 +527,25 @@ void Client::Impl::deliver(const v1::Frame& f, std::span<const std::int32_t> q) 
     guard_callback("frame", [&] { (*callback)(shared); });
 }
 
-// Stale and lost by time; lost when the server's stream writer left; and a
-// waiting candidate adopted once the followed server may be replaced.
+// Stale and lost by time; lost, and open to another server, when the
+// pinned server's stream writer left.
 void Client::Impl::check_server(Clock::time_point now) {
   changed(connection.tick(now));
-  if (description && now - last_server_check >= std::chrono::milliseconds(250)) {
-    last_server_check = now;
-    const std::vector<std::string> live = dds.stream.matched_writer_participants();
-    if (std::find(live.begin(), live.end(), description->server_id) == live.end())
-      changed(connection.server_gone());
-    if (candidate &&
-        std::find(live.begin(), live.end(), candidate->server_id) == live.end())
-      candidate.reset();  // it left too
+  if (!description || now - last_server_check < std::chrono::milliseconds(250)) return;
+  last_server_check = now;
+  const std::vector<std::string> live = dds.stream.matched_writer_participants();
+  const auto here = [&](const std::string& p) {
+    return std::find(live.begin(), live.end(), p) != live.end();
+  };
+  if (!rival_server.empty() && !here(rival_server)) {
+    rival_server.clear();
+    changed(connection.set_contested(false));
   }
-  if (candidate && connection.may_be_replaced(now)) {
-    Candidate c = std::move(*candidate);
-    candidate.reset();
-    adopt(std::move(c.info), std::move(c.server_id), now);
-  }
+  if (connection.may_be_replaced() || here(description->server_id)) return;
+  changed(connection.server_gone());
+  // StreamInfos that came before the loss are not followed; those of the
+  // writers still here come again on the new reader, after it.
+  recreate_readers(reader_filter);
 }
 
 void Client::Impl::maybe_request_keyframe(Clock::time_point now) {
@@ -561,6 +610,7 @@ void Client::Impl::publish_stats() {
   s.stale_periods = connection.stale_periods();
   for (const dds::Reader* r : {&dds.stream, &dds.keyframe, &dds.frame})
     s.keys_refused += r->filtered() + r->refused().rejected;
+  s.keys_refused += keys_refused_by_old_readers;
   const std::lock_guard lock(mutex);
   stats = s;
 }

@@ -5,17 +5,26 @@ namespace lungstream::sdk {
 
 std::optional<StateEvent> Connection::become(ConnectionState next, const char* reason) {
   if (next == state_) return std::nullopt;
-  StateEvent event{next, state_, generation_, reason};
+  StateEvent event{next, state_, generation_, reason, contested_};
   if (next == ConnectionState::stale) ++stale_periods_;
   state_ = next;
   return event;
+}
+
+std::optional<StateEvent> Connection::set_contested(bool contested) {
+  if (contested == contested_) return std::nullopt;
+  contested_ = contested;
+  return StateEvent{state_, state_, generation_,
+                    contested ? "another writer claims the stream id"
+                              : "no other writer claims the stream id any more",
+                    contested};
 }
 
 std::optional<StateEvent> Connection::adopted(std::uint64_t generation, Clock::time_point now) {
   const bool first = generation_ == 0;
   generation_ = generation;
   last_progress_ = now;
-  verified_since_adoption_ = false;
+  server_gone_ = false;
   // The first stream stays "waiting" until its first frame.
   if (first) return std::nullopt;
   return become(ConnectionState::restarted, "a new server run was adopted");
@@ -23,11 +32,12 @@ std::optional<StateEvent> Connection::adopted(std::uint64_t generation, Clock::t
 
 std::optional<StateEvent> Connection::frame_verified(Clock::time_point now) {
   last_progress_ = now;
-  verified_since_adoption_ = true;
+  server_gone_ = false;  // it is back
   return become(ConnectionState::following, "verified frames arrive");
 }
 
 std::optional<StateEvent> Connection::server_gone() {
+  server_gone_ = true;
   if (state_ == ConnectionState::waiting && generation_ == 0) return std::nullopt;
   return become(ConnectionState::lost, "the server's writers left the domain");
 }
@@ -40,11 +50,6 @@ std::optional<StateEvent> Connection::tick(Clock::time_point now) {
       state_ != ConnectionState::restarted)
     return become(ConnectionState::stale, "no verified frame for stale_after");
   return std::nullopt;
-}
-
-bool Connection::may_be_replaced(Clock::time_point now) const {
-  return state_ == ConnectionState::lost ||
-         (!verified_since_adoption_ && now - last_progress_ >= stale_after_);
 }
 
 }  // namespace lungstream::sdk

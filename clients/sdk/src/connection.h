@@ -27,13 +27,16 @@ class Connection {
   std::optional<StateEvent> server_gone();
   // Stale and lost by the passing of time.
   std::optional<StateEvent> tick(Clock::time_point now);
+  // Whether a writer other than the followed server claims the stream id.
+  std::optional<StateEvent> set_contested(bool contested);
+  bool contested() const { return contested_; }
 
   ConnectionState state() const { return state_; }
-  // Whether another server may take over the stream id: the followed one is
-  // lost, or has not produced a single verified frame in the stale_after
-  // since it was adopted. Stale is not enough: a live server that pauses
-  // keeps its stream.
-  bool may_be_replaced(Clock::time_point now) const;
+  // Whether another server may take over the stream id: the followed
+  // server's writers left (server_gone) and it has not verified a frame
+  // since. Time alone is never enough: a live server that pauses, however
+  // long, keeps its stream.
+  bool may_be_replaced() const { return server_gone_; }
   std::uint64_t stale_periods() const { return stale_periods_; }
 
  private:
@@ -43,7 +46,8 @@ class Connection {
   ConnectionState state_ = ConnectionState::waiting;
   std::uint64_t generation_ = 0;
   Clock::time_point last_progress_{};  // the newest verified frame, or the adoption
-  bool verified_since_adoption_ = false;
+  bool server_gone_ = false;
+  bool contested_ = false;
   std::uint64_t stale_periods_ = 0;
 };
 

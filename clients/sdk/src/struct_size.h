@@ -40,9 +40,10 @@ LUNGSTREAM_FIRST_SIZE(lungstream_stats, stale_periods);
   static_assert(sizeof(T) == offsetof(T, last) + sizeof(T::last), #T " has tail padding")
 LUNGSTREAM_ENDS_AT(lungstream_client_options, max_stream_ids);
 LUNGSTREAM_ENDS_AT(lungstream_discovery_options, security_dir);
-LUNGSTREAM_ENDS_AT(lungstream_frame_info, positions_mm);
+LUNGSTREAM_ENDS_AT(lungstream_frame_info, reserved);
 LUNGSTREAM_ENDS_AT(lungstream_stream_info, generation);
 LUNGSTREAM_ENDS_AT(lungstream_fiducial, position_mm);
+LUNGSTREAM_ENDS_AT(lungstream_state_event, reserved);
 LUNGSTREAM_ENDS_AT(lungstream_stats, keys_refused);
 #undef LUNGSTREAM_ENDS_AT
 

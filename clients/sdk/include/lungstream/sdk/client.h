@@ -97,6 +97,9 @@ struct StateEvent {
   ConnectionState previous = ConnectionState::waiting;
   std::uint64_t generation = 0;  // of the stream followed (0 before one)
   std::string reason;            // one line
+  // As Frame::contested. An event also comes when only this changes (state
+  // equals previous then).
+  bool contested = false;
 };
 
 struct Stats {

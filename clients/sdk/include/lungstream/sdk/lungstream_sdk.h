@@ -28,7 +28,7 @@
 #include <stdint.h>
 
 #define LUNGSTREAM_SDK_VERSION_MAJOR 0
-#define LUNGSTREAM_SDK_VERSION_MINOR 2
+#define LUNGSTREAM_SDK_VERSION_MINOR 3
 #define LUNGSTREAM_SDK_VERSION_PATCH 0
 /* MAJOR * 10000 + MINOR * 100 + PATCH, as lungstream_version() returns it. */
 #define LUNGSTREAM_SDK_VERSION                                                 \
@@ -214,6 +214,10 @@ typedef struct lungstream_frame_info {
   lungstream_connection_state state;
   uint32_t vertex_count;
   const float* positions_mm; /* 3 * vertex_count floats, x y z, LPS mm */
+  /* Added in 0.3: nonzero while a writer other than the followed server
+   * claims the stream id (a second server, or an impostor). */
+  int32_t contested;
+  uint32_t reserved; /* zero; keeps the struct free of tail padding */
 } lungstream_frame_info;
 
 /* The newest verified frame, unless its (generation, seq) equals the pair
@@ -251,7 +255,7 @@ typedef struct lungstream_stats {
   uint64_t frames_received, frames_decoded, frames_verified, checksum_failures, decode_errors,
       gaps, keyframe_requests, rejected_messages, stream_changes, bytes_received,
       internal_errors, foreign_samples, stale_periods;
-  /* Added after 0.2 (as lungstream::sdk::Stats): StreamInfos from a rival writer
+  /* Added in 0.3 (as lungstream::sdk::Stats): StreamInfos from a rival writer
    * of the stream id while the followed one is live, replays refused (a
    * start not newer than the followed one's), frames too far ahead of the
    * stream's rate, frames that did not chain (a seq another frame won),
@@ -279,6 +283,10 @@ typedef struct lungstream_state_event {
   lungstream_connection_state previous;
   uint64_t generation;
   const char* reason; /* one line, valid during the call */
+  /* Added in 0.3: as lungstream_frame_info::contested. An event also comes
+   * when only this changes (state equals previous then). */
+  int32_t contested;
+  uint32_t reserved; /* zero; keeps the struct free of tail padding */
 } lungstream_state_event;
 typedef void (*lungstream_state_callback)(const lungstream_state_event* event, void* user);
 /* Called on every change of state; the same rules as the frame callback. */

@@ -78,6 +78,10 @@ struct Frame {
   std::vector<float> positions_mm;  // 3 per vertex, x y z, on stream->grid
   // The stream this frame belongs to: its topology always matches positions_mm.
   std::shared_ptr<const StreamDescription> stream;
+  // A writer other than the followed server published a StreamInfo of this
+  // stream id and was still matched when the frame was delivered (a second
+  // server, or an impostor; Stats::rival_stream_infos counts them).
+  bool contested = false;
 };
 
 }  // namespace lungstream::sdk
