@@ -76,7 +76,7 @@ void add_options(CLI::App& app, RawOptions& raw) {
       ->group(breathing);
   app.add_option("--breathing-change-interval-s", c.breathing_change_interval_s,
                  "Apply at most one breathing change (and republish StreamInfo once) per this "
-                 "many seconds; the newest change wins")
+                 "many seconds (at least 0.1); the newest change wins")
       ->capture_default_str()
       ->group(breathing);
 
@@ -179,8 +179,9 @@ Status check_values(const ServerConfig& c, const RawOptions& raw) {
   if (inet_pton(AF_INET, c.metrics_address.c_str(), &address) != 1)
     return invalid_argument("--metrics-address: '" + c.metrics_address +
                             "' is not an IPv4 address");
-  if (!in_range(c.breathing_change_interval_s, 0, 86400))
-    return invalid_argument("--breathing-change-interval-s must be in [0, 86400]");
+  // The interval is what rate-limits breathing changes: never 0.
+  if (!in_range(c.breathing_change_interval_s, 0.1, 86400))
+    return invalid_argument("--breathing-change-interval-s must be in [0.1, 86400]");
   if (raw.domain < -1 || raw.domain > 232) return invalid_argument("--domain must be 0 to 232");
   if (!valid_stream_id(c.stream_id))
     return invalid_argument("--stream-id must be 1 to 128 printable characters without spaces");

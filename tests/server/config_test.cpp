@@ -229,6 +229,9 @@ TEST(ServerConfig, BadValuesAreOneLineErrorsNamingTheFlag) {
       {{"--metrics-interval-s", "0"}, "--metrics-interval-s"},
       {{"--metrics-port", "70000"}, "--metrics-port"},
       {{"--metrics-address", "localhost:80"}, "--metrics-address"},
+      // 0 would apply every breathing change at the sender's rate.
+      {{"--breathing-change-interval-s", "0"}, "--breathing-change-interval-s must be in [0.1,"},
+      {{"--breathing-change-interval-s", "0.05"}, "--breathing-change-interval-s"},
       {{"--domain", "233"}, "--domain"},
       {{"--stream-id", ""}, "--stream-id"},
       {{"--stream-id", "two words"}, "--stream-id"},
