@@ -2,10 +2,26 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "lungstream/proto/proto.h"
 
 namespace lungstream::server {
+
+namespace {
+
+// What a client states is bounded before it is aggregated: a delay beyond an
+// hour or a count beyond a billion is no measurement, and must not push the
+// gauges (or a sum) to absurd values.
+constexpr double kMaxPresentationDelayMs = 3'600'000.0;
+constexpr std::uint64_t kMaxChecksumFailures = 1'000'000'000;
+
+std::uint64_t saturating_add(std::uint64_t a, std::uint64_t b) {
+  return b > std::numeric_limits<std::uint64_t>::max() - a ? std::numeric_limits<std::uint64_t>::max()
+                                                           : a + b;
+}
+
+}  // namespace
 
 StatusBoard::StatusBoard(std::string stream_id, std::size_t max_clients, std::chrono::seconds window)
     : stream_id_(std::move(stream_id)), window_(window), clients_(max_clients) {}
@@ -24,8 +40,9 @@ void StatusBoard::handle(std::string_view envelope_stream_id,
   }
   Latest& latest = clients_.find_or_add(status->client_id(), now, [] { return Latest{}; }).value;
   const double delay = status->presentation_delay_ms();
-  latest.presentation_delay_ms = std::isfinite(delay) ? std::max(0.0, delay) : 0.0;
-  latest.checksum_failures = status->checksum_failures();
+  latest.presentation_delay_ms =
+      std::isfinite(delay) ? std::clamp(delay, 0.0, kMaxPresentationDelayMs) : 0.0;
+  latest.checksum_failures = std::min(status->checksum_failures(), kMaxChecksumFailures);
 }
 
 StatusSummary StatusBoard::summary(Clock::time_point now) const {
@@ -39,7 +56,7 @@ StatusSummary StatusBoard::summary(Clock::time_point now) const {
     if (now - entry.last_seen > window_) continue;
     ++s.clients_reporting;
     s.presentation_delay_ms_max = std::max(s.presentation_delay_ms_max, entry.value.presentation_delay_ms);
-    s.checksum_failures += entry.value.checksum_failures;
+    s.checksum_failures = saturating_add(s.checksum_failures, entry.value.checksum_failures);
   }
   return s;
 }
