@@ -49,6 +49,7 @@ ControlHandler::ControlHandler(std::string stream_id, bool allow_breathing_chang
       check_(std::move(check)),
       breathing_(std::move(breathing)),
       clients_(limits.max_clients),
+      total_bucket_(limits.total_rate_per_s, limits.total_burst, Clock::now()),
       keyframe_bucket_(limits.keyframe_rate_per_s, limits.keyframe_burst, Clock::now()) {}
 
 namespace {
@@ -79,16 +80,13 @@ void ControlHandler::reject(const std::string& why) {
 
 ControlHandler::Admission ControlHandler::admit(const v1::Control& control, std::uint64_t writer,
                                                 Clock::time_point now) {
-  BoundedTable<Client>::Entry& entry = clients_.find_or_add(control.client_id(), now, [&] {
-    Client c{TokenBucket(limits_.client_rate_per_s, limits_.client_burst, now), writer, 0, {}};
-    c.counts.client_id = control.client_id();
+  BoundedTable<Client>::Entry& entry = clients_.find_or_add(std::to_string(writer), now, [&] {
+    Client c{TokenBucket(limits_.client_rate_per_s, limits_.client_burst, now), 0, {}};
+    c.counts.writer = writer;
     return c;
   });
   Client& client = entry.value;
-  if (client.writer != writer) {  // a restarted client counts its requests afresh
-    client.writer = writer;
-    client.last_request_seq = 0;
-  }
+  client.counts.client_id = control.client_id();
   if (control.request_seq() <= client.last_request_seq) {
     ++client.counts.duplicates;
     return Admission::duplicate;
@@ -97,6 +95,10 @@ ControlHandler::Admission ControlHandler::admit(const v1::Control& control, std:
   if (!client.bucket.take(now)) {
     ++client.counts.rate_limited;
     return Admission::rate_limited;
+  }
+  if (!total_bucket_.take(now)) {
+    ++client.counts.rate_limited;
+    return Admission::total_rate_limited;
   }
   ++client.counts.accepted;
   return Admission::accepted;
@@ -150,6 +152,10 @@ bool ControlHandler::admitted(const v1::Control& control, std::uint64_t writer,
     case Admission::rate_limited:
       ++counters_.rate_limited;
       reject(fmt::format("{} over the rate of client {}", what, control.client_id()));
+      return false;
+    case Admission::total_rate_limited:
+      ++counters_.total_rate_limited;
+      reject(fmt::format("{} over the rate of all clients together", what));
       return false;
   }
   return false;

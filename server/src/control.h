@@ -1,8 +1,11 @@
 // What the server does with the client-to-server control topics: every
 // envelope is checked (size, protocol version, parse_control against our
-// stream id) before anything looks at it; then the sender's client_id is
-// admitted by the client table (duplicates by client_id + request_seq
-// dropped, a token bucket per client); keyframe requests are coalesced into
+// stream id) before anything looks at it; then the sender is admitted by the
+// client table, keyed by its DDS writer (the publication handle, which the
+// sender cannot choose, unlike its client_id: rotating client ids buys no
+// fresh budget, and a spoofed id cannot drain its owner's): duplicates by
+// writer + request_seq dropped, a token bucket per writer, then one token
+// bucket for all senders together; keyframe requests are coalesced into
 // at most one forced keyframe per frame and at most keyframe_rate_per_s in
 // all (a request beyond that waits for the next token, it is never lost);
 // breathing changes come only on the breathing_control topic, only when the
@@ -60,6 +63,8 @@ struct ControlLimits {
   std::size_t max_clients = 256;      // per-client entries kept
   double client_rate_per_s = 5.0;     // control messages per client
   double client_burst = 10.0;
+  double total_rate_per_s = 100.0;    // control messages admitted, all writers together
+  double total_burst = 200.0;
   double keyframe_rate_per_s = 10.0;  // forced keyframes from requests, all clients
   double keyframe_burst = 10.0;
   std::chrono::milliseconds breathing_interval{1000};  // between applied changes
@@ -73,6 +78,7 @@ struct ControlCounters {
   std::uint64_t breathing_applied = 0;     // of those, applied (the rest were coalesced)
   std::uint64_t other_streams = 0;         // envelopes of other streams, ignored
   std::uint64_t rate_limited = 0;          // refused by the sender's token bucket
+  std::uint64_t total_rate_limited = 0;    // refused by the bucket all senders share
   std::uint64_t duplicates = 0;            // request_seq already seen from that client
   std::uint64_t breathing_on_control = 0;  // BreathingChanges sent on the control topic
   std::uint64_t breathing_refused = 0;     // BreathingChanges without --allow-breathing-changes
@@ -81,8 +87,10 @@ struct ControlCounters {
   std::uint64_t clients_evicted = 0;       // entries pushed out by newer clients
 };
 
-// One client's counts, for --stats-json.
+// One sender's counts, for --stats-json: its DDS writer and the client_id it
+// last gave (for reporting only).
 struct ClientControlCounts {
+  std::uint64_t writer = 0;
   std::string client_id;
   std::uint64_t accepted = 0, rate_limited = 0, duplicates = 0;
 };
@@ -125,11 +133,10 @@ class ControlHandler {
  private:
   struct Client {
     TokenBucket bucket;
-    std::uint64_t writer = 0;
     std::uint64_t last_request_seq = 0;
     ClientControlCounts counts;
   };
-  enum class Admission { accepted, duplicate, rate_limited };
+  enum class Admission { accepted, duplicate, rate_limited, total_rate_limited };
 
   Admission admit(const v1::Control& control, std::uint64_t writer, Clock::time_point now);
   // admit(), with a refusal counted and logged as `what`.
@@ -149,6 +156,7 @@ class ControlHandler {
   mutable std::mutex mutex_;
   Breathing breathing_;
   BoundedTable<Client> clients_;
+  TokenBucket total_bucket_;
   TokenBucket keyframe_bucket_;
   bool keyframe_requested_ = false;
   std::optional<Breathing> pending_change_;

@@ -1,6 +1,8 @@
 #include "control_receiver.h"
 
+#include <algorithm>
 #include <chrono>
+#include <string>
 
 namespace lungstream::server {
 namespace {
@@ -13,6 +15,10 @@ constexpr std::int32_t kStatusHistory = 64;
 constexpr std::int32_t kMaxInstances = 4;
 // Samples taken per reader before the others get a turn.
 constexpr std::size_t kTakeBatch = 256;
+// Writers whose envelope seqs are followed (the least recently seen forgotten).
+constexpr std::size_t kWritersFollowed = 256;
+// A sender chooses its seqs: one jump counts at most this many as unseen.
+constexpr std::uint64_t kMaxGap = 1u << 20;
 
 }  // namespace
 
@@ -44,7 +50,8 @@ ControlReceiver::ControlReceiver(dds::Reader control, dds::Reader breathing, dds
       status_reader_(std::move(status)),
       waitset_(std::move(waitset)),
       handler_(handler),
-      board_(board) {
+      board_(board),
+      last_seq_(kWritersFollowed) {
   waitset_.attach(control_reader_);
   waitset_.attach(breathing_reader_);
   waitset_.attach(status_reader_);
@@ -64,12 +71,14 @@ void ControlReceiver::stop() {
 void ControlReceiver::take_all() {
   control_reader_.take(
       [&](const dds::EnvelopeView& e) {
+        count_unseen(e);
         handler_.handle(ControlTopic::control, e.stream_id, e.protocol_version, e.payload,
                         e.publication_handle);
       },
       kTakeBatch);
   breathing_reader_.take(
       [&](const dds::EnvelopeView& e) {
+        count_unseen(e);
         handler_.handle(ControlTopic::breathing_control, e.stream_id, e.protocol_version,
                         e.payload, e.publication_handle);
       },
@@ -77,6 +86,20 @@ void ControlReceiver::take_all() {
   status_reader_.take(
       [&](const dds::EnvelopeView& e) { board_.handle(e.stream_id, e.protocol_version, e.payload); },
       kTakeBatch);
+}
+
+void ControlReceiver::count_unseen(const dds::EnvelopeView& e) {
+  bool first = false;
+  std::uint64_t& last = last_seq_
+                            .find_or_add(std::to_string(e.publication_handle),
+                                         std::chrono::steady_clock::now(),
+                                         [&] {
+                                           first = true;
+                                           return e.seq;
+                                         })
+                            .value;
+  if (!first && e.seq > last + 1) unseen_ += std::min(e.seq - last - 1, kMaxGap);
+  last = std::max(last, e.seq);
 }
 
 void ControlReceiver::run() {
@@ -96,6 +119,7 @@ DdsRefusals ControlReceiver::refusals() const {
     r.rejected += refused.rejected;
     r.lost += refused.lost;
   }
+  r.unseen = unseen_.load();
   return r;
 }
 

@@ -52,7 +52,8 @@ nlohmann::ordered_json RunStats::to_json() const {
   j["rejected_control_messages"] = control.rejected;
   nlohmann::ordered_json per_client = nlohmann::ordered_json::array();
   for (const ClientControlCounts& c : control_clients)
-    per_client.push_back({{"client_id", c.client_id},
+    per_client.push_back({{"writer", c.writer},
+                          {"client_id", c.client_id},
                           {"accepted", c.accepted},
                           {"rate_limited", c.rate_limited},
                           {"duplicates", c.duplicates}});
@@ -63,6 +64,7 @@ nlohmann::ordered_json RunStats::to_json() const {
                   {"breathing_applied", control.breathing_applied},
                   {"other_streams", control.other_streams + dds.other_streams},
                   {"rate_limited", control.rate_limited},
+                  {"total_rate_limited", control.total_rate_limited},
                   {"duplicates", control.duplicates},
                   {"breathing_on_control", control.breathing_on_control},
                   {"breathing_refused", control.breathing_refused},
@@ -77,7 +79,10 @@ nlohmann::ordered_json RunStats::to_json() const {
                  {"clients_reporting", status.clients_reporting},
                  {"presentation_delay_ms_max", status.presentation_delay_ms_max},
                  {"checksum_failures", status.checksum_failures}};
-  j["dds"] = {{"other_streams", dds.other_streams}, {"rejected", dds.rejected}, {"lost", dds.lost}};
+  j["dds"] = {{"other_streams", dds.other_streams},
+              {"rejected", dds.rejected},
+              {"lost", dds.lost},
+              {"unseen", dds.unseen}};
   j["http"] = {{"responses", http.responses},
                {"connections_refused", http.connections_refused},
                {"timeouts", http.timeouts},

@@ -10,12 +10,13 @@
 // frame_interval_jitter_ms, cpu_ms (each {mean, p50, p99, max}), matched_readers
 // {stream, keyframe, frame} at the end, rejected_control_messages, control
 // {received, rejected, keyframe_requests, breathing_changes, breathing_applied,
-// other_streams, rate_limited, duplicates, breathing_on_control,
+// other_streams, rate_limited, total_rate_limited, duplicates, breathing_on_control,
 // breathing_refused, breathing_coalesced, clients, clients_evicted,
-// per_client [{client_id, accepted, rate_limited, duplicates}]}, status
+// per_client [{writer, client_id, accepted, rate_limited, duplicates}]}, status
 // {received, rejected, clients, clients_evicted, clients_reporting,
 // presentation_delay_ms_max, checksum_failures}, dds {other_streams,
-// rejected, lost} (what Cyclone dropped on the client-to-server readers),
+// rejected, lost, unseen} (what Cyclone dropped on the client-to-server
+// readers, and the gaps in the writers' control seqs),
 // http {responses, connections_refused, timeouts, oversized}.
 #pragma once
 

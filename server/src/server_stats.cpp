@@ -151,6 +151,7 @@ void ServerStats::export_counts() {
   m.set("lungstream_server_breathing_changes_applied_total", as_double(s.control.breathing_applied));
   const std::pair<const char*, std::uint64_t> refused[] = {
       {"rate_limited", s.control.rate_limited},
+      {"total_rate_limited", s.control.total_rate_limited},
       {"duplicate", s.control.duplicates},
       {"breathing_on_control", s.control.breathing_on_control},
       {"breathing_not_allowed", s.control.breathing_refused}};
@@ -159,7 +160,8 @@ void ServerStats::export_counts() {
   m.set("lungstream_server_control_clients", as_double(s.control.clients));
   m.set("lungstream_server_control_clients_evicted_total", as_double(s.control.clients_evicted));
   const std::pair<const char*, std::uint64_t> dropped[] = {
-      {"other_stream", s.dds.other_streams}, {"rejected", s.dds.rejected}, {"lost", s.dds.lost}};
+      {"other_stream", s.dds.other_streams}, {"rejected", s.dds.rejected}, {"lost", s.dds.lost},
+      {"unseen", s.dds.unseen}};
   for (const auto& [reason, count] : dropped)
     m.set("lungstream_server_dds_samples_dropped_total", as_double(count), {{"reason", reason}});
   m.set("lungstream_server_status_messages_total", as_double(s.status.received));

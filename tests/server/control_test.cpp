@@ -224,27 +224,59 @@ TEST(ControlHandler, AFloodingClientIsRateLimitedAndNeverStarvesAnother) {
   EXPECT_GT(handler.counters().rate_limited, 90000u);
 }
 
-TEST(ControlHandler, NewClientIdsAtAnyRateKeepTheTableBoundedAndTheQuietClientServed) {
+TEST(ControlHandler, AFlooderRotatingClientIdsIsStillRateLimited) {
+  ControlLimits limits;
+  ControlHandler handler(kStream, false, normal(), {}, limits);
+  auto now = ControlHandler::Clock::now();
+  std::uint64_t quiet_seq = 0;
+  for (int round = 0; round < 50; ++round) {  // 25 s
+    for (int i = 0; i < 2000; ++i)  // a new client_id each time, one writer
+      deliver(handler, ControlTopic::control,
+              from("key-" + std::to_string(round * 2000 + i), static_cast<std::uint64_t>(round * 2000 + i + 1)), now, 3);
+    deliver(handler, ControlTopic::control, from("quiet", ++quiet_seq), now, 4);
+    now += std::chrono::milliseconds(500);
+  }
+  std::map<std::uint64_t, ClientControlCounts> writers;
+  for (const ClientControlCounts& c : handler.clients()) writers[c.writer] = c;
+  EXPECT_LE(writers[3].accepted, limits.client_burst + limits.client_rate_per_s * 25 + 1);
+  EXPECT_GT(writers[3].rate_limited, 99000u);
+  EXPECT_EQ(writers[4].accepted, quiet_seq);
+  EXPECT_LE(handler.counters().clients, 2u);
+}
+
+TEST(ControlHandler, ASpooferUsingAVictimsClientIdDoesNotDrainTheVictim) {
+  ControlHandler handler(kStream, false, normal());
+  auto now = ControlHandler::Clock::now();
+  std::uint64_t victim_seq = 0;
+  for (int tick = 0; tick < 20; ++tick) {
+    // The spoofer, another writer: the victim's id, and seqs far ahead of its.
+    for (int i = 0; i < 500; ++i)
+      deliver(handler, ControlTopic::control, from("victim", static_cast<std::uint64_t>(1'000'000 + tick * 500 + i)), now, 7);
+    deliver(handler, ControlTopic::control, from("victim", ++victim_seq), now, 1);
+    now += std::chrono::milliseconds(500);
+  }
+  std::map<std::uint64_t, ClientControlCounts> writers;
+  for (const ClientControlCounts& c : handler.clients()) writers[c.writer] = c;
+  EXPECT_EQ(writers[1].accepted, victim_seq);
+  EXPECT_EQ(writers[1].rate_limited + writers[1].duplicates, 0u);
+  EXPECT_GT(writers[7].rate_limited, 9000u);
+}
+
+TEST(ControlHandler, NewWritersAtAnyRateKeepTheTableBoundedAndTheTotalRateHolds) {
   ControlLimits limits;
   limits.max_clients = 64;
   ControlHandler handler(kStream, false, normal(), {}, limits);
   auto now = ControlHandler::Clock::now();
-  std::uint64_t quiet_seq = 0;
-  for (int round = 0; round < 50; ++round) {
-    for (int i = 0; i < 2000; ++i)
-      deliver(handler, ControlTopic::control, from("key-" + std::to_string(round * 2000 + i), 1), now, 3);
-    deliver(handler, ControlTopic::control, from("quiet", ++quiet_seq), now, 4);
+  std::uint64_t writer = 100;
+  for (int round = 0; round < 50; ++round) {  // 25 s, a fresh writer per message
+    for (int i = 0; i < 2000; ++i) deliver(handler, ControlTopic::control, from("new", 1), now, ++writer);
     now += std::chrono::milliseconds(500);
   }
   const ControlCounters c = handler.counters();
   EXPECT_LE(c.clients, 64u);
   EXPECT_GE(c.clients_evicted, 100000u - 64u);
-  std::uint64_t quiet_accepted = 0;
-  for (const ClientControlCounts& client : handler.clients())
-    if (client.client_id == "quiet") quiet_accepted = client.accepted;
-  // Evicted or not, the quiet client's requests within its own rate all pass.
-  EXPECT_EQ(c.keyframe_requests - 100000u, quiet_seq);
-  (void)quiet_accepted;
+  EXPECT_LE(c.keyframe_requests, limits.total_burst + limits.total_rate_per_s * 25 + 1);
+  EXPECT_EQ(c.total_rate_limited, 100000u - c.keyframe_requests);
 }
 
 TEST(ControlHandler, ForcedKeyframesAreRateLimitedInTotalButARequestIsNeverLost) {
@@ -255,7 +287,7 @@ TEST(ControlHandler, ForcedKeyframesAreRateLimitedInTotalButARequestIsNeverLost)
   auto now = ControlHandler::Clock::now();
   deliver(handler, ControlTopic::control, from("a", 1), now);
   EXPECT_TRUE(handler.take_keyframe_request(now));
-  deliver(handler, ControlTopic::control, from("b", 1), now);
+  deliver(handler, ControlTopic::control, from("b", 1), now, /*writer=*/2);
   EXPECT_FALSE(handler.take_keyframe_request(now));  // no token yet: it waits
   now += std::chrono::milliseconds(600);
   EXPECT_TRUE(handler.take_keyframe_request(now));

@@ -758,7 +758,13 @@ TEST(ServerProcess, AControlFloodFromOneClientDoesNotStarveAnothersKeyframeReque
   ASSERT_TRUE(clients.count("quiet-headset")) << stats.dump();
   EXPECT_EQ(clients["quiet-headset"]["accepted"].get<int>(), kQuietRequests) << stats.dump();
   EXPECT_GT(clients["flooder"]["rate_limited"].get<int>(), 1000) << stats.dump();
-  EXPECT_GE(slot_share(stats), 0.95) << stats.dump();
+  // What the flood overwrote in the shared history before the server took it
+  // is counted: taken or unseen, the flooder's samples are accounted for (but
+  // for the last few, which no later seq reveals).
+  EXPECT_GE(stats["control"]["received"].get<std::uint64_t>() + stats["dds"]["unseen"].get<std::uint64_t>(),
+            flood_seq * 95 / 100)
+      << stats.dump();
+  expect_kept_slots(before, baseline_end, stats_slots(stats));
 }
 
 TEST(ServerProcess, BreathingChangesAreRefusedWithoutTheFlagAndCoalescedWithIt) {
