@@ -108,6 +108,8 @@ namespace {
 struct Connection {
   enum class State { reading, writing, draining };
   Fd fd;
+  std::uint32_t peer = 0;  // IPv4 address, host order
+  bool refusal = false;    // a 503 on its way out: holds no slot
   State state = State::reading;
   std::string data;  // the request so far, then the response
   std::size_t sent = 0, drained = 0;
@@ -116,6 +118,8 @@ struct Connection {
 
 constexpr std::chrono::milliseconds kLinger{200};
 constexpr std::size_t kMaxDrainBytes = 65536;
+// After a failed poll (out of memory, say), before the next try.
+constexpr std::chrono::milliseconds kPollErrorBackoff{50};
 
 }  // namespace
 
@@ -140,7 +144,10 @@ struct MetricsEndpoint::Impl {
       const auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(wake - Clock::now());
       const int ready = ::poll(polls.data(), polls.size(),
                                static_cast<int>(std::max<std::int64_t>(0, wait.count()) + 1));
-      if (ready < 0 && errno != EINTR) continue;
+      if (ready < 0 && errno != EINTR) {
+        std::this_thread::sleep_for(kPollErrorBackoff);  // never a busy spin
+        continue;
+      }
       const Clock::time_point now = Clock::now();
       // Connections first: accepting appends to the vector the polls index.
       for (std::size_t i = 0; i < connections.size(); ++i)
@@ -152,20 +159,36 @@ struct MetricsEndpoint::Impl {
 
   void accept_all(Clock::time_point now) {
     for (;;) {
-      Fd client(::accept4(listener.get(), nullptr, nullptr, SOCK_CLOEXEC | SOCK_NONBLOCK));
+      sockaddr_in address{};
+      socklen_t length = sizeof address;
+      Fd client(::accept4(listener.get(), reinterpret_cast<sockaddr*>(&address), &length,
+                          SOCK_CLOEXEC | SOCK_NONBLOCK));
       if (client.get() < 0) return;
-      if (connections.size() >= options.max_connections) {
-        // One try, never a wait: a full endpoint refuses at once.
-        const std::string busy =
-            plain(503, "Service Unavailable", "too many connections").serialize();
-        (void)::send(client.get(), busy.data(), busy.size(), MSG_NOSIGNAL);
-        refused.fetch_add(1);
-        continue;
-      }
       Connection c;
       c.fd = std::move(client);
+      c.peer = ntohl(address.sin_addr.s_addr);
       c.deadline = now + options.io_timeout;
-      connections.push_back(std::move(c));
+      std::size_t serving = 0, from_peer = 0, refusing = 0;
+      for (const Connection& other : connections) {
+        (other.refusal ? refusing : serving) += 1;
+        from_peer += !other.refusal && other.peer == c.peer;
+      }
+      if (serving < options.max_connections && from_peer < options.max_connections_per_peer) {
+        connections.push_back(std::move(c));
+        continue;
+      }
+      // Refused at once, never a wait; the 503 lingers like any response
+      // unless so many are lingering already that it is only sent.
+      refused.fetch_add(1);
+      const HttpResponse busy = plain(503, "Service Unavailable", "too many connections");
+      if (refusing >= options.max_connections) {
+        const std::string bytes = busy.serialize();
+        (void)::send(c.fd.get(), bytes.data(), bytes.size(), MSG_NOSIGNAL);
+        continue;
+      }
+      c.refusal = true;
+      respond_with(c, busy, now);
+      if (c.fd.get() >= 0) connections.push_back(std::move(c));
     }
   }
 

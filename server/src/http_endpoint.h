@@ -7,7 +7,9 @@
 // max_request_bytes (then 431), and a connection lives at most io_timeout
 // from its accept for its request and as long again for the response (a
 // head not complete in time gets 408; slow or silent clients hold a slot no
-// longer than that); a connection beyond max_connections gets 503 at once;
+// longer than that); a connection beyond max_connections, or beyond
+// max_connections_per_peer from one address, gets 503 at once (then its
+// request is drained briefly, so no reset destroys the 503);
 // anything but GET/HEAD is 405, any other path 404, a malformed request line
 // 400. Every refusal is counted (counters()). The thread polls with at most
 // poll_interval, so the destructor returns within about that long. The
@@ -55,6 +57,7 @@ class MetricsEndpoint {
     std::uint16_t port = 0;             // 0: an ephemeral port (see port())
     std::size_t max_request_bytes = 8192;
     std::size_t max_connections = 32;
+    std::size_t max_connections_per_peer = 8;  // one client cannot hold every slot
     std::chrono::milliseconds io_timeout{2000};
     std::chrono::milliseconds poll_interval{100};
   };
@@ -62,7 +65,7 @@ class MetricsEndpoint {
   // What the endpoint served and refused so far.
   struct Counters {
     std::uint64_t responses = 0;            // every response sent, errors included
-    std::uint64_t connections_refused = 0;  // 503: max_connections were open
+    std::uint64_t connections_refused = 0;  // 503: max_connections (or per peer) were open
     std::uint64_t timeouts = 0;             // 408 or a response not taken in time
     std::uint64_t oversized = 0;            // 431
   };

@@ -130,9 +130,14 @@ TEST_F(MetricsEndpointTest, BinaryJunkIsAnsweredNotCrashedOn) {
   EXPECT_EQ(r.substr(0, 9), "HTTP/1.1 ");
 }
 
-// A connected socket that sends nothing (or what the test drips into it).
-int connect_silently(std::uint16_t port) {
+// A connected socket that sends nothing (or what the test drips into it),
+// from 127.0.0.1 or the loopback address `from` (host order).
+int connect_silently(std::uint16_t port, std::uint32_t from = INADDR_LOOPBACK) {
   const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in source{};
+  source.sin_family = AF_INET;
+  source.sin_addr.s_addr = htonl(from);
+  EXPECT_EQ(::bind(fd, reinterpret_cast<const sockaddr*>(&source), sizeof source), 0);
   sockaddr_in address{};
   address.sin_family = AF_INET;
   address.sin_port = htons(port);
@@ -150,7 +155,8 @@ TEST(MetricsEndpoint, TenSlowClientsDoNotSilenceMetrics) {
   ASSERT_TRUE(endpoint) << endpoint.error().message;
   const std::uint16_t port = (*endpoint)->port();
   std::vector<int> slow;
-  for (int i = 0; i < 10; ++i) slow.push_back(connect_silently(port));
+  // Ten clients, each from an address of its own (the per-peer cap is not what is tested).
+  for (std::uint32_t i = 0; i < 10; ++i) slow.push_back(connect_silently(port, INADDR_LOOPBACK + 1 + i));
   for (std::size_t i = 0; i < 5; ++i) ASSERT_EQ(::send(slow[i], "G", 1, MSG_NOSIGNAL), 1);  // one byte, then quiet
   for (int round = 0; round < 3; ++round) {
     const std::string response = exchange(port, "GET /metrics HTTP/1.1\r\n\r\n");
@@ -168,16 +174,42 @@ TEST(MetricsEndpoint, BeyondMaxConnectionsAClientGets503AtOnce) {
   auto endpoint = MetricsEndpoint::start(options, [] { return std::string("up 1\n"); });
   ASSERT_TRUE(endpoint) << endpoint.error().message;
   std::vector<int> slow;
-  for (int i = 0; i < 4; ++i) slow.push_back(connect_silently((*endpoint)->port()));
+  for (std::uint32_t i = 0; i < 4; ++i)
+    slow.push_back(connect_silently((*endpoint)->port(), INADDR_LOOPBACK + 1 + i));
   // The four are accepted before the fifth arrives (accept runs in order).
-  std::string response;
-  for (int attempt = 0; attempt < 50; ++attempt) {
-    response = exchange((*endpoint)->port(), "GET /metrics HTTP/1.1\r\n\r\n");
-    if (status_line(response) == "HTTP/1.1 503 Service Unavailable") break;
-  }
+  // Its request is large and never read: the 503 must still arrive whole
+  // (closing on unread bytes would send a reset that can destroy it).
+  const std::string request = "GET /metrics HTTP/1.1\r\nX-Filler: " + std::string(32768, 'a') + "\r\n\r\n";
+  const std::string response = exchange((*endpoint)->port(), request);
   EXPECT_EQ(status_line(response), "HTTP/1.1 503 Service Unavailable");
+  EXPECT_NE(response.find("too many connections"), std::string::npos) << response;
   EXPECT_GE((*endpoint)->counters().connections_refused, 1u);
   for (const int fd : slow) ::close(fd);
+}
+
+TEST(MetricsEndpoint, OneAddressCannotHoldEverySlot) {
+  MetricsEndpoint::Options options;
+  options.io_timeout = std::chrono::seconds(60);
+  auto endpoint = MetricsEndpoint::start(options, [] { return std::string("up 1\n"); });
+  ASSERT_TRUE(endpoint) << endpoint.error().message;
+  const std::uint16_t port = (*endpoint)->port();
+  constexpr std::uint32_t kHog = INADDR_LOOPBACK + 7;  // 127.0.0.8
+  std::vector<int> held;
+  for (std::size_t i = 0; i < options.max_connections_per_peer; ++i)
+    held.push_back(connect_silently(port, kHog));
+  // Its next connection is refused at once, while another address is served.
+  const int extra = connect_silently(port, kHog);
+  std::string refused;
+  char buffer[512];
+  timeval timeout{10, 0};
+  ::setsockopt(extra, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
+  for (ssize_t n; (n = ::recv(extra, buffer, sizeof buffer, 0)) > 0;)
+    refused.append(buffer, static_cast<std::size_t>(n));
+  EXPECT_EQ(status_line(refused), "HTTP/1.1 503 Service Unavailable");
+  EXPECT_EQ(status_line(exchange(port, "GET /metrics HTTP/1.1\r\n\r\n")), "HTTP/1.1 200 OK");
+  EXPECT_EQ((*endpoint)->counters().connections_refused, 1u);
+  ::close(extra);
+  for (const int fd : held) ::close(fd);
 }
 
 TEST(MetricsEndpoint, BindsLoopbackByDefault) {
