@@ -54,7 +54,11 @@ find_program(LUNGSTREAM_TCPDUMP tcpdump PATHS /usr/sbin /usr/bin)
 if(NOT LUNGSTREAM_TCPDUMP)
   set(LUNGSTREAM_TCPDUMP /usr/bin/tcpdump)  # the test names it missing (deploy/install-deps.sh)
 endif()
-add_executable(lungstream_security_stream_tests secured_stream_test.cpp)
+# The bench's LoopbackCapture captures and measures the loopback traffic.
+set(loopback_capture_dir ${PROJECT_SOURCE_DIR}/tests/bench/lungstream_bench)
+add_executable(lungstream_security_stream_tests secured_stream_test.cpp
+  ${loopback_capture_dir}/loopback_capture.cpp)
+target_include_directories(lungstream_security_stream_tests PRIVATE ${loopback_capture_dir})
 target_link_libraries(lungstream_security_stream_tests
   PRIVATE lungstream_security_test_pki lungstream_test_support lungstream::proto
           nlohmann_json::nlohmann_json GTest::gtest_main lungstream::warnings)

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "loopback_capture.h"
 #include "lungstream/proto/dds.h"
 #include "pki.h"
 #include "process.h"
@@ -103,35 +104,31 @@ class SecuredStream : public ::testing::Test {
     return bytes;
   }
 
+  struct Capture {
+    double payload_bytes = 0;  // UDP payload on the domain's ports
+    std::size_t stream_info_size = 0;
+    bool holds_stream_info = false;  // a distinctive window of it
+  };
+
   // Captures the loopback traffic of domain's ports while a server streams,
-  // and tells whether it holds a distinctive window of the StreamInfo.
-  bool capture_holds_stream_info(std::uint32_t domain, bool secured, const std::string& capture) {
-    // Cyclone's ports for a domain: 7400 + 250 * domain and the 250 above.
-    const unsigned first_port = 7400 + 250 * domain;
-    Process tcpdump =
-        Process::spawn({LUNGSTREAM_TCPDUMP, "-i", "lo", "-U", "-w", capture, "udp", "portrange",
-                        std::to_string(first_port) + "-" + std::to_string(first_port + 249)},
-                       capture + ".log");
-    for (int i = 0;
-         i < 600 && testing::read_file(capture + ".log").find("listening on") == std::string::npos;
-         ++i)
-      std::this_thread::sleep_for(50ms);
-    EXPECT_NE(testing::read_file(capture + ".log").find("listening on"), std::string::npos)
-        << testing::read_file(capture + ".log");
+  // and searches it for a distinctive window of the StreamInfo.
+  Capture capture_stream(std::uint32_t domain, bool secured, const std::string& pcap) {
+    bench::LoopbackCapture capture(domain, pcap, /*snap_bytes=*/0);
     Process s = server(secured ? test_pki().folder("server") : "", domain);
     const std::vector<std::uint8_t> info =
         stream_info(domain, secured ? test_pki().folder("headset-1") : "");
     s.signal(SIGTERM);
     EXPECT_EQ(s.wait(60s), std::optional<int>(0)) << testing::read_file(s.log_path());
-    tcpdump.signal(SIGINT);
-    EXPECT_EQ(tcpdump.wait(60s), std::optional<int>(0)) << testing::read_file(capture + ".log");
+    Capture result{capture.stop(), info.size(), false};
     EXPECT_GT(info.size(), 4096u) << "no StreamInfo read";
-    if (info.size() <= 4096) return false;
+    if (info.size() <= 4096) return result;
     // 48 bytes of the topology, well inside the first DDS fragment.
     const auto window = info.begin() + 2048;
-    const std::string packets = testing::read_file(capture);
+    const std::string packets = testing::read_file(pcap);
     const auto same = [](char a, std::uint8_t b) { return static_cast<std::uint8_t>(a) == b; };
-    return std::search(packets.begin(), packets.end(), window, window + 48, same) != packets.end();
+    result.holds_stream_info =
+        std::search(packets.begin(), packets.end(), window, window + 48, same) != packets.end();
+    return result;
   }
 
   std::filesystem::path out_;
@@ -200,10 +197,14 @@ TEST_F(SecuredStream, ABadFolderStopsTheServerAndTheClientAtStart) {
 TEST_F(SecuredStream, ALoopbackCaptureHoldsStreamInfoBytesOnlyWithoutSecurity) {
   domain_ = 73;  // and 74, secured
   ASSERT_EQ(::geteuid(), 0u) << "tcpdump on lo needs root (as tests/run.sh and CI run)";
-  EXPECT_TRUE(capture_holds_stream_info(domain_, false, path("unsecured.pcap")))
+  EXPECT_TRUE(capture_stream(domain_, false, path("unsecured.pcap")).holds_stream_info)
       << "the unsecured capture does not hold the StreamInfo: the test could not fail";
-  EXPECT_FALSE(capture_holds_stream_info(domain_ + 1, true, path("secured.pcap")))
-      << "StreamInfo bytes on the wire of a secured run";
+  const Capture secured = capture_stream(domain_ + 1, true, path("secured.pcap"));
+  // The StreamInfo crossed the wire (a headset read it), so the capture holds
+  // at least its size: an empty capture proves nothing.
+  ASSERT_GE(secured.payload_bytes, static_cast<double>(secured.stream_info_size))
+      << "the secured capture missed the traffic";
+  EXPECT_FALSE(secured.holds_stream_info) << "StreamInfo bytes on the wire of a secured run";
 }
 
 }  // namespace

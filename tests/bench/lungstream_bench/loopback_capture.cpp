@@ -11,11 +11,15 @@ namespace {
 
 using namespace std::chrono_literals;
 
-testing::Process start_tcpdump(std::uint32_t domain, const std::string& pcap_path) {
+testing::Process start_tcpdump(std::uint32_t domain, const std::string& pcap_path,
+                               unsigned snap_bytes) {
   const unsigned first_port = 7400 + 250 * domain;
-  // 64 bytes of each packet are enough for its length; the file stays small.
   return testing::Process::spawn(
-      {LUNGSTREAM_TCPDUMP, "-i", "lo", "-U", "-s", "64", "-w", pcap_path, "udp", "portrange",
+      // --immediate-mode: without it packets wait in the kernel's ring in
+      // blocks, and those of the last block are lost when tcpdump stops; a
+      // 64 MiB ring (-B) holds bursts of Cyclone's 64 KB datagrams.
+      {LUNGSTREAM_TCPDUMP, "-i", "lo", "--immediate-mode", "-B", "65536", "-U", "-s",
+       std::to_string(snap_bytes), "-w", pcap_path, "udp", "portrange",
        std::to_string(first_port) + "-" + std::to_string(first_port + 249)},
       pcap_path + ".log");
 }
@@ -28,8 +32,9 @@ std::uint32_t u32(const std::string& bytes, std::size_t at) {
 
 }  // namespace
 
-LoopbackCapture::LoopbackCapture(std::uint32_t domain, const std::string& pcap_path)
-    : pcap_path_(pcap_path), tcpdump_(start_tcpdump(domain, pcap_path)) {
+LoopbackCapture::LoopbackCapture(std::uint32_t domain, const std::string& pcap_path,
+                                 unsigned snap_bytes)
+    : pcap_path_(pcap_path), tcpdump_(start_tcpdump(domain, pcap_path, snap_bytes)) {
   for (int i = 0; i < 400; ++i) {  // up to 20 s
     if (testing::read_file(pcap_path + ".log").find("listening on") != std::string::npos) return;
     if (!tcpdump_.running()) break;
