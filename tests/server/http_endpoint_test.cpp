@@ -146,14 +146,20 @@ int connect_silently(std::uint16_t port, std::uint32_t from = INADDR_LOOPBACK) {
   return fd;
 }
 
-TEST(MetricsEndpoint, TenSlowClientsDoNotSilenceMetrics) {
-  MetricsEndpoint::Options options;
-  // Slow clients may hold their slot for a whole minute: a scrape must not
-  // queue behind them (the exchange gives up after 10 s).
+// An endpoint serving "up 1" whose slow clients may hold their slot for a
+// whole minute, so only the bounds under test end a connection.
+std::unique_ptr<MetricsEndpoint> patient_endpoint(MetricsEndpoint::Options options = {}) {
   options.io_timeout = std::chrono::seconds(60);
   auto endpoint = MetricsEndpoint::start(options, [] { return std::string("up 1\n"); });
-  ASSERT_TRUE(endpoint) << endpoint.error().message;
-  const std::uint16_t port = (*endpoint)->port();
+  EXPECT_TRUE(endpoint) << endpoint.error().message;
+  return endpoint ? std::move(endpoint).value() : nullptr;
+}
+
+TEST(MetricsEndpoint, TenSlowClientsDoNotSilenceMetrics) {
+  // A scrape must not queue behind slow clients (the exchange gives up after 10 s).
+  const auto endpoint = patient_endpoint();
+  ASSERT_TRUE(endpoint);
+  const std::uint16_t port = endpoint->port();
   std::vector<int> slow;
   // Ten clients, each from an address of its own (the per-peer cap is not what is tested).
   for (std::uint32_t i = 0; i < 10; ++i) slow.push_back(connect_silently(port, INADDR_LOOPBACK + 1 + i));
@@ -170,29 +176,27 @@ TEST(MetricsEndpoint, TenSlowClientsDoNotSilenceMetrics) {
 TEST(MetricsEndpoint, BeyondMaxConnectionsAClientGets503AtOnce) {
   MetricsEndpoint::Options options;
   options.max_connections = 4;
-  options.io_timeout = std::chrono::seconds(60);
-  auto endpoint = MetricsEndpoint::start(options, [] { return std::string("up 1\n"); });
-  ASSERT_TRUE(endpoint) << endpoint.error().message;
+  const auto endpoint = patient_endpoint(options);
+  ASSERT_TRUE(endpoint);
   std::vector<int> slow;
   for (std::uint32_t i = 0; i < 4; ++i)
-    slow.push_back(connect_silently((*endpoint)->port(), INADDR_LOOPBACK + 1 + i));
+    slow.push_back(connect_silently(endpoint->port(), INADDR_LOOPBACK + 1 + i));
   // The four are accepted before the fifth arrives (accept runs in order).
   // Its request is large and never read: the 503 must still arrive whole
   // (closing on unread bytes would send a reset that can destroy it).
   const std::string request = "GET /metrics HTTP/1.1\r\nX-Filler: " + std::string(32768, 'a') + "\r\n\r\n";
-  const std::string response = exchange((*endpoint)->port(), request);
+  const std::string response = exchange(endpoint->port(), request);
   EXPECT_EQ(status_line(response), "HTTP/1.1 503 Service Unavailable");
   EXPECT_NE(response.find("too many connections"), std::string::npos) << response;
-  EXPECT_GE((*endpoint)->counters().connections_refused, 1u);
+  EXPECT_GE(endpoint->counters().connections_refused, 1u);
   for (const int fd : slow) ::close(fd);
 }
 
 TEST(MetricsEndpoint, OneAddressCannotHoldEverySlot) {
-  MetricsEndpoint::Options options;
-  options.io_timeout = std::chrono::seconds(60);
-  auto endpoint = MetricsEndpoint::start(options, [] { return std::string("up 1\n"); });
-  ASSERT_TRUE(endpoint) << endpoint.error().message;
-  const std::uint16_t port = (*endpoint)->port();
+  const MetricsEndpoint::Options options;
+  const auto endpoint = patient_endpoint(options);
+  ASSERT_TRUE(endpoint);
+  const std::uint16_t port = endpoint->port();
   constexpr std::uint32_t kHog = INADDR_LOOPBACK + 7;  // 127.0.0.8
   std::vector<int> held;
   for (std::size_t i = 0; i < options.max_connections_per_peer; ++i)
@@ -207,7 +211,7 @@ TEST(MetricsEndpoint, OneAddressCannotHoldEverySlot) {
     refused.append(buffer, static_cast<std::size_t>(n));
   EXPECT_EQ(status_line(refused), "HTTP/1.1 503 Service Unavailable");
   EXPECT_EQ(status_line(exchange(port, "GET /metrics HTTP/1.1\r\n\r\n")), "HTTP/1.1 200 OK");
-  EXPECT_EQ((*endpoint)->counters().connections_refused, 1u);
+  EXPECT_EQ(endpoint->counters().connections_refused, 1u);
   ::close(extra);
   for (const int fd : held) ::close(fd);
 }

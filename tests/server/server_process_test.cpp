@@ -856,6 +856,8 @@ TEST(DdsStatusReads, AFailedStatusReadIsZerosNotAnException) {
   dds::Reader reader = dds::Reader::create(participant, proto::kControlTopic).value();
   dds::Writer writer = dds::Writer::create(participant, proto::kStreamTopic).value();
   ASSERT_EQ(dds_delete(participant.handle()), 0);  // the reader and writer go with it
+  dds_sample_lost_status_t cyclone_says{};
+  ASSERT_LT(dds_get_sample_lost_status(reader.handle(), &cyclone_says), 0);  // the read does fail
   dds::ReaderRefusals refused{1, 1};
   EXPECT_NO_THROW(refused = reader.refused());
   EXPECT_EQ(refused.rejected, 0u);
