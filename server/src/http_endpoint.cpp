@@ -214,23 +214,40 @@ struct MetricsEndpoint::Impl {
     }
   }
 
-  void read_head(Connection& c, Clock::time_point now) {
+  // Hands what the socket holds now to `take`, a chunk at a time, until it
+  // is empty (true) or `take` says stop (false); a closed or failed
+  // connection is closed (false).
+  template <typename Take>
+  bool read_available(Connection& c, Take take) {
     char buffer[4096];
     for (;;) {
       const ssize_t n = ::recv(c.fd.get(), buffer, sizeof buffer, 0);
       if (n < 0 && errno == EINTR) continue;
-      if (n < 0 && errno == EAGAIN) break;
-      if (n <= 0) return close(c);  // the client went away
-      c.data.append(buffer, static_cast<std::size_t>(n));
+      if (n < 0 && errno == EAGAIN) return true;
+      if (n <= 0) {  // the client went away
+        close(c);
+        return false;
+      }
+      if (!take(std::string_view(buffer, static_cast<std::size_t>(n)))) return false;
+    }
+  }
+
+  void read_head(Connection& c, Clock::time_point now) {
+    const bool waiting = read_available(c, [&](std::string_view chunk) {
+      c.data.append(chunk);
       const std::size_t end = head_end(c.data);
-      if (end != std::string::npos && end <= options.max_request_bytes)
-        return respond_with(c, respond(std::string_view(c.data).substr(0, end), body), now);
+      if (end != std::string::npos && end <= options.max_request_bytes) {
+        respond_with(c, respond(std::string_view(c.data).substr(0, end), body), now);
+        return false;
+      }
       if (c.data.size() > options.max_request_bytes) {
         oversized.fetch_add(1);
-        return respond_with(c, plain(431, "Request Header Fields Too Large", "request head too large"), now);
+        respond_with(c, plain(431, "Request Header Fields Too Large", "request head too large"), now);
+        return false;
       }
-    }
-    if (now >= c.deadline) {
+      return true;
+    });
+    if (waiting && now >= c.deadline) {
       timeouts.fetch_add(1);
       respond_with(c, plain(408, "Request Timeout", "request head not received in time"), now);
     }
@@ -259,16 +276,13 @@ struct MetricsEndpoint::Impl {
   }
 
   void drain(Connection& c, Clock::time_point now) {
-    char buffer[4096];
-    for (;;) {
-      const ssize_t n = ::recv(c.fd.get(), buffer, sizeof buffer, 0);
-      if (n < 0 && errno == EINTR) continue;
-      if (n < 0 && errno == EAGAIN) break;
-      if (n <= 0) return close(c);
-      c.drained += static_cast<std::size_t>(n);
-      if (c.drained > kMaxDrainBytes) return close(c);
-    }
-    if (now >= c.deadline) close(c);
+    const bool open = read_available(c, [&](std::string_view chunk) {
+      c.drained += chunk.size();
+      if (c.drained <= kMaxDrainBytes) return true;
+      close(c);
+      return false;
+    });
+    if (open && now >= c.deadline) close(c);
   }
 };
 
