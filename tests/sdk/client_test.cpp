@@ -160,5 +160,11 @@ TEST_F(ClientOverDds, DiscoverFindsEveryStreamOnTheDomain) {
   EXPECT_EQ(ids, (std::vector<std::string>{"left", "right"}));
 }
 
+TEST(Discovery, MaxStreamsIsBounded) {
+  for (const std::size_t max : {std::size_t{0}, kMaxDiscoveredStreams + 1})
+    EXPECT_EQ(discover_streams({216, {}, 0s, max}).error().code, ErrorCode::invalid_argument)
+        << max;
+}
+
 }  // namespace
 }  // namespace lungstream::sdk

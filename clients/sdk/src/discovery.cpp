@@ -12,6 +12,9 @@ Result<std::vector<StreamSummary>> discover_streams(const DiscoveryOptions& opti
   using Clock = std::chrono::steady_clock;
   if (options.wait.count() < 0)
     return Error{ErrorCode::invalid_argument, "discovery wait must not be negative"};
+  if (options.max_streams == 0 || options.max_streams > kMaxDiscoveredStreams)
+    return Error{ErrorCode::invalid_argument,
+                 "max_streams must be in [1, " + std::to_string(kMaxDiscoveredStreams) + "]"};
   log::quiet_protobuf();
   log::CycloneCapture capture;
   auto with_cyclone = [&](const lungstream::Error& e) {
@@ -22,10 +25,13 @@ Result<std::vector<StreamSummary>> discover_streams(const DiscoveryOptions& opti
   lungstream::Result<dds::Participant> participant =
       dds::Participant::create({options.domain, options.dds_config, options.security_dir});
   if (!participant) return with_cyclone(participant.error());
-  // Room for every server's StreamInfo of a stream id (keep-last is per
-  // instance, and all of them arrive at once on joining).
+  // Room for the StreamInfos of up to 8 servers of a stream id (keep-last is
+  // per instance, and all of them arrive at once on joining). The count of
+  // stream ids (instances) is not limited in DDS: a reader whose instance
+  // limit refuses a remote reliable writer's samples stalls its deletion in
+  // Cyclone 0.10 while that writer keeps retrying.
   constexpr proto::TopicSpec kStreamInfos{proto::kStreamTopic.name, proto::kStreamTopic.reliability,
-                                          proto::kStreamTopic.durability, 64};
+                                          proto::kStreamTopic.durability, 8};
   lungstream::Result<dds::Reader> reader = dds::Reader::create(*participant, kStreamInfos);
   if (!reader) return with_cyclone(reader.error());
   lungstream::Result<dds::WaitSet> waitset = dds::WaitSet::create(*participant);

@@ -175,11 +175,14 @@ class LUNGSTREAM_SDK_API Client {
   std::shared_ptr<Impl> impl_;
 };
 
+inline constexpr std::size_t kMaxDiscoveredStreams = 4096;
+
 struct DiscoveryOptions {
   std::uint32_t domain = kDefaultDomain;
   std::string dds_config;  // as ClientOptions::dds_config
   std::chrono::milliseconds wait{1000};
-  std::size_t max_streams = 1024;  // at most this many entries (a hostile domain stays bounded)
+  // At most this many entries, in [1, kMaxDiscoveredStreams].
+  std::size_t max_streams = 1024;
   // As ClientOptions::security_dir; initialized so that callers' brace
   // lists that end before it compile without -Wmissing-field-initializers.
   std::string security_dir{};

@@ -133,7 +133,7 @@ typedef struct lungstream_discovery_options {
   uint32_t domain;        /* LUNGSTREAM_DEFAULT_DOMAIN: Cyclone's default */
   const char* dds_config; /* NULL: CYCLONEDDS_URI or Cyclone's defaults */
   uint32_t wait_ms;       /* how long to listen; 0: 1000 ms */
-  uint32_t max_streams;   /* at most this many entries; 0: 1024 */
+  uint32_t max_streams;   /* at most this many entries, up to 4096; 0: 1024 */
   const char* security_dir; /* as in lungstream_client_options */
 } lungstream_discovery_options;
 
