@@ -147,7 +147,9 @@ Result<Participant> Participant::create(const ParticipantOptions& options) {
   // never a participant without security.
   const QosPtr qos(dds_create_qos());
   if (!options.security_dir.empty()) {
-    if (const Status valid = check_security_folder(options.security_dir); !valid)
+    const std::optional<std::uint32_t> domain =
+        p.domain_ == kDefaultDomain ? std::nullopt : std::optional(p.domain_);
+    if (const Status valid = check_security_folder(options.security_dir, domain); !valid)
       return valid.error();
     if (const Status set = add_security_properties(qos.get(), options.security_dir); !set)
       return set.error();

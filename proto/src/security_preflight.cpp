@@ -11,6 +11,8 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <stdexcept>
+#include <string>
 
 #include "lungstream/proto/security.h"
 
@@ -189,6 +191,51 @@ Status check_permissions(const std::string& xml, X509* cert, const SecurityFiles
   return Ok{};
 }
 
+// Whether a <domains> list (<id> and <id_range> of <min> and <max>) holds domain.
+bool domains_hold(const std::string& domains, std::uint32_t domain) {
+  for (std::size_t at = domains.find("<id>"); at != std::string::npos;
+       at = domains.find("<id>", at + 1))
+    if (element(domains.substr(at), "id") == std::to_string(domain)) return true;
+  for (std::size_t at = domains.find("<id_range>"); at != std::string::npos;
+       at = domains.find("<id_range>", at + 1)) {
+    const auto range = element(domains.substr(at), "id_range");
+    if (!range) break;
+    const auto min = element(*range, "min");
+    const auto max = element(*range, "max");  // no max: unbounded
+    if (domain >= (min ? std::stoull(*min) : 0) && (!max || domain <= std::stoull(*max)))
+      return true;
+  }
+  return false;
+}
+
+// Whether some <rule> element of the document has domain in its <domains>.
+bool rule_covers(const std::string& xml, const std::string& rule, std::uint32_t domain) {
+  const std::string open_tag = "<" + rule + ">";
+  for (std::size_t at = xml.find(open_tag); at != std::string::npos;
+       at = xml.find(open_tag, at + 1)) {
+    const auto body = element(xml.substr(at), rule);
+    const auto domains = body ? element(*body, "domains") : std::nullopt;
+    if (domains && domains_hold(*domains, domain)) return true;
+  }
+  return false;
+}
+
+Status check_domain(const std::string& governance, const std::string& permissions,
+                    const SecurityFiles& files, std::uint32_t domain) {
+  try {
+    if (!rule_covers(governance, "domain_rule", domain))
+      return invalid_argument(files.governance + ": no domain_rule covers domain " +
+                              std::to_string(domain) + " (make-pki.sh writes 0 to 230)");
+    if (!rule_covers(permissions, "allow_rule", domain))
+      return invalid_argument(files.permissions + ": no allow_rule grants domain " +
+                              std::to_string(domain) + " (make-pki.sh writes 0 to 230)");
+  } catch (const std::logic_error&) {  // std::stoull on a bound that is not a number
+    return invalid_argument(files.governance + " or " + files.permissions +
+                            ": a domain id that is not a number");
+  }
+  return Ok{};
+}
+
 }  // namespace
 
 SecurityFiles security_files(const std::string& folder) {
@@ -198,7 +245,7 @@ SecurityFiles security_files(const std::string& folder) {
           (dir / "governance.p7s").string(),   (dir / "permissions.p7s").string()};
 }
 
-Status check_security_folder(const std::string& folder,
+Status check_security_folder(const std::string& folder, std::optional<std::uint32_t> domain,
                              std::chrono::system_clock::time_point now_point) {
   if (!std::filesystem::is_directory(folder))
     return io_error("--security " + folder + ": not a folder");
@@ -222,7 +269,8 @@ Status check_security_folder(const std::string& folder,
   auto permissions =
       verified_document(files.permissions, permissions_ca->get(), files.permissions_ca, now);
   if (!permissions) return permissions.error();
-  return check_permissions(*permissions, cert->get(), files, now);
+  if (auto s = check_permissions(*permissions, cert->get(), files, now); !s) return s;
+  return domain ? check_domain(*governance, *permissions, files, *domain) : Status(Ok{});
 }
 
 }  // namespace lungstream::dds

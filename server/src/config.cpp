@@ -280,7 +280,8 @@ Result<std::optional<ServerConfig>> parse_command_line(std::span<const std::stri
       !status)
     return status.error();
   if (!c.security_dir.empty())
-    if (auto status = dds::check_security_folder(c.security_dir); !status) return status.error();
+    if (auto status = dds::check_security_folder(c.security_dir, c.domain); !status)
+      return status.error();
   if (auto status = resolve_patient(app, raw, c); !status) return status.error();
   return std::optional<ServerConfig>{std::move(c)};
 }

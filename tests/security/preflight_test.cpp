@@ -61,6 +61,20 @@ TEST(SecurityPreflight, EachBrokenFolderIsOneErrorNamingTheFileAndTheReason) {
   for (const auto& b : broken) expect_error(b.folder, b.file, b.reason);
 }
 
+// make-pki.sh's governance and permissions cover domains 0 to 230; a
+// participant elsewhere (--domain accepts up to 232) is refused at start.
+TEST(SecurityPreflight, ADomainOutsideTheGovernanceIsNamed) {
+  const std::string folder = test_pki().folder("headset-1");
+  EXPECT_TRUE(dds::check_security_folder(folder, 0).ok());
+  EXPECT_TRUE(dds::check_security_folder(folder, 230).ok());
+  const Status outside = dds::check_security_folder(folder, 231);
+  ASSERT_FALSE(outside.ok());
+  EXPECT_NE(
+      outside.error().message.find(folder + "/governance.p7s: no domain_rule covers domain 231"),
+      std::string::npos)
+      << outside.error().message;
+}
+
 std::unique_ptr<X509, decltype(&X509_free)> certificate(const std::string& path) {
   std::FILE* f = std::fopen(path.c_str(), "r");
   if (f == nullptr) return {nullptr, &X509_free};

@@ -11,6 +11,8 @@
 #include <dds/dds.h>
 
 #include <chrono>
+#include <cstdint>
+#include <optional>
 #include <string>
 
 #include "lungstream/result.h"
@@ -34,9 +36,12 @@ SecurityFiles security_files(const std::string& folder);
 // when a certificate is expired or not yet valid (at `now`), the certificate
 // is not signed by the identity CA, the key is not the certificate's,
 // governance or permissions do not verify against the permissions CA, or
-// the permissions have ended, not begun, or name another subject.
-Status check_security_folder(const std::string& folder, std::chrono::system_clock::time_point now =
-                                                            std::chrono::system_clock::now());
+// the permissions have ended, not begun, or name another subject, or (when
+// `domain` is given) no domain_rule of the governance or allow_rule of the
+// permissions covers that domain.
+Status check_security_folder(
+    const std::string& folder, std::optional<std::uint32_t> domain = std::nullopt,
+    std::chrono::system_clock::time_point now = std::chrono::system_clock::now());
 
 // Refuses Cyclone configuration text (XML, file://PATH or PATH, or a comma
 // list of them, as --dds-config and CYCLONEDDS_URI hold) that has a
