@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <zstd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -74,6 +75,30 @@ TEST(DecompressionBomb, ATopologyBeyondTheDecodersTriangleLimitIsRefusedBeforeAl
   EXPECT_NE(d.error().message.find("limit"), std::string::npos) << d.error().message;
   EXPECT_LT(peak_rss_kib() - before, std::size_t{32} << 10)
       << "KiB spent on what the bomb claims";
+}
+
+// At exactly the SDK's default max_triangles the claim passes the limits, so
+// the indices are allocated (12 bytes a triangle) before the all-zero
+// topology is refused. Pages the decoder never writes cost no memory; a
+// topology that decodes in full (a regular mesh compresses that well) would
+// write all 96 MiB, the cost a StreamInfo may still cause at this limit.
+TEST(DecompressionBomb, ATopologyAtTheTriangleLimitIsRefusedAtABoundedCost) {
+  const std::uint32_t triangles = 1u << 23;  // ClientOptions::max_triangles' default
+  const Bytes bomb = topology_bomb(1'000'000, triangles);
+  ASSERT_LT(bomb.size(), 16'000u) << "a bomb is small";
+  StreamParams p = params_for(bomb, 1'000'000, triangles);
+  p.limits.max_triangles = triangles;
+  const std::size_t before = peak_rss_kib();
+  const auto started = std::chrono::steady_clock::now();
+  const Result<StreamDecoder> d = StreamDecoder::create(p);
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
+  EXPECT_FALSE(d.ok());
+  const std::size_t cost = peak_rss_kib() - before;
+  std::printf("a %zu-byte topology claiming %u triangles: refused after %.0f ms, peak +%zu KiB\n",
+              bomb.size(), triangles, ms, cost);
+  // The indices themselves (96 MiB) plus the decompressed stream (8 MiB).
+  EXPECT_LT(cost, std::size_t{128} << 10) << "KiB spent on what the bomb claims";
 }
 
 TEST(DecompressionBomb, TheCallersMaximaAreCheckedFirst) {
