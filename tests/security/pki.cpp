@@ -62,6 +62,14 @@ void remake_test_pki() {
   make_pki(dir + " --add viewer --role headset --publish none");
   make_pki(dir + " --add headset-outliving --role headset --not-after 'now + 30 days' 2>/dev/null");
   make_pki(pki.foreign + " --headsets 1 --days 1");
+  // A server identity of the deployment's CA whose permissions (and
+  // governance) its own folder trusts, but signed by the foreign PKI's
+  // permissions CA: only its peers can refuse it.
+  make_pki(dir + " --add rogue-server --role server");
+  make_pki(pki.foreign + " --add rogue-server --role server");
+  for (const char* file : {"permissions_ca.pem", "governance.p7s", "permissions.p7s"})
+    fs::copy_file(foreign / "rogue-server" / file, root / "rogue-server" / file,
+                  fs::copy_options::overwrite_existing);
   const fs::path headset = root / "headset-1";
   copy_with(headset, root / "foreign-identity", "identity.pem",
             foreign / "headset-1" / "identity.pem");

@@ -174,6 +174,28 @@ TEST_F(SecuredStream, ParticipantsWithoutAPermittedIdentityGetNoFrames) {
   }
 }
 
+// Its own plugins accept the rogue server's folder (its permissions CA signed
+// its permissions); the headset checks them against the deployment's
+// permissions CA and takes nothing from it.
+TEST_F(SecuredStream, AServerWithPermissionsOfAForeignCaReachesNoHeadset) {
+  domain_ = 75;
+  Process rogue = server(test_pki().folder("rogue-server"), domain_);
+  Process headset = client("headset", test_pki().folder("headset-1"), 6);
+  expect_exit(headset, 0);
+  ASSERT_TRUE(rogue.running()) << "the rogue server did not run: "
+                               << testing::read_file(rogue.log_path());
+  rogue.signal(SIGTERM);
+  expect_exit(rogue, 0);
+  EXPECT_GT(json("server")["frames_published"].get<double>(), 30) << json("server").dump();
+  const Json c = json("headset");
+  EXPECT_EQ(c["frames_received"], 0) << c.dump();
+  EXPECT_EQ(c["frames_verified"], 0) << c.dump();
+  // Cyclone's remote validation, as the headset logs it.
+  EXPECT_NE(testing::read_file(headset.log_path()).find("permissions from plugin"),
+            std::string::npos)
+      << testing::read_file(headset.log_path());
+}
+
 TEST_F(SecuredStream, ABadFolderStopsTheServerAndTheClientAtStart) {
   domain_ = 72;
   const std::vector<std::pair<std::string, std::string>> bad{
