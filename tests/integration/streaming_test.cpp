@@ -152,7 +152,10 @@ TEST_F(Streaming, ClientsResumeWhenTheServerIsKilledAndRestarted) {
   Process first = server("server1", "lung", args);
   auto watcher = watch("lung");
   std::vector<Process> clients;
-  for (int i = 0; i < 2; ++i) clients.push_back(client("client" + std::to_string(i), "lung", 14));
+  // A killed server's writers are gone only when its DDS lease ends (Cyclone's
+  // default: 10 s), and a client follows a new server only then, so the
+  // clients run long enough to see the second stream for several seconds.
+  for (int i = 0; i < 2; ++i) clients.push_back(client("client" + std::to_string(i), "lung", 24));
   // Three seconds of stream (180 frames) for the clients to follow first.
   ASSERT_TRUE(testing::wait_for_seq(*watcher, watcher->latest()->seq + 180, 60s));
   first.signal(SIGKILL);
