@@ -235,7 +235,11 @@ TEST_F(Trust, StreamIdsInventedByAPeerDoNotGrowTheClient) {
     const std::uint64_t growth = rss_kib() - std::min(before, rss_kib());
     std::printf("the client grew by %llu KiB over 100000 new stream ids\n",
                 static_cast<unsigned long long>(growth));
+#if !defined(__SANITIZE_ADDRESS__)
+    // ASan's quarantine keeps every freed block resident, so RSS says nothing
+    // there; the refused keys below still show the bound.
     EXPECT_LT(growth, 16u * 1024) << "the client grew by " << growth << " KiB";
+#endif
     EXPECT_GT(client->stats().keys_refused, 0u);
   }
   expect_verifying(server, *client, 10);
