@@ -16,3 +16,10 @@ target_compile_definitions(lungstream_pv_cli_tests
   PRIVATE LUNGSTREAM_PV_BIN="$<TARGET_FILE:lungstream-pv>")
 add_dependencies(lungstream_pv_cli_tests lungstream-pv)
 lungstream_discover_tests(lungstream_pv_cli_tests LABELS pv untrusted)
+
+# Measured breathing: the trace reader and the tracker read files and sensor
+# samples from outside, so they also run under the sanitizers.
+add_executable(lungstream_pv_breath_tests breath_trace_csv_test.cpp)
+target_link_libraries(lungstream_pv_breath_tests
+  PRIVATE lungstream::pv GTest::gtest_main lungstream::warnings)
+lungstream_discover_tests(lungstream_pv_breath_tests LABELS pv untrusted)
