@@ -2,7 +2,7 @@
 <!-- lungstream's Cyclone DDS profile for samples of several megabytes (a
      StreamInfo with its deformation basis is ~4.7 MB at 1M vertices, a
      keyframe ~1 MB). Use it with CYCLONEDDS_URI=file://$PWD/deploy/dds/lungstream.xml
-     or --dds-config. Every setting and its reason: deploy/dds/README.md.
+     or the programs' dds-config option. Every setting and its reason: deploy/dds/README.md.
      It secures nothing: with this profile alone a domain is unsecured, for
      loopback and closed test networks only. DDS Security comes from each
      program's security folder option (docs/security.md); lungstream-server
