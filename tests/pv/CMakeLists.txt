@@ -19,7 +19,10 @@ lungstream_discover_tests(lungstream_pv_cli_tests LABELS pv untrusted)
 
 # Measured breathing: the trace reader and the tracker read files and sensor
 # samples from outside, so they also run under the sanitizers.
-add_executable(lungstream_pv_breath_tests breath_trace_csv_test.cpp)
+add_executable(lungstream_pv_breath_tests
+  breath_trace_csv_test.cpp
+  breath_tracker_test.cpp
+  breath_recorded_trace_test.cpp)
 target_link_libraries(lungstream_pv_breath_tests
   PRIVATE lungstream::pv GTest::gtest_main lungstream::warnings)
 lungstream_discover_tests(lungstream_pv_breath_tests LABELS pv untrusted)

@@ -28,6 +28,7 @@ Status BreathTracker::validate(const BreathTrackerOptions& options) {
   if (!(options.turning_band_ml >= 0.0 && options.turning_band_ml < options.min_excursion_ml))
     return invalid_argument("turning_band_ml must be in [0, min_excursion_ml)");
   if (!positive(options.pause_drift_ml_s)) return invalid_argument("pause_drift_ml_s must be > 0");
+  if (!positive(options.slow_drift_ml_s)) return invalid_argument("slow_drift_ml_s must be > 0");
   if (!(options.leak_outlier_fraction > 0.0))
     return invalid_argument("leak_outlier_fraction must be > 0");
   if (!positive(options.max_gap_s)) return invalid_argument("max_gap_s must be > 0");
@@ -42,7 +43,9 @@ Status BreathTracker::validate(const BreathTrackerOptions& options) {
 
 BreathTracker::BreathTracker(const BreathTrackerOptions& options)
     : options_(options),
-      turning_points_({options.min_phase_s, options.turning_band_ml, options.pause_drift_ml_s}) {}
+      min_excursion_ml_(options.min_excursion_ml),
+      turning_points_({options.min_phase_s, options.slow_drift_ml_s, options.turning_band_ml,
+                       options.pause_drift_ml_s}) {}
 
 SampleVerdict BreathTracker::check(const BreathSample& sample) const {
   if (!std::isfinite(sample.time_s) || !finite_or_absent(sample.volume_ml) ||
@@ -96,9 +99,10 @@ SampleVerdict BreathTracker::add(const BreathSample& sample) {
   corrected_volume_ml_ += raw_volume_ml_ - before - leak_ml_s_ * dt;
   state_.time_s = sample.time_s;
   if (auto point = turning_points_.add(sample.time_s, corrected_volume_ml_, raw_volume_ml_,
-                                       min_excursion_ml()))
+                                       min_excursion_ml_))
     on_turning_point(*point);
   if (auto phase = turning_points_.phase()) state_.phase = *phase;
+  state_.following = state_.following && inhale_start_.has_value();
   state_.volume_ml = state_.following ? corrected_volume_ml_ - inhale_start_->volume_ml : 0.0;
   if (options_.frc_ml && state_.following)
     state_.lung_volume_ml = *options_.frc_ml + state_.volume_ml;
@@ -116,8 +120,7 @@ void BreathTracker::start_segment(const BreathSample& sample) {
   corrected_volume_ml_ = raw_volume_ml_;
   state_ = BreathState{};
   state_.time_s = sample.time_s;
-  (void)turning_points_.add(sample.time_s, corrected_volume_ml_, raw_volume_ml_,
-                            min_excursion_ml());
+  (void)turning_points_.add(sample.time_s, corrected_volume_ml_, raw_volume_ml_, min_excursion_ml_);
 }
 
 void BreathTracker::on_turning_point(const TurningPoint& point) {
@@ -161,6 +164,8 @@ void BreathTracker::complete_breath(const TurningPoint& next_inhale) {
   ++leaks_seen_;
   leak_ml_s_ =
       std::clamp(breath.leak_ml_s, -options_.max_abs_flow_ml_s, options_.max_abs_flow_ml_s);
+  min_excursion_ml_ =
+      std::max(options_.min_excursion_ml, options_.min_excursion_fraction * estimates().tidal_ml);
 }
 
 // The median of the newest breath's own leak and the two before it, so one
@@ -171,11 +176,6 @@ double BreathTracker::median_leak(double newest_leak_ml_s) const {
   std::array<double, 3> leaks{previous_leaks_ml_s_[0], previous_leaks_ml_s_[1], newest_leak_ml_s};
   std::sort(leaks.begin(), leaks.end());
   return leaks[1];
-}
-
-double BreathTracker::min_excursion_ml() const {
-  const BreathEstimates recent = estimates();
-  return std::max(options_.min_excursion_ml, options_.min_excursion_fraction * recent.tidal_ml);
 }
 
 BreathEstimates BreathTracker::estimates() const {

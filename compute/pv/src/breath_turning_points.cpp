@@ -11,25 +11,32 @@ void TurningPointDetector::reset() {
   phase_.reset();
 }
 
+void TurningPointDetector::Foot::follow(double sign, double time_now_s, double volume_now_ml,
+                                        double rate_ml_s) {
+  // sign * volume is lowest at the extremum.
+  const double drifted = sign * volume_ml + rate_ml_s * (time_now_s - time_s);
+  volume_ml = sign * std::min(sign * volume_now_ml, drifted);
+  time_s = time_now_s;
+}
+
 TurningPointDetector::Extremum TurningPointDetector::start_at(double time_s, double volume_ml,
                                                               double payload,
                                                               bool at_segment_start) {
-  return {volume_ml, time_s, time_s, payload, volume_ml, time_s, at_segment_start};
+  const Foot foot{volume_ml, time_s};
+  return {volume_ml, time_s, payload, time_s, time_s, foot, foot, at_segment_start};
 }
 
 void TurningPointDetector::follow(Extremum& extremum, double sign, double time_s, double volume_ml,
                                   double payload) const {
-  // sign * volume is lowest at the extremum being followed.
   if (sign * volume_ml < sign * extremum.volume_ml) {
     extremum = start_at(time_s, volume_ml, payload, false);
     return;
   }
-  // The foot follows the volume back at once and away at most drift_ml_s.
-  const double drifted =
-      sign * extremum.band_base_ml + options_.drift_ml_s * (time_s - extremum.band_base_s);
-  extremum.band_base_ml = sign * std::min(sign * volume_ml, drifted);
-  extremum.band_base_s = time_s;
-  if (sign * (volume_ml - extremum.band_base_ml) <= options_.band_ml) {
+  extremum.slow.follow(sign, time_s, volume_ml, options_.slow_drift_ml_s);
+  extremum.pause.follow(sign, time_s, volume_ml, options_.pause_drift_ml_s);
+  const double above_level = sign * (volume_ml - extremum.pause.volume_ml);
+  if (above_level <= 4.0 * options_.band_ml) extremum.near_wide_s = time_s;
+  if (above_level <= options_.band_ml) {
     extremum.near_s = time_s;
     // Held that long, the first sample was a pause, not the middle of a phase.
     if (extremum.near_s - extremum.reached_s >= options_.min_phase_s)
@@ -41,13 +48,18 @@ std::optional<TurningPoint> TurningPointDetector::confirm(const Extremum& extrem
                                                           double sign, double time_s,
                                                           double volume_ml,
                                                           double min_excursion_ml) {
-  // Measured from the drifting foot, so a slow drift (an unremoved leak) is no phase.
-  if (sign * (volume_ml - extremum.band_base_ml) < min_excursion_ml) return std::nullopt;
+  if (sign * (volume_ml - extremum.slow.volume_ml) < min_excursion_ml) return std::nullopt;
   if (time_s - extremum.near_s < options_.min_phase_s) return std::nullopt;
   phase_ = begins;
-  return TurningPoint{
-      begins,           extremum.near_s,          extremum.volume_ml, extremum.reached_s,
-      extremum.payload, extremum.at_segment_start};
+  // V - level = a (t - t0)^2 leaves band_ml at t0 + d and 4 band_ml at t0 + 2d.
+  const double began_s =
+      std::clamp(2.0 * extremum.near_s - extremum.near_wide_s, extremum.reached_s, extremum.near_s);
+  return TurningPoint{begins,
+                      began_s,
+                      extremum.volume_ml,
+                      extremum.reached_s,
+                      extremum.payload,
+                      extremum.at_segment_start};
 }
 
 std::optional<TurningPoint> TurningPointDetector::add(double time_s, double volume_ml,

@@ -26,15 +26,19 @@ struct BreathTrackerOptions {
   // the recent tidal volume), and the new phase has lasted min_phase_s, so
   // noise and small flow wobbles make no breath. The excursion counts from a
   // foot that follows the volume away from the turning point at up to
-  // pause_drift_ml_s, so a slower drift (a leak not yet measured) is no breath.
+  // slow_drift_ml_s, so a slower drift (a leak not yet measured) is no breath.
   double min_excursion_ml = 40.0;
   double min_excursion_fraction = 0.15;
   double min_phase_s = 0.2;
-  // A phase begins where the volume leaves a band of turning_band_ml about its
-  // extremum (the flow has carried that much since it changed sign), so a
-  // pause belongs to the phase before it. The band's foot is the one above.
-  double turning_band_ml = 5.0;
-  double pause_drift_ml_s = 50.0;
+  double slow_drift_ml_s = 50.0;
+  // A phase begins where the volume leaves its extremum's level: from the
+  // last times it was within turning_band_ml and 4 turning_band_ml of it,
+  // extrapolated back as a parabola (a flow crossing zero at a steady slope),
+  // never before the extremum. A pause at the extremum belongs to the phase
+  // before; the level follows a pause that drifts (noise, a leak not quite
+  // removed) by up to pause_drift_ml_s.
+  double turning_band_ml = 3.0;
+  double pause_drift_ml_s = 10.0;
   // A breath whose own leak, (inspired - expired) / duration, is further than
   // this fraction of its inspired volume (over the breath) from the median of
   // the last three breaths' did not return to its end-expiration (a double
@@ -54,25 +58,30 @@ struct BreathTrackerOptions {
 };
 
 // One whole breath, from the start of its inhalation to the start of the next.
+// Times are on the samples' clock.
 struct Breath {
   std::uint64_t index = 0;  // 0 for the first whole breath followed
   double start_s = 0.0;     // start of inhalation (end of the previous expiration)
-  double inhale_s =
-      0.0;  // start of inhalation to start of exhalation (any end-inspiratory pause included)
-  double exhale_s =
-      0.0;  // start of exhalation to the next inhalation (any end-expiratory pause included)
+  // Start of inhalation to start of exhalation, and on to the next inhalation;
+  // an end-inspiratory pause counts in the first, an end-expiratory one in the second.
+  double inhale_s = 0.0;
+  double exhale_s = 0.0;
   double tidal_ml = 0.0;   // inspired volume, leak removed
   double leak_ml_s = 0.0;  // the flow that did not return, removed from this breath
   double duration_s() const { return inhale_s + exhale_s; }
   double rate_bpm() const { return 60.0 / duration_s(); }
 };
 
-// The lung now, after the latest accepted sample.
+// The lung now, after the latest accepted sample. A phase is known once it is
+// confirmed (see BreathTrackerOptions: min_phase_s and the excursion after the
+// turn), so `phase` changes that long after the breath's own turning point.
 struct BreathState {
-  double time_s = 0.0;
-  bool following = false;       // false before the first confirmed phase and after a dropout
-  Phase phase = Phase::exhale;  // meaningful when following
-  double volume_ml = 0.0;       // above the last end-expiration, leak removed
+  double time_s = 0.0;  // the latest accepted sample's
+  // True from the first confirmed end-expiration inside the signal on; false
+  // before it and from a dropout until the next one. While false, volume_ml is 0.
+  bool following = false;
+  Phase phase = Phase::exhale;           // meaningful when following
+  double volume_ml = 0.0;                // above the last end-expiration, leak removed
   std::optional<double> lung_volume_ml;  // frc_ml + volume_ml, when the FRC is given
 };
 
@@ -128,10 +137,10 @@ class BreathTracker {
   void start_segment(const BreathSample& sample);
   void on_turning_point(const TurningPoint& point);
   void complete_breath(const TurningPoint& next_inhale);
-  double min_excursion_ml() const;
   double median_leak(double newest_leak_ml_s) const;
 
   BreathTrackerOptions options_;
+  double min_excursion_ml_;  // from the options and the recent tidal volume
   TurningPointDetector turning_points_;
   std::optional<Signal> signal_;
   BreathState state_;
