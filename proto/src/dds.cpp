@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <atomic>
 #include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <type_traits>
+#include <unordered_set>
 
 #include <spdlog/spdlog.h>
 
@@ -225,9 +227,34 @@ std::uint32_t Writer::matched_readers() const {
   return status.current_count;
 }
 
+// Runs on Cyclone's receive thread (admit) and the reader's (forget).
 struct Reader::KeyFilter {
-  std::string stream_id;
+  std::string stream_id;      // empty: any
+  std::size_t max_keys = 0;   // 0: any number
   std::atomic<std::uint64_t> dropped{0};
+  std::mutex mutex;
+  std::unordered_set<std::string> keys;  // guarded by mutex; with max_keys only
+
+  bool admit(const char* id) {
+    const bool admitted = id != nullptr && (stream_id.empty() || stream_id == id) && room_for(id);
+    if (!admitted) dropped.fetch_add(1, std::memory_order_relaxed);
+    return admitted;
+  }
+  void forget(const char* id) {
+    if (max_keys == 0 || id == nullptr) return;
+    const std::lock_guard lock(mutex);
+    keys.erase(id);
+  }
+
+ private:
+  bool room_for(const char* id) {
+    if (max_keys == 0) return true;
+    const std::lock_guard lock(mutex);
+    if (keys.count(id) > 0) return true;
+    if (keys.size() >= max_keys) return false;
+    keys.emplace(id);
+    return true;
+  }
 };
 
 Reader::~Reader() = default;
@@ -239,12 +266,9 @@ namespace {
 // Runs on Cyclone's receive thread for every sample of a key the reader has
 // no instance of yet, before the instance is made.
 template <typename Sample>
-bool same_stream(const void* sample, void* arg) {
-  auto* filter = static_cast<Reader::KeyFilter*>(arg);
-  const char* id = stream_id_of(*static_cast<const Sample*>(sample));
-  if (id != nullptr && filter->stream_id == id) return true;
-  filter->dropped.fetch_add(1, std::memory_order_relaxed);
-  return false;
+bool admitted_key(const void* sample, void* arg) {
+  return static_cast<Reader::KeyFilter*>(arg)->admit(
+      stream_id_of(*static_cast<const Sample*>(sample)));
 }
 
 }  // namespace
@@ -259,13 +283,14 @@ Result<Reader> Reader::create(const Participant& participant, const proto::Topic
     dds_qset_resource_limits(qos.get(), DDS_LENGTH_UNLIMITED, options.max_instances,
                              DDS_LENGTH_UNLIMITED);
   dds_topic_filter filter{};
-  if (!options.only_stream_id.empty()) {
+  if (!options.only_stream_id.empty() || options.max_keys > 0) {
     r.filter_ = std::make_unique<KeyFilter>();
     r.filter_->stream_id = options.only_stream_id;
+    r.filter_->max_keys = options.max_keys;
     filter.mode = DDS_TOPIC_FILTER_SAMPLE_ARG;
     filter.f.sample_arg = spec.envelope == proto::EnvelopeType::small
-                              ? &same_stream<lungstream_v1_SmallEnvelope>
-                              : &same_stream<lungstream_v1_Envelope>;
+                              ? &admitted_key<lungstream_v1_SmallEnvelope>
+                              : &admitted_key<lungstream_v1_Envelope>;
     filter.arg = r.filter_.get();
   }
   const Status made = make_endpoint(participant, spec, qos.get(), "reader", &dds_create_reader,
@@ -294,6 +319,11 @@ std::size_t Reader::take(const std::function<void(const EnvelopeView&)>& visit,
       ~Loan() { dds_return_loan(reader, samples, n); }
     } loan{reader_.handle(), samples, n};
     for (dds_return_t i = 0; i < n; ++i) {
+      // Its instance ends once taken: the key no longer counts (the sample
+      // holds the key fields even without valid data).
+      if (filter_ && infos[i].instance_state != DDS_IST_ALIVE)
+        filter_->forget(small ? stream_id_of(*static_cast<lungstream_v1_SmallEnvelope*>(samples[i]))
+                              : stream_id_of(*static_cast<lungstream_v1_Envelope*>(samples[i])));
       if (!infos[i].valid_data) continue;
       visit(small ? view_of<lungstream_v1_SmallEnvelope>(samples[i], infos[i])
                   : view_of<lungstream_v1_Envelope>(samples[i], infos[i]));

@@ -1,9 +1,9 @@
-// A peer that invents stream ids: writes COUNT frames on the frame topic,
-// each under a stream id never used before, as fast as DDS takes them, then
+// A peer that invents stream ids: writes COUNT samples on the frame topic
+// (or the stream topic), each under a stream id never used before, as fast as DDS takes them, then
 // prints "done" and waits to be killed (its writer stays alive, so readers
 // may not drop the instances on their own). A process of its own, so what
 // the writer side keeps does not count against the client's memory.
-// Usage: lungstream_sdk_key_flood DOMAIN COUNT
+// Usage: lungstream_sdk_key_flood DOMAIN COUNT [frame|stream]
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -15,11 +15,13 @@
 using namespace lungstream;
 
 int main(int argc, char** argv) {
-  if (argc != 3) return 2;
+  if (argc != 3 && argc != 4) return 2;
+  const bool on_stream_topic = argc == 4 && std::string(argv[3]) == "stream";
   auto participant =
       dds::Participant::create({static_cast<std::uint32_t>(std::atoi(argv[1])), {}, {}});
   if (!participant) return 1;
-  auto writer = dds::Writer::create(*participant, proto::kFrameTopic);
+  auto writer =
+      dds::Writer::create(*participant, on_stream_topic ? proto::kStreamTopic : proto::kFrameTopic);
   if (!writer) return 1;
   // Let the client's reader match first: samples before that reach no one.
   while (writer->matched_readers() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(10));

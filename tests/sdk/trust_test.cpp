@@ -245,6 +245,35 @@ TEST_F(Trust, StreamIdsInventedByAPeerDoNotGrowTheClient) {
   expect_verifying(server, *client, 10);
 }
 
+// Discovery listens to every stream id: a peer inventing 100k of them on the
+// stream topic costs it at most max_streams instances, and the participant
+// is deleted at once afterwards while the peer's writer keeps retrying.
+TEST_F(Trust, DiscoveryUnderAStreamIdFloodStaysBoundedAndReturns) {
+  const std::string log = ::testing::TempDir() + "lungstream-discovery-flood.log";
+  lungstream::testing::Process flood =
+      lungstream::testing::Process::spawn({LUNGSTREAM_KEY_FLOOD, "81", "100000", "stream"}, log);
+  const std::uint64_t before = peak_rss_kib();
+  DiscoveryOptions o{81, {}, 1s, 16};
+  // Rounds until the flood is over, each a whole discovery (participant made
+  // and deleted); the flood's writer matches whichever is there.
+  int rounds = 0;
+  do {
+    auto found = discover_streams(o);
+    ASSERT_TRUE(found.ok()) << found.error().message;
+    EXPECT_TRUE(found->empty());  // nothing the peer sent is a StreamInfo
+    ++rounds;
+  } while (lungstream::testing::read_file(log).find("done") == std::string::npos && rounds < 120);
+  EXPECT_LT(rounds, 120) << "the flood did not end: " << lungstream::testing::read_file(log);
+  // And once more while its writer lives on with its 100k instances.
+  ASSERT_TRUE(discover_streams(o).ok());
+  const std::uint64_t growth = peak_rss_kib() - std::min(before, peak_rss_kib());
+  std::printf("discovery's peak grew by %llu KiB over %d rounds of a 100000 stream id flood\n",
+              static_cast<unsigned long long>(growth), rounds);
+#if !defined(__SANITIZE_ADDRESS__)
+  EXPECT_LT(growth, 32u * 1024) << "discovery grew by " << growth << " KiB";
+#endif
+}
+
 // A StreamInfo of a few kilobytes whose topology claims 30M triangles (zstd
 // of zeros): today's decoder would allocate 360 MB for the indices.
 std::string bomb_stream_info() {

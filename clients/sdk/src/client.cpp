@@ -74,12 +74,12 @@ struct Readers {
 
 // Per-key state stays bounded: samples under another stream id than
 // `stream_id` (none if empty) are dropped inside Cyclone before they create
-// an instance, and no reader holds more than max_stream_ids instances.
+// an instance, and so are those of stream ids beyond max_stream_ids at once.
 lungstream::Result<Readers> create_readers(const dds::Participant& participant,
                                            const ClientOptions& o, const std::string& stream_id) {
   dds::ReaderOptions bounded;
   bounded.only_stream_id = stream_id;
-  bounded.max_instances = static_cast<std::int32_t>(std::min<std::uint32_t>(o.max_stream_ids, 1u << 20));
+  bounded.max_keys = o.max_stream_ids;
   lungstream::Result<dds::Reader> stream = dds::Reader::create(participant, kStreamInfos, bounded);
   if (!stream) return stream.error();
   lungstream::Result<dds::Reader> keyframe =

@@ -26,13 +26,13 @@ Result<std::vector<StreamSummary>> discover_streams(const DiscoveryOptions& opti
       dds::Participant::create({options.domain, options.dds_config, options.security_dir});
   if (!participant) return with_cyclone(participant.error());
   // Room for the StreamInfos of up to 8 servers of a stream id (keep-last is
-  // per instance, and all of them arrive at once on joining). The count of
-  // stream ids (instances) is not limited in DDS: a reader whose instance
-  // limit refuses a remote reliable writer's samples stalls its deletion in
-  // Cyclone 0.10 while that writer keeps retrying.
+  // per instance, and all of them arrive at once on joining), and for
+  // max_streams stream ids at once: a peer inventing more costs nothing.
   constexpr proto::TopicSpec kStreamInfos{proto::kStreamTopic.name, proto::kStreamTopic.reliability,
                                           proto::kStreamTopic.durability, 8};
-  lungstream::Result<dds::Reader> reader = dds::Reader::create(*participant, kStreamInfos);
+  dds::ReaderOptions bounded;
+  bounded.max_keys = options.max_streams;
+  lungstream::Result<dds::Reader> reader = dds::Reader::create(*participant, kStreamInfos, bounded);
   if (!reader) return with_cyclone(reader.error());
   lungstream::Result<dds::WaitSet> waitset = dds::WaitSet::create(*participant);
   if (!waitset) return with_cyclone(waitset.error());

@@ -150,8 +150,16 @@ struct ReaderOptions {
   // between writer and reader, so a reader may keep more than writers do.
   std::int32_t history_depth = 0;
   // Cyclone's resource limit on instances (-1: none). A sample of a further
-  // key is rejected (Reader::refused counts it).
+  // key is rejected (Reader::refused counts it). Only for readers whose
+  // writers are few and trusted to stop: a reliable writer retries a
+  // rejected sample, and Cyclone 0.10 cannot delete a reader while a flood
+  // of such retries goes on (use max_keys for untrusted writers).
   std::int32_t max_instances = -1;
+  // At most this many stream ids (keys) at once, 0: any number. A sample of a
+  // further key is dropped inside Cyclone, as only_stream_id drops (so a
+  // writer does not retry it; Reader::filtered counts it); a key is forgotten
+  // when take() sees its instance end (disposed, or no writers left).
+  std::size_t max_keys = 0;
 };
 
 // What Cyclone refused on a reader: samples rejected by resource limits and
