@@ -26,6 +26,7 @@ include(LungstreamTesting)
 # what it needs. deploy/install-deps.sh installs all of them on Debian 12.
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nanoflann REQUIRED)  # header-only k-d tree (the SDK's ICP)
 find_package(CycloneDDS REQUIRED)
 find_package(Protobuf REQUIRED)
 find_package(meshoptimizer REQUIRED)

@@ -1,2 +1,5 @@
 add_subdirectory(sdk)
 add_subdirectory(headless)
+if(NOT LUNGSTREAM_SDK_ONLY)
+  add_subdirectory(register)
+endif()

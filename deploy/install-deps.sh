@@ -7,6 +7,7 @@ packages=(
   # toolchain
   cmake ninja-build pkg-config g++ clang libclang-rt-14-dev patchelf
   # libraries the modules link
+  libnanoflann-dev  # the SDK's registration: the k-d tree of its ICP
   libeigen3-dev cyclonedds-dev cyclonedds-tools libprotobuf-dev protobuf-compiler
   libssl-dev openssl  # DDS Security: the PKI script and the preflight of --security folders
   libvulkan-dev glslang-tools glslang-dev spirv-tools libassimp-dev libmeshoptimizer-dev

@@ -3,3 +3,4 @@ add_executable(lungstream-client main.cpp ply_writer.cpp)
 target_link_libraries(lungstream-client
   PRIVATE lungstream::sdk lungstream::cli nlohmann_json::nlohmann_json spdlog::spdlog
           lungstream::warnings)
+target_sources(lungstream-client PRIVATE world_registration.cpp)  # --register-fiducials

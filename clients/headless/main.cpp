@@ -15,6 +15,7 @@
 #include "lungstream/program/program.h"
 #include "lungstream/sdk/client.h"
 #include "ply_writer.h"
+#include "world_registration.h"
 
 namespace lungstream::client {
 namespace {
@@ -31,6 +32,7 @@ struct Options {
   std::string stats_json;
   std::string record_dir;
   double record_every_s = 1.0;
+  std::string register_fiducials;  // WORLD.csv
   std::string client_id;
   std::string security_dir;
 };
@@ -108,7 +110,8 @@ nlohmann::ordered_json summary(const sdk::Stats& s, Observed& seen, double secon
   return j;
 }
 
-Status record(const sdk::Frame& frame, const std::string& dir) {
+// In world coordinates when `world` has a registration, else the model's.
+Status record(const sdk::Frame& frame, const std::string& dir, const WorldRegistration* world) {
   char name[64];
   std::snprintf(name, sizeof name, "frame-%08llu.ply", static_cast<unsigned long long>(frame.seq));
   // The stream id came from the network: keep the PLY header one line.
@@ -118,8 +121,10 @@ Status record(const sdk::Frame& frame, const std::string& dir) {
   const std::string comment = "lungstream stream " + id + " seq " +
                               std::to_string(frame.seq) + " volume_ml " +
                               std::to_string(frame.volume_ml);
-  return write_ply((std::filesystem::path(dir) / name).string(), frame.positions_mm,
-                   frame.stream->indices, comment);
+  const std::string path = (std::filesystem::path(dir) / name).string();
+  if (world && world->current())
+    return write_ply(path, world->to_world(frame.positions_mm), frame.stream->indices, comment + " world");
+  return write_ply(path, frame.positions_mm, frame.stream->indices, comment);
 }
 
 int run(const Options& o) {
@@ -129,6 +134,12 @@ int run(const Options& o) {
     std::error_code ec;
     std::filesystem::create_directories(o.record_dir, ec);
     if (ec) return program::report(io_error("cannot create " + o.record_dir + ": " + ec.message()));
+  }
+  std::optional<WorldRegistration> world;
+  if (!o.register_fiducials.empty()) {
+    auto opened = WorldRegistration::open(o.register_fiducials);
+    if (!opened) return program::report(opened.error());
+    world.emplace(std::move(opened).value());
   }
   // The SDK's messages join the program's log (the SDK never prints itself).
   sdk::set_log_handler(
@@ -185,10 +196,15 @@ int run(const Options& o) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     const auto now = Clock::now();
     if (o.duration_s > 0 && ms_between(start, now) >= o.duration_s * 1000) break;
+    if (const auto stream = world ? (*client)->stream() : nullptr) {
+      const Result<bool> registered = world->update(*stream);
+      if (!registered) return program::report(registered.error());
+      if (*registered) (*client)->set_registration(sdk::status_of(*world->current()));
+    }
     if (!o.record_dir.empty() && now >= next_record) {
       const std::shared_ptr<const sdk::Frame> f = (*client)->latest();
       if (f && f->seq != recorded_seq) {
-        if (Status s = record(*f, o.record_dir); !s) return program::report(s.error());
+        if (Status s = record(*f, o.record_dir, world ? &*world : nullptr); !s) return program::report(s.error());
         recorded_seq = f->seq;
         ++recorded;
         next_record = now + std::chrono::duration_cast<Clock::duration>(
@@ -226,7 +242,9 @@ int run(const Options& o) {
                             : std::string());
   if (!o.stats_json.empty()) {
     std::ofstream out(o.stats_json);
-    out << j.dump(2) << '\n';
+    nlohmann::ordered_json stats = j;
+    if (world) stats["registration"] = world->summary();
+    out << stats.dump(2) << '\n';
     if (!out) return program::report(io_error("cannot write " + o.stats_json));
   }
   return program::kExitOk;
@@ -253,6 +271,9 @@ int main(int argc, char** argv) {
         app.add_option("--record", options->record_dir, "Write decoded frames as PLY into this folder");
         app.add_option("--record-every-s", options->record_every_s, "Seconds between recorded frames")
             ->capture_default_str();
+        app.add_option("--register-fiducials", options->register_fiducials,
+                       "Register the stream's fiducials to these, measured in the world (CSV "
+                       "name,x_mm,y_mm,z_mm[,weight]); --record then writes world coordinates");
         app.add_option("--client-id", options->client_id, "Name in keyframe requests (default: host-pid)");
         app.add_option("--security", options->security_dir,
                        "DDS Security: one participant's folder written by deploy/security/make-pki.sh "

@@ -32,14 +32,19 @@ add_library(lungstream_sdk_objects OBJECT
   src/c_api.cpp
   src/registration_transform.cpp
   src/registration_point_fit.cpp
-  src/registration_fiducials.cpp)
+  src/registration_fiducials.cpp
+  src/registration_csv.cpp
+  src/registration_surface_index.cpp
+  src/registration_icp.cpp
+  src/registration_tracking.cpp)
 target_include_directories(lungstream_sdk_objects
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_definitions(lungstream_sdk_objects PRIVATE LUNGSTREAM_SDK_BUILDING)
 target_link_libraries(lungstream_sdk_objects
   PUBLIC lungstream::codec lungstream::proto
-  PRIVATE fmt::fmt-header-only Threads::Threads Eigen3::Eigen lungstream::warnings)
+  PRIVATE fmt::fmt-header-only Threads::Threads Eigen3::Eigen nanoflann::nanoflann
+          lungstream::warnings)
 set_target_properties(lungstream_sdk_objects PROPERTIES
   POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 

@@ -16,6 +16,7 @@ add_library(lungstream_mesh
   src/referenced_files.cpp
   src/guarded_io_system.cpp
   src/builtin_lung.cpp
+  src/landmarks.cpp
   src/write.cpp)
 add_library(lungstream::mesh ALIAS lungstream_mesh)
 target_include_directories(lungstream_mesh PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

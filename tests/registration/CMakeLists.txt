@@ -1,6 +1,37 @@
 # Registration (clients/sdk, registration.h): paired-point fits and their
-# error statistics. The fiducial inputs are untrusted (files, measurements).
-add_executable(lungstream_registration_tests fiducials_test.cpp)
+# error statistics, fiducial files, tracking. The fiducial inputs are
+# untrusted (files, measurements).
+add_executable(lungstream_registration_tests fiducials_test.cpp csv_test.cpp tracking_test.cpp)
 target_link_libraries(lungstream_registration_tests
   PRIVATE lungstream_sdk_internal Eigen3::Eigen GTest::gtest_main lungstream::warnings)
 lungstream_discover_tests(lungstream_registration_tests LABELS registration untrusted)
+
+if(NOT LUNGSTREAM_SDK_ONLY)
+  # ICP on the built-in lung (the mesh library makes the test surface only).
+  add_executable(lungstream_registration_icp_tests icp_test.cpp lung_cloud.h)
+  target_link_libraries(lungstream_registration_icp_tests
+    PRIVATE lungstream_sdk_internal lungstream::mesh Eigen3::Eigen GTest::gtest_main lungstream::warnings)
+  lungstream_discover_tests(lungstream_registration_icp_tests LABELS registration)
+
+  # lungstream-register as a user runs it, on broken files too: also under
+  # the sanitizers.
+  add_executable(lungstream_register_cli_tests register_cli_test.cpp)
+  target_include_directories(lungstream_register_cli_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/mesh)
+  target_link_libraries(lungstream_register_cli_tests PRIVATE
+    lungstream_sdk_internal lungstream::mesh Eigen3::Eigen fmt::fmt-header-only nlohmann_json::nlohmann_json
+    GTest::gtest_main lungstream::warnings)
+  target_compile_definitions(lungstream_register_cli_tests PRIVATE
+    LUNGSTREAM_REGISTER_PROGRAM="$<TARGET_FILE:lungstream-register>")
+  add_dependencies(lungstream_register_cli_tests lungstream-register)
+  lungstream_discover_tests(lungstream_register_cli_tests LABELS registration untrusted)
+
+endif()
+
+# ClientStatus.registration over real Cyclone DDS (loopback profile, domain 160).
+add_executable(lungstream_registration_dds_tests client_status_test.cpp)
+target_include_directories(lungstream_registration_dds_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/sdk)
+target_link_libraries(lungstream_registration_dds_tests
+  PRIVATE lungstream_sdk_internal GTest::gtest_main lungstream::warnings)
+target_compile_definitions(lungstream_registration_dds_tests
+  PRIVATE LUNGSTREAM_LOOPBACK_PROFILE="${PROJECT_SOURCE_DIR}/deploy/dds/loopback.xml")
+lungstream_discover_tests(lungstream_registration_dds_tests LABELS registration dds untrusted)

@@ -38,6 +38,17 @@ std::vector<Fiducial> transformed(const std::vector<Fiducial>& model, const Rigi
   return out;
 }
 
+// The model fiducials through known_transform(1), each coordinate with
+// Gaussian noise of `sigma_mm`.
+std::vector<Fiducial> noisy_world(std::uint64_t seed, double sigma_mm) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0.0, sigma_mm);
+  auto world = transformed(model_fiducials(), known_transform(1.0));
+  for (Fiducial& f : world)
+    for (double& c : f.position_mm) c += noise(rng);
+  return world;
+}
+
 void expect_same(const RigidTransform& a, const RigidTransform& b, double tolerance) {
   for (std::size_t i = 0; i < 3; ++i) {
     for (std::size_t j = 0; j < 3; ++j) EXPECT_NEAR(a.rotation[i][j], b.rotation[i][j], tolerance);
@@ -72,11 +83,7 @@ TEST(Fiducials, RecoversScaleOnlyWhenAsked) {
 
 TEST(Fiducials, UnitWeightsGiveEigenUmeyamasTransform) {
   const auto model = model_fiducials();
-  std::mt19937_64 rng(7);
-  std::normal_distribution<double> noise(0.0, 2.0);
-  auto world = transformed(model, known_transform(1.0));
-  for (Fiducial& f : world)
-    for (double& c : f.position_mm) c += noise(rng);
+  const auto world = noisy_world(7, 2.0);
   Eigen::Matrix3Xd src(3, model.size()), dst(3, model.size());
   for (std::size_t i = 0; i < model.size(); ++i)
     for (std::size_t a = 0; a < 3; ++a) {
@@ -156,11 +163,7 @@ TEST(Fiducials, EstimatesFleFromFre) {
 
 TEST(Fiducials, LeaveOneOutFlagsABumpedFiducial) {
   const auto model = model_fiducials();
-  std::mt19937_64 rng(3);
-  std::normal_distribution<double> noise(0.0, 0.3);
-  auto world = transformed(model, known_transform(1.0));
-  for (Fiducial& f : world)
-    for (double& c : f.position_mm) c += noise(rng);
+  auto world = noisy_world(3, 0.3);
   world[2].position_mm[2] += 15.0;  // left_clavicle bumped
   const auto fit = register_fiducials(model, world);
   ASSERT_TRUE(fit);

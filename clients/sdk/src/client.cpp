@@ -261,6 +261,7 @@ struct __attribute__((visibility("hidden"))) Client::Impl {
   std::shared_ptr<const StreamDescription> stream_shared;
   Stats stats;
   ConnectionState state = ConnectionState::waiting;
+  RegistrationStatus registration;  // what the application last set
 
   // Held while a callback runs, so on_frame()/on_state() return only once
   // the old callback is done; recursive so a callback may call them itself.
@@ -591,6 +592,13 @@ void Client::Impl::maybe_publish_status(Clock::time_point now) {
   status.set_checksum_failures(c.checksum_failures);
   status.set_gaps(c.gaps);
   status.set_keyframe_requests(counting.keyframe_requests);
+  {
+    const std::lock_guard lock(mutex);
+    v1::Registration& r = *status.mutable_registration();
+    r.set_quality(static_cast<v1::Registration::Quality>(registration.quality));
+    r.set_rms_error_mm(registration.fre_mm);
+    r.set_fiducials_used(registration.fiducials_used);
+  }
   const std::string bytes = status.SerializeAsString();
   if (lungstream::Status s = dds.status.write(followed_id, ++status_seq, bytes_of(bytes)); !s)
     log::debug("status: {}", s.error().message);
@@ -707,6 +715,11 @@ void Client::on_state(StateCallback callback) {
   auto next = callback ? std::make_shared<const StateCallback>(std::move(callback)) : nullptr;
   const std::lock_guard lock(impl_->callback_mutex);
   impl_->state_callback = std::move(next);
+}
+
+void Client::set_registration(const RegistrationStatus& status) {
+  const std::lock_guard lock(impl_->mutex);
+  impl_->registration = status;
 }
 
 }  // namespace lungstream::sdk

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <set>
 #include <unordered_map>
@@ -163,27 +164,54 @@ void fill_configuration(const Pairs& pairs, const Eigen::VectorXd& weights, Fidu
   }
 }
 
-// Each fiducial against the transform the others give: its distance from
-// where they put it, and whether that is beyond what FLE and TRE explain.
-void leave_one_out(const Pairs& pairs, const PairedPointOptions& options, FiducialRegistration& out) {
-  if (positive_count(pairs.weights) < 5) return;
-  for (Eigen::Index i = 0; i < pairs.model.cols(); ++i) {
-    Eigen::VectorXd others = pairs.weights;
-    others(i) = 0.0;
-    const Result<Fit> without = fit(pairs, others, options);
-    if (!without) continue;  // the others alone are degenerate: no verdict
-    FiducialRegistration partial;
-    partial.residuals.resize(static_cast<std::size_t>(positive_count(others)));
-    partial.fle_rms_mm = without->fle_rms_mm;
-    fill_configuration(pairs, others, partial);
-    const Point3 target = registration::to_point(pairs.model.col(i));
-    const double distance =
-        (registration::to_eigen(without->transform.apply(target)) - pairs.world.col(i)).norm();
-    const double tre = partial.predicted_tre_mm(target);
-    const double expected = std::sqrt(without->fle_rms_mm * without->fle_rms_mm + tre * tre);
-    FiducialResidual& r = out.residuals[static_cast<std::size_t>(i)];
-    r.leave_one_out_mm = distance;
-    r.outlier = distance > options.outlier_sigmas * expected && distance >= options.outlier_min_mm;
+struct LeftOut {
+  double distance_mm = -1.0;  // from where the others put it; -1: no verdict
+  double ratio = 0.0;         // to the RMS that FLE and TRE explain there
+};
+
+// Fiducial i against the transform the others (of positive weight in
+// `active`) give.
+LeftOut leave_out(const Pairs& pairs, const Eigen::VectorXd& active, Eigen::Index i,
+                  const PairedPointOptions& options) {
+  Eigen::VectorXd others = active;
+  others(i) = 0.0;
+  const Result<Fit> without = fit(pairs, others, options);
+  if (!without) return {};  // the others alone are degenerate
+  FiducialRegistration partial;
+  partial.residuals.resize(static_cast<std::size_t>(positive_count(others)));
+  partial.fle_rms_mm = without->fle_rms_mm;
+  fill_configuration(pairs, others, partial);
+  const Point3 target = registration::to_point(pairs.model.col(i));
+  const double distance =
+      (registration::to_eigen(without->transform.apply(target)) - pairs.world.col(i)).norm();
+  const double tre = partial.predicted_tre_mm(target);
+  const double expected = std::sqrt(without->fle_rms_mm * without->fle_rms_mm + tre * tre);
+  return {distance, expected > 0.0 ? distance / expected : std::numeric_limits<double>::infinity()};
+}
+
+// Leave-one-out rounds: the fiducial farthest beyond what FLE and TRE explain
+// is flagged and leaves the set, and the rest are judged again without it,
+// so one bumped fiducial cannot make the others look wrong. At most half the
+// fiducials are flagged, and five must remain to judge.
+void flag_outliers(const Pairs& pairs, const PairedPointOptions& options, FiducialRegistration& out) {
+  Eigen::VectorXd active = pairs.weights;
+  const auto n = static_cast<std::size_t>(positive_count(active));
+  for (std::size_t flagged = 0; positive_count(active) >= 5 && 2 * (flagged + 1) <= n; ++flagged) {
+    Eigen::Index worst = -1;
+    double worst_ratio = options.outlier_sigmas;
+    for (Eigen::Index i = 0; i < pairs.model.cols(); ++i) {
+      if (active(i) <= 0.0) continue;
+      const LeftOut left = leave_out(pairs, active, i, options);
+      FiducialResidual& r = out.residuals[static_cast<std::size_t>(i)];
+      r.leave_one_out_mm = left.distance_mm;
+      if (left.ratio > worst_ratio && left.distance_mm >= options.outlier_min_mm) {
+        worst = i;
+        worst_ratio = left.ratio;
+      }
+    }
+    if (worst < 0) return;
+    out.residuals[static_cast<std::size_t>(worst)].outlier = true;
+    active(worst) = 0.0;
   }
 }
 
@@ -208,6 +236,13 @@ double FiducialRegistration::predicted_tre_mm(const Point3& target_model_mm) con
   return std::sqrt(fle_rms_mm * fle_rms_mm / n * (1.0 + sum / 3.0));
 }
 
+RegistrationStatus status_of(const FiducialRegistration& registration, double good_tre_mm) {
+  const bool good =
+      registration.outliers().empty() && registration.predicted_tre_mm(registration.centroid_mm) <= good_tre_mm;
+  return {good ? RegistrationQuality::good : RegistrationQuality::poor, registration.fre_mm,
+          static_cast<std::uint32_t>(registration.fiducials_used())};
+}
+
 Result<FiducialRegistration> register_fiducials(const std::vector<Fiducial>& model,
                                                 const std::vector<Fiducial>& measured,
                                                 const PairedPointOptions& options) {
@@ -225,7 +260,7 @@ Result<FiducialRegistration> register_fiducials(const std::vector<Fiducial>& mod
   for (std::size_t i = 0; i < pairs->names.size(); ++i)
     out.residuals.push_back({pairs->names[i], all->residuals_mm[i], -1.0, false});
   fill_configuration(*pairs, pairs->weights, out);
-  leave_one_out(*pairs, options, out);
+  flag_outliers(*pairs, options, out);
   return out;
 }
 

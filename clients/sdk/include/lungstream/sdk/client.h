@@ -35,6 +35,7 @@
 #include <vector>
 
 #include "lungstream/sdk/lungstream_sdk.h"
+#include "lungstream/sdk/registration.h"
 #include "lungstream/sdk/result.h"
 #include "lungstream/sdk/stream.h"
 
@@ -168,6 +169,10 @@ class LUNGSTREAM_SDK_API Client {
   void on_frame(FrameCallback callback);
   // Called on the worker thread on every change of state; the same rules.
   void on_state(StateCallback callback);
+
+  // What the status topic's ClientStatus.registration says from now on
+  // (status_of a FiducialRegistration); not_registered until called.
+  void set_registration(const RegistrationStatus& status);
 
  private:
   struct Impl;

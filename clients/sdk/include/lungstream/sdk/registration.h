@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "lungstream/sdk/lungstream_sdk.h"
 #include "lungstream/sdk/result.h"
 #include "lungstream/sdk/stream.h"
 
@@ -25,7 +26,7 @@ using Point3 = std::array<double, 3>;
 
 // world = scale * rotation * model + translation_mm. rotation is proper
 // (orthonormal, determinant +1), rows first.
-struct RigidTransform {
+struct LUNGSTREAM_SDK_API RigidTransform {
   std::array<std::array<double, 3>, 3> rotation{{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}};
   Point3 translation_mm{0, 0, 0};
   double scale = 1.0;
@@ -37,6 +38,26 @@ struct RigidTransform {
   // Angle of the rotation, degrees in [0, 180].
   double rotation_angle_deg() const;
 };
+
+// ---------------------------------------------------------------------------
+// Fiducial files
+
+// A fiducials CSV: the header `name,x_mm,y_mm,z_mm` (or with `,weight`), then
+// one row per fiducial; blank lines and lines starting with '#' are skipped.
+struct FiducialTable {
+  std::vector<Fiducial> fiducials;
+  std::vector<double> weights;  // one per fiducial, or empty without a weight column
+};
+constexpr std::size_t kMaxFiducials = 1024;
+constexpr std::size_t kMaxFiducialFileBytes = 1 << 20;
+// Errors (one line naming `source` and the line): no or another header, a row
+// with the wrong number of fields, an empty, repeated or over-long (64) name,
+// a number that does not parse whole or is not finite, a negative weight,
+// more than kMaxFiducials rows. Safe on untrusted text.
+LUNGSTREAM_SDK_API Result<FiducialTable> parse_fiducials_csv(const std::string& text, const std::string& source);
+// The same on a file; also an error when it cannot be read or is larger than
+// kMaxFiducialFileBytes (checked before reading).
+LUNGSTREAM_SDK_API Result<FiducialTable> read_fiducials_csv(const std::string& path);
 
 // ---------------------------------------------------------------------------
 // Paired-point registration
@@ -51,7 +72,9 @@ struct PairedPointOptions {
   double fle_rms_mm = 0.0;
   // Leave-one-out (N >= 5): a fiducial is an outlier when its distance from
   // where the others put it exceeds outlier_sigmas times the RMS expected
-  // there (FLE and TRE) and at least outlier_min_mm.
+  // there (FLE and TRE) and at least outlier_min_mm. The worst is flagged
+  // first and the rest judged again without it, while five remain and at
+  // most half are flagged.
   double outlier_sigmas = 3.0;
   double outlier_min_mm = 1.0;
 };
@@ -59,11 +82,13 @@ struct PairedPointOptions {
 struct FiducialResidual {
   std::string name;
   double residual_mm = 0.0;       // |T(model) - measured| with every fiducial used
-  double leave_one_out_mm = -1.0;  // the same, T fitted without it; -1 when N < 5
+  // The same with T fitted without it (and without the outliers flagged
+  // before it); -1 when N < 5 or the others alone are degenerate.
+  double leave_one_out_mm = -1.0;
   bool outlier = false;
 };
 
-struct FiducialRegistration {
+struct LUNGSTREAM_SDK_API FiducialRegistration {
   RigidTransform model_to_world;
   double fre_mm = 0.0;  // RMS of the residuals (weighted when weights were given)
   std::vector<FiducialResidual> residuals;  // one per fiducial used, in the measured order
@@ -87,9 +112,9 @@ struct FiducialRegistration {
 // a name given twice, a non-finite coordinate or weight, a negative weight,
 // coincident or collinear fiducials (model or measured), measured fiducials
 // that are a mirror image of the model's (a reflection), a bad option.
-Result<FiducialRegistration> register_fiducials(const std::vector<Fiducial>& model,
-                                                const std::vector<Fiducial>& measured,
-                                                const PairedPointOptions& options = {});
+LUNGSTREAM_SDK_API Result<FiducialRegistration> register_fiducials(
+    const std::vector<Fiducial>& model, const std::vector<Fiducial>& measured,
+    const PairedPointOptions& options = {});
 
 // ---------------------------------------------------------------------------
 // Surface refinement (ICP)
@@ -128,9 +153,24 @@ struct IcpResult {
 // Refines `initial` (model to world) so the model surface fits `cloud_world_mm`
 // (3 per point) point-to-plane. Errors: a model without triangles, an index out
 // of range, a non-finite coordinate, fewer than 6 cloud points, a bad option.
-Result<IcpResult> refine_on_surface(const SurfaceModel& model,
-                                    const std::vector<double>& cloud_world_mm,
-                                    const RigidTransform& initial, const IcpOptions& options = {});
+LUNGSTREAM_SDK_API Result<IcpResult> refine_on_surface(const SurfaceModel& model,
+                                                       const std::vector<double>& cloud_world_mm,
+                                                       const RigidTransform& initial,
+                                                       const IcpOptions& options = {});
+
+// ---------------------------------------------------------------------------
+// What a client reports (ClientStatus.registration on the status topic)
+
+enum class RegistrationQuality { not_registered = 1, poor = 2, good = 3 };
+struct RegistrationStatus {
+  RegistrationQuality quality = RegistrationQuality::not_registered;
+  double fre_mm = 0.0;
+  std::uint32_t fiducials_used = 0;
+};
+// good when no fiducial is an outlier and the predicted TRE at the
+// fiducials' centroid is at most good_tre_mm; poor otherwise.
+LUNGSTREAM_SDK_API RegistrationStatus status_of(const FiducialRegistration& registration,
+                                                double good_tre_mm = 5.0);
 
 // ---------------------------------------------------------------------------
 // Tracking
@@ -145,7 +185,7 @@ struct MarkerPose {
 // marker(t) * marker(t_reg)^-1 * registration. Poses are interpolated (linear
 // in translation, slerp in rotation) in a short history. Not thread-safe:
 // one caller at a time.
-class RegistrationTracker {
+class LUNGSTREAM_SDK_API RegistrationTracker {
  public:
   struct Options {
     std::size_t history = 64;               // poses kept
@@ -174,6 +214,6 @@ class RegistrationTracker {
 
 // The marker's pose at a time from two poses around it (linear translation,
 // slerp rotation); `a` and `b` in time order, a.time_ns <= time_ns <= b.time_ns.
-RigidTransform interpolate_pose(const MarkerPose& a, const MarkerPose& b, std::int64_t time_ns);
+LUNGSTREAM_SDK_API RigidTransform interpolate_pose(const MarkerPose& a, const MarkerPose& b, std::int64_t time_ns);
 
 }  // namespace lungstream::sdk
