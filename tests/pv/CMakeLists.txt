@@ -26,3 +26,12 @@ add_executable(lungstream_pv_breath_tests
 target_link_libraries(lungstream_pv_breath_tests
   PRIVATE lungstream::pv GTest::gtest_main lungstream::warnings)
 lungstream_discover_tests(lungstream_pv_breath_tests LABELS pv untrusted)
+
+# lungstream-pv track on files it is handed (label `untrusted`, as the CLI tests).
+add_executable(lungstream_pv_track_cli_tests breath_track_cli_test.cpp)
+target_link_libraries(lungstream_pv_track_cli_tests
+  PRIVATE lungstream::pv GTest::gtest_main lungstream::warnings)
+target_compile_definitions(lungstream_pv_track_cli_tests
+  PRIVATE LUNGSTREAM_PV_BIN="$<TARGET_FILE:lungstream-pv>")
+add_dependencies(lungstream_pv_track_cli_tests lungstream-pv)
+lungstream_discover_tests(lungstream_pv_track_cli_tests LABELS pv untrusted)

@@ -1,11 +1,11 @@
 // read_breath_trace_csv on real files: what it accepts, and each refusal as
 // the one line a user reads.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 
+#include "breath_scratch_dir.h"
 #include "lungstream/pv/breath_trace.h"
 
 namespace {
@@ -17,14 +17,6 @@ using lungstream::pv::read_breath_trace_csv;
 
 class BreathTraceCsv : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("lungstream-breath-csv-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
   fs::path write(const std::string& text) {
     const fs::path path = dir_ / "trace.csv";
     std::ofstream(path, std::ios::binary) << text;
@@ -40,7 +32,7 @@ class BreathTraceCsv : public ::testing::Test {
     EXPECT_EQ(result.error().message.find('\n'), std::string::npos) << result.error().message;
     EXPECT_NE(result.error().message.find("trace.csv"), std::string::npos);
   }
-  fs::path dir_;
+  lungstream::pv::testing::ScratchDir dir_{"lungstream-breath-csv"};
 };
 
 TEST_F(BreathTraceCsv, ReadsVolumeWithPressureInAnyColumnOrder) {
@@ -132,6 +124,13 @@ TEST_F(BreathTraceCsv, RefusesMoreRowsThanTheLimit) {
 }
 
 TEST_F(BreathTraceCsv, RefusesAnOverlongLine) {
+  // 1024 characters are a line; 1025 are not.
+  const std::string longest = "0," + std::string(1019, '0') + "1.5";
+  ASSERT_EQ(longest.size(), 1024u);
+  const auto read = read_breath_trace_csv(write("time_s,volume_ml\n" + longest + "\n"));
+  ASSERT_TRUE(read.ok()) << read.error().message;
+  EXPECT_DOUBLE_EQ((*read)[0].volume_ml.value(), 1.5);
+  expect_refused("time_s,volume_ml\n" + longest + "0\n", ":2: line longer than 1024");
   expect_refused("time_s,volume_ml\n0," + std::string(5000, '1') + "\n", ":2: line longer than");
 }
 
@@ -146,7 +145,7 @@ TEST_F(BreathTraceCsv, ReportsMissingFilesAndFolders) {
   ASSERT_FALSE(missing.ok());
   EXPECT_EQ(missing.error().code, Error::Code::io);
   EXPECT_NE(missing.error().message.find("absent.csv: cannot open for reading"), std::string::npos);
-  const auto folder = read_breath_trace_csv(dir_);
+  const auto folder = read_breath_trace_csv(dir_.path());
   ASSERT_FALSE(folder.ok());
   EXPECT_NE(folder.error().message.find("is a directory"), std::string::npos);
 }

@@ -1,4 +1,4 @@
-# lungstream-pv: curves, figures, timelines and fits from the command line.
+# lungstream-pv: curves, figures, timelines, fits and trace tracking from the command line.
 add_executable(lungstream-pv
   main.cpp
   csv.cpp
@@ -7,7 +7,8 @@ add_executable(lungstream-pv
   curve_command.cpp
   figure_command.cpp
   timeline_command.cpp
-  fit_command.cpp)
+  fit_command.cpp
+  track_command.cpp)
 target_link_libraries(lungstream-pv PRIVATE
   lungstream::pv lungstream::patient_options lungstream::cli CLI11::CLI11 spdlog::spdlog
   nlohmann_json::nlohmann_json lungstream::warnings)

@@ -20,5 +20,6 @@ Command add_curve_command(CLI::App& program);
 Command add_figure_command(CLI::App& program);
 Command add_timeline_command(CLI::App& program);
 Command add_fit_command(CLI::App& program);
+Command add_track_command(CLI::App& program);
 
 }  // namespace lungstream::pv::cli

@@ -127,7 +127,7 @@ Result<BreathSample> parse_row(std::string_view line, const std::vector<Column>&
 // Reads one line into `line`; false at the end of the input or on a line
 // longer than kMaxLineLength (then `too_long` is set).
 bool read_line(std::istream& in, std::string& line, bool& too_long) {
-  std::array<char, kMaxLineLength + 2> buffer{};
+  std::array<char, kMaxLineLength + 1> buffer{};
   in.getline(buffer.data(), static_cast<std::streamsize>(buffer.size()));
   if (in.fail() && !in.eof() && in.gcount() == static_cast<std::streamsize>(buffer.size() - 1)) {
     too_long = true;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <string>
 
 namespace lungstream::pv {
@@ -63,23 +64,27 @@ SampleVerdict BreathTracker::check(const BreathSample& sample) const {
   return SampleVerdict::accepted;
 }
 
-SampleVerdict BreathTracker::add(const BreathSample& sample) {
-  const SampleVerdict verdict = check(sample);
+std::uint64_t& BreathTracker::refusals(SampleVerdict verdict) {
   switch (verdict) {
+    case SampleVerdict::not_finite:
+      return counters_.not_finite;
+    case SampleVerdict::out_of_range:
+      return counters_.out_of_range;
+    case SampleVerdict::not_after_previous:
+      return counters_.not_after_previous;
+    case SampleVerdict::missing_signal:
+      return counters_.missing_signal;
     case SampleVerdict::accepted:
       break;
-    case SampleVerdict::not_finite:
-      ++counters_.not_finite;
-      return verdict;
-    case SampleVerdict::out_of_range:
-      ++counters_.out_of_range;
-      return verdict;
-    case SampleVerdict::not_after_previous:
-      ++counters_.not_after_previous;
-      return verdict;
-    case SampleVerdict::missing_signal:
-      ++counters_.missing_signal;
-      return verdict;
+  }
+  throw std::logic_error("an accepted sample has no refusal counter");
+}
+
+SampleVerdict BreathTracker::add(const BreathSample& sample) {
+  const SampleVerdict verdict = check(sample);
+  if (verdict != SampleVerdict::accepted) {
+    ++refusals(verdict);
+    return verdict;
   }
   const bool first = counters_.accepted++ == 0;
   if (first) signal_ = sample.flow_ml_s ? Signal::flow : Signal::volume;

@@ -134,6 +134,7 @@ class BreathTracker {
  private:
   enum class Signal { flow, volume };
   SampleVerdict check(const BreathSample& sample) const;
+  std::uint64_t& refusals(SampleVerdict verdict);  // the counter of a refusal's reason
   void start_segment(const BreathSample& sample);
   void on_turning_point(const TurningPoint& point);
   void complete_breath(const TurningPoint& next_inhale);
