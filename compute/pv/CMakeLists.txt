@@ -9,6 +9,7 @@ add_library(lungstream_pv
   src/presets.cpp
   src/nelder_mead.cpp
   src/fit.cpp
+  src/trace_breaths.cpp
   src/breath_trace_csv.cpp
   src/breath_turning_points.cpp
   src/breath_tracker.cpp)

@@ -3,6 +3,7 @@ add_executable(lungstream_pv_tests
   literal_reading_test.cpp
   validation_test.cpp
   timeline_test.cpp
+  default_breathing_test.cpp
   fit_test.cpp)
 target_link_libraries(lungstream_pv_tests PRIVATE lungstream::pv GTest::gtest_main lungstream::warnings)
 lungstream_discover_tests(lungstream_pv_tests LABELS pv)

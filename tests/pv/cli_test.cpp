@@ -68,12 +68,28 @@ class PvCli : public ::testing::Test {
     ASSERT_EQ(errors.size(), 1u) << r.err;
     EXPECT_NE(errors[0].find(words), std::string::npos) << r.err;
   }
+  // The time_s,volume_ml rows of `timeline ARGS`, as a measured trace has
+  // them, with `offset_s` added to the times; the header when asked.
+  std::string trace_rows(const std::string& args, double offset_s, bool header) {
+    EXPECT_EQ(run("timeline " + args + " --csv " + path("t.csv")).exit_code, 0);
+    std::ostringstream trace;
+    const auto rows = lines(slurp(path("t.csv")));
+    for (std::size_t i = header ? 0 : 1; i < rows.size(); ++i) {
+      std::istringstream cells(rows[i]);
+      std::string t, v;
+      std::getline(cells, t, ',');
+      std::getline(cells, v, ',');
+      if (i > 0) t = std::to_string(std::stod(t) + offset_s);
+      trace << t << ',' << v << '\n';
+    }
+    return trace.str();
+  }
   fs::path dir_;
 };
 
 TEST_F(PvCli, CurveWritesTheDocumentedCsvAndBothPlots) {
-  const CommandResult r = run("curve --csv " + path("c.csv") + " --png " + path("c.png") +
-                              " --pv-png " + path("pv.png"));
+  const CommandResult r = run("curve --preset paper --csv " + path("c.csv") + " --png " +
+                              path("c.png") + " --pv-png " + path("pv.png"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto rows = lines(slurp(path("c.csv")));
   ASSERT_EQ(rows.size(), 201u);  // header + steps 0..199
@@ -143,29 +159,57 @@ TEST_F(PvCli, PresetsApplyToEveryCommand) {
 }
 
 TEST_F(PvCli, FitPrintsTheDocumentedJson) {
-  ASSERT_EQ(
-      run("timeline --hz 25 --seconds 24 --breaths-per-min 18 --csv " + path("t.csv")).exit_code,
-      0);
-  // Keep only time_s and volume_ml, as a measured trace would have.
-  std::ostringstream trace;
-  for (const auto& row : lines(slurp(path("t.csv")))) {
-    std::istringstream cells(row);
-    std::string t, v;
-    std::getline(cells, t, ',');
-    std::getline(cells, v, ',');
-    trace << t << ',' << v << '\n';
-  }
-  write("trace.csv", trace.str());
+  write("trace.csv", trace_rows("--hz 25 --seconds 24 --breaths-per-min 18", 0.0, true));
   const CommandResult r = run("fit --csv " + path("trace.csv") + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   for (const char* key : {"frc_ml", "tidal_ml", "weights", "levels", "steps", "breaths_per_min",
-                          "ie_ratio", "rms_ml", "rms_percent_tv"})
+                          "ie_ratio", "rms_ml", "rms_percent_tv", "fit", "breaths"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_NEAR(j["breaths_per_min"].get<double>(), 18.0, 0.05);
   EXPECT_NEAR(j["ie_ratio"].get<double>(), 2.0, 0.05);
   EXPECT_NEAR(j["frc_ml"].get<double>(), 2400.0, 1.0);
   EXPECT_LT(j["rms_ml"].get<double>(), 1.0);
+  // 24 s at 18/min from the start of a breath: 7 whole breaths.
+  ASSERT_EQ(j["breaths"].size(), 7u);
+  for (const auto& b : j["breaths"]) {
+    for (const char* key : {"start_s", "duration_s", "inspiratory_s", "tidal_ml", "rms_ml"})
+      EXPECT_TRUE(b.contains(key)) << key;
+    EXPECT_NEAR(b["duration_s"].get<double>(), 60.0 / 18, 0.05);
+    EXPECT_NEAR(b["tidal_ml"].get<double>(), 500.0, 5.0);
+  }
+}
+
+TEST_F(PvCli, FitAcceptsExactlyTwoWholeBreaths) {
+  write("two.csv", trace_rows("--hz 25 --seconds 8", 0.0, true));
+  const CommandResult r = run("fit --csv " + path("two.csv"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("breaths_per_min 15.00"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("breath  start_s  duration_s"), std::string::npos) << r.out;
+  const auto rows = lines(r.out);
+  ASSERT_GE(rows.size(), 2u);
+  EXPECT_EQ(rows[rows.size() - 2].rfind("     1  ", 0), 0u) << r.out;
+  EXPECT_EQ(rows.back().rfind("     2  ", 0), 0u) << r.out;
+}
+
+TEST_F(PvCli, FitReportsAnIrregularTraceBreathByBreath) {
+  // 15/min, 20/min, a deep 8/min breath, then 15/min again.
+  std::string trace = trace_rows("--hz 50 --seconds 4", 0.0, true);
+  trace += trace_rows("--hz 50 --seconds 3 --breaths-per-min 20", 4.02, false);
+  trace += trace_rows("--hz 50 --seconds 7.5 --breaths-per-min 8 --tidal 1000", 7.04, false);
+  trace += trace_rows("--hz 50 --seconds 8 --breaths-per-min 15", 14.56, false);
+  write("irregular.csv", trace);
+  const CommandResult r = run("fit --csv " + path("irregular.csv") + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["fit"], "per_breath");
+  ASSERT_EQ(j["breaths"].size(), 5u) << r.out;
+  const double durations[] = {4.0, 3.0, 7.5, 4.0, 4.0}, tidal[] = {500, 500, 1000, 500, 500};
+  for (std::size_t k = 0; k < 5; ++k) {
+    EXPECT_NEAR(j["breaths"][k]["duration_s"].get<double>(), durations[k], 0.1) << k;
+    EXPECT_NEAR(j["breaths"][k]["tidal_ml"].get<double>(), tidal[k], 0.03 * tidal[k]) << k;
+    EXPECT_LT(j["breaths"][k]["rms_ml"].get<double>(), 0.02 * tidal[k]) << k;
+  }
 }
 
 // Label `untrusted`: these feed hostile files to the CSV reader and the fit.

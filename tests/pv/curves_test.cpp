@@ -5,6 +5,7 @@
 #include <random>
 
 #include "lungstream/pv/pv.h"
+#include "paper_preset.h"
 
 namespace lungstream::pv {
 namespace {
@@ -15,8 +16,8 @@ PvCurves curves_for(const PvParameters& pv) {
   return std::move(curves).value();
 }
 
-TEST(PvCurves, DefaultsAreThePapersTwoLevelCase) {
-  const PvParameters pv;
+TEST(PvCurves, PaperPresetIsThePapersTwoLevelCase) {
+  const PvParameters pv = paper_pv();
   EXPECT_EQ(pv.frc_ml, 2400.0);
   EXPECT_EQ(pv.tidal_ml, 500.0);
   EXPECT_EQ(pv.steps, 199);
@@ -25,8 +26,8 @@ TEST(PvCurves, DefaultsAreThePapersTwoLevelCase) {
   EXPECT_EQ(pv.integrator, Integrator::damped);
 }
 
-TEST(PvCurves, DefaultPathsStartAndEndExactlyAtFrcAndFrcPlusTidal) {
-  const PvCurves c = curves_for({});
+TEST(PvCurves, PaperPathsStartAndEndExactlyAtFrcAndFrcPlusTidal) {
+  const PvCurves c = curves_for(paper_pv());
   ASSERT_EQ(c.steps(), 199);
   EXPECT_EQ(c.inhale.volume_ml.front(), 2400.0);
   EXPECT_EQ(c.inhale.volume_ml.back(), 2900.0);
@@ -36,8 +37,8 @@ TEST(PvCurves, DefaultPathsStartAndEndExactlyAtFrcAndFrcPlusTidal) {
   EXPECT_EQ(c.exhale_plotted_ml(199), 2900.0);
 }
 
-TEST(PvCurves, DefaultPathsAreMonotoneAndDoNotCross) {
-  const PvCurves c = curves_for({});
+TEST(PvCurves, PaperPathsAreMonotoneAndDoNotCross) {
+  const PvCurves c = curves_for(paper_pv());
   EXPECT_TRUE(c.monotone(Phase::inhale));
   EXPECT_TRUE(c.monotone(Phase::exhale));
   EXPECT_EQ(c.crossings(), 0);
@@ -51,7 +52,7 @@ TEST(PvCurves, EachPhaseMovesExactlyTheTidalVolumeForAnyParameters) {
   for (double tidal : {1.0, 350.0, 500.0, 1234.5})
     for (int steps : {2, 17, 199, 1000})
       for (double l2 : {0.0, 0.05, 0.3}) {
-        PvParameters pv;
+        PvParameters pv = paper_pv();
         pv.tidal_ml = tidal;
         pv.steps = steps;
         pv.weights = {1.0, l2};
@@ -63,13 +64,13 @@ TEST(PvCurves, EachPhaseMovesExactlyTheTidalVolumeForAnyParameters) {
 
 TEST(PvCurves, ResponseIsLinearInTheForceSoTheScaledPathIsExact) {
   // The last step, recomputed from eq. 2 with the stored state, lands on FRC+TV.
-  const PvCurves c = curves_for({});
+  const PvCurves c = curves_for(paper_pv());
   const std::size_t n = std::size_t(c.steps());
   const double last = c.inhale.volume_ml[n - 1] + c.inhale.velocity_ml[n - 1] +
                       0.5 * c.inhale.acceleration_ml[n - 1];
   EXPECT_NEAR(last, 2900.0, 1e-9);
   // Doubling TV doubles every increment: the force scales, the shape does not.
-  PvParameters doubled;
+  PvParameters doubled = paper_pv();
   doubled.tidal_ml = 1000.0;
   const PvCurves d = curves_for(doubled);
   for (std::size_t i = 0; i <= n; ++i)
@@ -78,7 +79,7 @@ TEST(PvCurves, ResponseIsLinearInTheForceSoTheScaledPathIsExact) {
 }
 
 TEST(PvCurves, RaisingL2WidensTheHysteresis) {
-  PvParameters low, high;
+  PvParameters low = paper_pv(), high = paper_pv();
   low.weights = {1.0, 0.1};
   high.weights = {1.0, 0.2};
   const double area_low = curves_for(low).hysteresis_area();
@@ -88,7 +89,7 @@ TEST(PvCurves, RaisingL2WidensTheHysteresis) {
 }
 
 TEST(PvCurves, ChangingNMovesTheEndMoreThanTheStart) {
-  PvParameters short_breath, long_breath;
+  PvParameters short_breath = paper_pv(), long_breath = paper_pv();
   short_breath.steps = 189;
   long_breath.steps = 199;
   const PvCurves a = curves_for(short_breath), b = curves_for(long_breath);
@@ -105,7 +106,7 @@ TEST(PvCurves, ChangingNMovesTheEndMoreThanTheStart) {
 }
 
 TEST(PvCurves, DampingFollowsEquationSevenAndIsContinuousOverTheBreath) {
-  const PvParameters pv;
+  const PvParameters pv = paper_pv();
   const auto inhale = damping_profile(pv, Phase::inhale);
   const auto exhale = damping_profile(pv, Phase::exhale);
   const double pi = std::acos(-1.0);
@@ -119,7 +120,7 @@ TEST(PvCurves, DampingFollowsEquationSevenAndIsContinuousOverTheBreath) {
 }
 
 TEST(PvCurves, AnyNumberOfLevels) {
-  PvParameters pv;
+  PvParameters pv = paper_pv();
   pv.weights = {0.8, 0.1, 0.05, 0.02};
   pv.levels = {1.0, 2.0, 3.0, 4.0};
   const PvCurves c = curves_for(pv);
@@ -152,7 +153,7 @@ TEST(PvCurves, DampedPathsBarelyStepBackForRandomValidParameters) {
   int tried = 0, monotone = 0;
   double worst = 0.0;
   while (tried < 2000) {
-    PvParameters pv;
+    PvParameters pv = paper_pv();
     pv.steps = step_choices[rng() % 7];
     const std::size_t levels = 1 + rng() % 4;
     pv.weights.clear();

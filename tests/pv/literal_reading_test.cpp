@@ -4,12 +4,13 @@
 #include <algorithm>
 
 #include "lungstream/pv/pv.h"
+#include "paper_preset.h"
 
 namespace lungstream::pv {
 namespace {
 
 PvParameters literal(std::vector<double> weights, std::vector<double> levels) {
-  PvParameters pv;
+  PvParameters pv = paper_pv();
   pv.integrator = Integrator::literal;
   pv.weights = std::move(weights);
   pv.levels = std::move(levels);
@@ -37,7 +38,7 @@ TEST(LiteralReading, OscillatesAndRunsBackwardsWithThePapersDefaults) {
   EXPECT_GT(worst, 10.0);
   EXPECT_GT(c->crossings(), 5);
   // The unit-force gain explodes (~1e7) where the damped reading's stays ~1e4.
-  auto damped = generate_curves(PvParameters{});
+  auto damped = generate_curves(paper_pv());
   EXPECT_GT(damped->inhale.force_per_mass / c->inhale.force_per_mass, 100.0);
 }
 
@@ -49,7 +50,7 @@ TEST(LiteralReading, DampedReadingIsMonotoneForEverySettingOfThePapersFigures) {
                                                                         {{1, .1}, {1, 1}},
                                                                         {{1, .1}, {1, 3}},
                                                                         {{1, .1}, {1, 4}}}) {
-    PvParameters pv;
+    PvParameters pv = paper_pv();
     pv.weights = weights;
     pv.levels = levels;
     auto c = generate_curves(pv);
@@ -74,7 +75,7 @@ TEST(LiteralReading, EarlyInstabilityGrowsAsThePaperDescribes) {
   EXPECT_GT(early_backward_ml(*i3), 10.0 * early_backward_ml(*l2_10));
   EXPECT_GT(early_backward_ml(*i4), early_backward_ml(*i3));
   // The damped reading has none at all.
-  EXPECT_EQ(early_backward_ml(*generate_curves(PvParameters{})), 0.0);
+  EXPECT_EQ(early_backward_ml(*generate_curves(paper_pv())), 0.0);
 }
 
 }  // namespace

@@ -34,12 +34,15 @@ TEST(BreathingTimeline, VolumeIsContinuousAcrossPhaseBoundaries) {
     const double after = t.sample(boundary + 1e-9).volume_ml;
     EXPECT_NEAR(before, after, 1e-3) << "at " << boundary << " s";
   }
-  // And everywhere else: each change of volume is what the flow explains.
+  // And everywhere else: each change of volume is what the flow explains
+  // (except across a phase boundary, where the flow reverses at once).
   BreathingSample previous = t.sample(0.0);
   for (int k = 1; k <= 12000; ++k) {
     const BreathingSample s = t.sample(k / 1000.0);
     const double explained = 0.5 * (previous.flow_ml_s + s.flow_ml_s) * 1e-3;
-    EXPECT_NEAR(s.volume_ml - previous.volume_ml, explained, 0.05) << "at " << s.time_s << " s";
+    if (s.phase == previous.phase) {
+      EXPECT_NEAR(s.volume_ml - previous.volume_ml, explained, 0.05) << "at " << s.time_s << " s";
+    }
     previous = s;
   }
 }
@@ -88,7 +91,7 @@ TEST(BreathingTimeline, RefusesInvalidPatients) {
 }
 
 TEST(Presets, AreValidAndOrderedAsTheConditionsAre) {
-  ASSERT_EQ(presets().size(), 3u);
+  ASSERT_EQ(presets().size(), 4u);  // and `paper`, the seed's constants
   for (const Preset& preset : presets()) {
     EXPECT_TRUE(validate(preset.patient).ok()) << preset.name;
     EXPECT_TRUE(BreathingTimeline::create(preset.patient).ok()) << preset.name;
@@ -112,7 +115,7 @@ TEST(Presets, AreValidAndOrderedAsTheConditionsAre) {
 TEST(Presets, UnknownNameListsTheKnownOnes) {
   auto p = find_preset("asthma");
   ASSERT_FALSE(p.ok());
-  EXPECT_NE(p.error().message.find("normal, obstructive, restrictive"), std::string::npos);
+  EXPECT_NE(p.error().message.find("normal, obstructive, restrictive, paper"), std::string::npos);
 }
 
 }  // namespace

@@ -21,11 +21,14 @@ int run_curve(const CurveOptions& options) {
   auto timeline = BreathingTimeline::create(*patient);
   if (!timeline) return report(timeline.error());
   const PvCurves& curves = timeline->curves();
+  const bool passive = patient->pv.exhalation == Exhalation::passive;
   spdlog::info(
-      "N={} FRC={} ml TV={} ml: F/M inhale {:.4g} exhale {:.4g}, hysteresis area {:.0f} "
+      "N={} FRC={} ml TV={} ml: F/M inhale {:.4g} exhale {}, hysteresis area {:.0f} "
       "ml.steps, {} crossings, monotone {}",
       curves.steps(), patient->pv.frc_ml, patient->pv.tidal_ml, curves.inhale.force_per_mass,
-      curves.exhale.force_per_mass, curves.hysteresis_area(), curves.crossings(),
+      passive ? fmt::format("passive (recoil {:.4g} per step)", exhale_recoil_per_step(*patient))
+              : fmt::format("{:.4g}", curves.exhale.force_per_mass),
+      curves.hysteresis_area(), curves.crossings(),
       curves.monotone(Phase::inhale) && curves.monotone(Phase::exhale) ? "yes" : "no");
   if (auto status = write_csv(curve_table(curves), options.csv); !status)
     return report(status.error());

@@ -14,14 +14,14 @@ namespace lungstream::pv::cli {
 namespace {
 
 struct FigureOptions {
-  PatientOptions patient;
+  PatientOptions patient{"paper"};
   std::string which, out = ".";
 };
 
 struct Variant {
   std::string tag;    // column suffix, e.g. "l2_0.05"
   std::string label;  // legend, e.g. "L2 = .05"
-  PvParameters pv;
+  Patient patient;
 };
 
 // One family of curves that differ in one parameter (figures 2a, 2b and 3a).
@@ -30,7 +30,7 @@ Status write_family(const std::string& name, const std::string& title,
   std::vector<PvCurves> all;
   int longest = 0;
   for (const Variant& v : variants) {
-    auto curves = generate_curves(v.pv);
+    auto curves = generate_curves(v.patient);
     if (!curves) return Error{curves.error().code, v.label + ": " + curves.error().message};
     spdlog::info("figure {} {}: {} crossings, monotone {}, hysteresis area {:.0f} ml.steps", name,
                  v.label, curves->crossings(),
@@ -71,41 +71,42 @@ std::string short_number(double value) {
   return text;
 }
 
-Status figure_2a(const PvParameters& base, const std::string& out) {
+Status figure_2a(const Patient& base, const std::string& out) {
   std::vector<Variant> variants;
   for (double l2 : {0.05, 0.1, 0.2}) {
-    PvParameters pv = base;
-    pv.weights = {1.0, l2};
-    pv.levels = {1.0, 2.0};
-    variants.push_back({"l2_" + short_number(l2), "L2 = " + short_number(l2), pv});
+    Patient p = base;
+    p.pv.weights = {1.0, l2};
+    p.pv.levels = {1.0, 2.0};
+    variants.push_back({"l2_" + short_number(l2), "L2 = " + short_number(l2), p});
   }
   return write_family("2a", "PV relation (L1 = 1, L2 = .05, .1 or .2)", variants, out);
 }
 
-Status figure_2b(const PvParameters& base, const std::string& out) {
+Status figure_2b(const Patient& base, const std::string& out) {
   std::vector<Variant> variants;
   for (double divisor : {1.0, 3.0, 4.0, 2.0}) {
-    PvParameters pv = base;
-    pv.weights = {1.0, 0.1};
-    pv.levels = {1.0, divisor};
-    variants.push_back({"d2_" + short_number(divisor), "i = " + short_number(divisor), pv});
+    Patient p = base;
+    p.pv.weights = {1.0, 0.1};
+    p.pv.levels = {1.0, divisor};
+    variants.push_back({"d2_" + short_number(divisor), "i = " + short_number(divisor), p});
   }
   return write_family("2b", "PV relation (L1 = 1, L2 = .1, second divisor i = 1, 3, 4 or 2)",
                       variants, out);
 }
 
-Status figure_3a(const PvParameters& base, const std::string& out) {
+Status figure_3a(const Patient& base, const std::string& out) {
   std::vector<Variant> variants;
   for (int n : {189, 199}) {
-    PvParameters pv = base;
-    pv.steps = n;
-    variants.push_back({"n_" + std::to_string(n), "N = " + std::to_string(n), pv});
+    Patient p = base;
+    p.pv.steps = n;
+    variants.push_back({"n_" + std::to_string(n), "N = " + std::to_string(n), p});
   }
   return write_family("3a", "PV relation (N = 189 and 199)", variants, out);
 }
 
 // Figure 3b: damping D/M over one whole breath, inhalation then exhalation.
-Status figure_3b(const PvParameters& pv, const std::string& out) {
+Status figure_3b(const Patient& patient, const std::string& out) {
+  const PvParameters& pv = patient.pv;
   const auto inhale = damping_profile(pv, Phase::inhale);
   const auto exhale = damping_profile(pv, Phase::exhale);
   const int n = pv.steps;
@@ -140,10 +141,10 @@ int run_figure(const FigureOptions& options) {
   if (ec) return report(io_error(options.out + ": cannot create folder: " + ec.message()));
   const bool all = options.which == "all";
   for (const auto& [name, draw] : std::initializer_list<
-           std::pair<const char*, Status (*)(const PvParameters&, const std::string&)>>{
+           std::pair<const char*, Status (*)(const Patient&, const std::string&)>>{
            {"2a", figure_2a}, {"2b", figure_2b}, {"3a", figure_3a}, {"3b", figure_3b}}) {
     if (!all && options.which != name) continue;
-    if (auto status = draw(patient->pv, options.out); !status) return report(status.error());
+    if (auto status = draw(*patient, options.out); !status) return report(status.error());
   }
   return kExitOk;
 }

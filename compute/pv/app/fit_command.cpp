@@ -42,6 +42,16 @@ nlohmann::json to_json(const FitResult& fit) {
                                                   fit.patient.pattern.inspiratory_ratio)
                                  : nullptr;
   if (!fit.has_timing) j["compliance_ml_per_cmh2o"] = fit.patient.mechanics.compliance_ml_per_cmh2o;
+  if (fit.has_timing) {
+    j["fit"] = fit.mode == FitMode::periodic ? "periodic" : "per_breath";
+    j["breaths"] = nlohmann::json::array();
+    for (const BreathStatistics& b : fit.breaths)
+      j["breaths"].push_back({{"start_s", b.start_s},
+                              {"duration_s", b.duration_s},
+                              {"inspiratory_s", b.inspiratory_s},
+                              {"tidal_ml", b.tidal_ml},
+                              {"rms_ml", b.rms_ml}});
+  }
   return j;
 }
 
@@ -62,6 +72,15 @@ void print_table(const FitResult& fit) {
                              fit.patient.mechanics.compliance_ml_per_cmh2o);
   std::cout << fmt::format("rms_ml          {:.2f} ({:.2f}% of TV, {} samples)\n", fit.rms_ml,
                            fit.rms_percent_tv, fit.samples);
+  if (!fit.has_timing) return;
+  std::cout << fmt::format("fit             {}\n",
+                           fit.mode == FitMode::periodic ? "periodic" : "per breath");
+  std::cout << "breath  start_s  duration_s  inspiratory_s  tidal_ml  rms_ml\n";
+  for (std::size_t k = 0; k < fit.breaths.size(); ++k) {
+    const BreathStatistics& b = fit.breaths[k];
+    std::cout << fmt::format("{:6}  {:7.2f}  {:10.2f}  {:13.2f}  {:8.1f}  {:6.2f}\n", k + 1,
+                             b.start_s, b.duration_s, b.inspiratory_s, b.tidal_ml, b.rms_ml);
+  }
 }
 
 int run_fit(const FitOptions& options) {

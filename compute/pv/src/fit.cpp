@@ -11,6 +11,7 @@
 
 #include "lungstream/pv/pv.h"
 #include "nelder_mead.h"
+#include "trace_breaths.h"
 
 namespace lungstream::pv {
 namespace {
@@ -61,18 +62,6 @@ LinearFit fit_line(const std::vector<double>& u, const std::vector<double>& y) {
   return fit;
 }
 
-std::vector<double> moving_average(const std::vector<double>& y, std::size_t half_window) {
-  std::vector<double> prefix(y.size() + 1, 0.0);
-  for (std::size_t i = 0; i < y.size(); ++i) prefix[i + 1] = prefix[i] + y[i];
-  std::vector<double> out(y.size());
-  for (std::size_t i = 0; i < y.size(); ++i) {
-    const std::size_t lo = i >= half_window ? i - half_window : 0;
-    const std::size_t hi = std::min(y.size(), i + half_window + 1);
-    out[i] = (prefix[hi] - prefix[lo]) / double(hi - lo);
-  }
-  return out;
-}
-
 std::vector<double> every_nth(const std::vector<double>& v) {
   const std::size_t stride = (v.size() + kSearchSamples - 1) / kSearchSamples;
   std::vector<double> out;
@@ -86,37 +75,17 @@ double median(std::vector<double> v) {
   return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
 }
 
-double percentile(std::vector<double> v, double q) {
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(q * double(v.size() - 1))];
-}
-
 // First guesses of the timing, from where the trace rises through its middle.
 struct TimingGuess {
   double period_s = 0, inspiratory_fraction = 0, start_s = 0;
 };
-Result<TimingGuess> guess_timing(const std::vector<double>& t, const std::vector<double>& v) {
-  const double low = percentile(v, 0.05), high = percentile(v, 0.95);
-  if (!(high - low > 0.0)) return invalid_argument("volume trace: the volume never changes");
-  // Two thresholds (a Schmitt trigger) so noise near the middle is not a breath.
-  const double mid = 0.5 * (low + high), band = 0.15 * (high - low);
-  std::vector<std::size_t> rises;
-  bool above = v[0] > mid;
-  for (std::size_t i = 1; i < v.size(); ++i) {
-    if (!above && v[i] > mid + band) above = true, rises.push_back(i);
-    if (above && v[i] < mid - band) above = false;
-  }
-  if (rises.size() < 3)
-    return invalid_argument("volume trace: found " + std::to_string(rises.size()) +
-                            " breaths; need at least two whole breaths (three rises)");
+TimingGuess guess_timing(const std::vector<double>& t, const detail::TraceBreaths& breaths) {
+  const std::vector<std::size_t>& rises = breaths.rises;
+  const std::vector<double>& smooth = breaths.smooth;
   std::vector<double> periods;
   for (std::size_t k = 1; k < rises.size(); ++k) periods.push_back(t[rises[k]] - t[rises[k - 1]]);
   TimingGuess guess;
   guess.period_s = median(periods);
-
-  const double samples_per_breath = double(rises.back() - rises.front()) / double(rises.size() - 1);
-  const auto smooth =
-      moving_average(v, std::max<std::size_t>(1, std::size_t(samples_per_breath / 40)));
   std::vector<double> inspirations;
   for (std::size_t k = 1; k < rises.size(); ++k) {
     // The trough before this rise starts the breath; the peak after it ends inspiration.
@@ -180,10 +149,227 @@ PvParameters unit_model(const PvParameters& initial, int steps, const double* we
   return pv;
 }
 
+// PV samples carry no timing: their curves assume the default pattern and
+// mechanics, as the resistance below does.
+Result<PvCurves> untimed_curves(const PvParameters& pv) {
+  Patient patient;
+  patient.pv = pv;
+  return generate_curves(patient);
+}
+
 void finish(FitResult& result, double sum_squares, std::size_t samples) {
   result.samples = static_cast<int>(samples);
   result.rms_ml = std::sqrt(sum_squares / double(samples));
   result.rms_percent_tv = 100.0 * result.rms_ml / result.patient.pv.tidal_ml;
+}
+
+// The model breath with unit tidal volume above 0 for a pattern, sampled at
+// `times` less `start_s`. False when the pattern or shape is not valid.
+bool unit_breath(const PvParameters& shape, double breaths_per_min, double inspiratory_fraction,
+                 double start_s, const std::vector<double>& times, std::vector<double>& u) {
+  Patient patient;
+  patient.pv = shape;
+  patient.pattern.breaths_per_min = breaths_per_min;
+  patient.pattern.inspiratory_ratio = inspiratory_fraction;
+  patient.pattern.expiratory_ratio = 1.0 - inspiratory_fraction;
+  auto timeline = BreathingTimeline::create(patient);
+  if (!timeline) return false;
+  u.resize(times.size());
+  for (std::size_t i = 0; i < times.size(); ++i)
+    u[i] = timeline->sample(times[i] - start_s).volume_ml - kReferenceFrc;
+  return true;
+}
+
+// A fit's patient, its model value at every sample and, for per-breath fits,
+// the model tidal volume of each whole breath.
+struct TraceFit {
+  FitResult result;
+  std::vector<double> fitted, breath_tidal_ml;
+};
+
+Result<TraceFit> fit_periodic(const std::vector<double>& time_s,
+                              const std::vector<double>& volume_ml, const PvParameters& initial,
+                              const TimingGuess& guess) {
+  const std::size_t levels = initial.weights.size();
+  // point = [period, inspiratory fraction, start time, weights...]; the model
+  // shape u runs from 0 to 1 and the line v = FRC + TV u is solved exactly.
+  auto model_shape = [&](int steps, const std::vector<double>& point,
+                         const std::vector<double>& times, std::vector<double>& u) {
+    if (point[0] <= 0.0 || point[1] < 0.05 || point[1] > 0.95) return false;
+    return unit_breath(unit_model(initial, steps, point.data() + 3), 60.0 / point[0], point[1],
+                       point[2], times, u);
+  };
+  const std::vector<double> search_t = every_nth(time_s), search_v = every_nth(volume_ml);
+  std::vector<double> u;
+  auto cost_for = [&](int steps) {
+    return [&, steps](const std::vector<double>& point) -> double {
+      if (!model_shape(steps, point, search_t, u)) return std::numeric_limits<double>::infinity();
+      const LinearFit line = fit_line(u, search_v);
+      return line.scale > 0.0 ? line.sum_squares : std::numeric_limits<double>::infinity();
+    };
+  };
+  std::vector<double> start{guess.period_s, guess.inspiratory_fraction, guess.start_s};
+  start.insert(start.end(), initial.weights.begin(), initial.weights.end());
+  std::vector<double> edges{0.03 * guess.period_s, 0.04, 0.03 * guess.period_s};
+  edges.insert(edges.end(), levels, 0.05);
+  const ShapeFit shape = search_shape(cost_for, start, edges, initial.steps);
+  if (!std::isfinite(shape.cost))
+    return invalid_argument("volume trace: no periodic breath of the model fits this trace");
+  const std::vector<double>& best = shape.point;
+
+  // FRC, TV and the residual of the winner, over every sample.
+  model_shape(shape.steps, best, time_s, u);
+  const LinearFit line = fit_line(u, volume_ml);
+  TraceFit fit;
+  fit.result.patient.pv = unit_model(initial, shape.steps, best.data() + 3);
+  fit.result.patient.pv.frc_ml = line.offset;
+  fit.result.patient.pv.tidal_ml = line.scale;
+  fit.result.patient.pattern.breaths_per_min = 60.0 / best[0];
+  fit.result.patient.pattern.inspiratory_ratio = 1.0;
+  fit.result.patient.pattern.expiratory_ratio = (1.0 - best[1]) / best[1];
+  fit.result.has_timing = true;
+  finish(fit.result, line.sum_squares, time_s.size());
+  for (double x : u) fit.fitted.push_back(line.offset + line.scale * x);
+  return fit;
+}
+
+// Each whole breath on its own measured timing, with its own FRC and TV
+// solved exactly; the weights and N are shared and searched.
+Result<TraceFit> fit_per_breath(const std::vector<double>& time_s,
+                                const std::vector<double>& volume_ml, const PvParameters& initial,
+                                const detail::TraceBreaths& breaths) {
+  struct Breath {
+    std::size_t from, to;
+    double start_s, inspiratory_s, duration_s;
+    std::vector<double> times, volumes;  // every search stride-th sample of the breath
+  };
+  const std::size_t stride = (volume_ml.size() + kSearchSamples - 1) / kSearchSamples;
+  std::vector<Breath> all;
+  for (std::size_t k = 0; k < breaths.whole(); ++k) {
+    Breath b{breaths.starts[k],
+             breaths.starts[k + 1],
+             time_s[breaths.starts[k]],
+             time_s[breaths.peaks[k]] - time_s[breaths.starts[k]],
+             time_s[breaths.starts[k + 1]] - time_s[breaths.starts[k]],
+             {},
+             {}};
+    for (std::size_t i = b.from; i < b.to; i += stride)
+      b.times.push_back(time_s[i]), b.volumes.push_back(volume_ml[i]);
+    all.push_back(std::move(b));
+  }
+  // One breath's line v = FRC + TV u over `times`; infinite when it does not fit.
+  std::vector<double> u;
+  auto breath_line = [&](const PvParameters& shape, const Breath& b,
+                         const std::vector<double>& times, const std::vector<double>& volumes) {
+    if (!(b.inspiratory_s > 0.0 && b.inspiratory_s < b.duration_s) ||
+        !unit_breath(shape, 60.0 / b.duration_s, b.inspiratory_s / b.duration_s, b.start_s, times,
+                     u))
+      return LinearFit{};
+    return fit_line(u, volumes);
+  };
+  // The trace's marks put each breath's start and end of inspiration within a
+  // sample or two; a search per breath on the initial shape settles them.
+  const PvParameters initial_shape = unit_model(initial, initial.steps, initial.weights.data());
+  for (Breath& b : all) {
+    const double end_s = b.start_s + b.duration_s;
+    auto timing_cost = [&](const std::vector<double>& x) {
+      Breath moved = b;
+      moved.start_s = x[0];
+      moved.inspiratory_s = x[1];
+      moved.duration_s = end_s - x[0];
+      const LinearFit line = breath_line(initial_shape, moved, b.times, b.volumes);
+      return line.scale > 0.0 ? line.sum_squares : std::numeric_limits<double>::infinity();
+    };
+    const auto found =
+        detail::nelder_mead(timing_cost, {b.start_s, b.inspiratory_s}, {0.02, 0.02}, 200);
+    if (std::isfinite(found.value)) {
+      b.start_s = found.point[0];
+      b.inspiratory_s = found.point[1];
+      b.duration_s = end_s - found.point[0];
+    }
+  }
+  auto cost_for = [&](int steps) {
+    return [&, steps](const std::vector<double>& weights) -> double {
+      const PvParameters shape = unit_model(initial, steps, weights.data());
+      double total = 0.0;
+      for (const Breath& b : all) {
+        const LinearFit line = breath_line(shape, b, b.times, b.volumes);
+        if (!(line.scale > 0.0)) return std::numeric_limits<double>::infinity();
+        total += line.sum_squares;
+      }
+      return total;
+    };
+  };
+  const std::vector<double> edges(initial.weights.size(), 0.05);
+  const ShapeFit shape = search_shape(cost_for, initial.weights, edges, initial.steps);
+  if (!std::isfinite(shape.cost))
+    return invalid_argument("volume trace: no breath-by-breath fit of the model fits this trace");
+
+  TraceFit fit;
+  const PvParameters best = unit_model(initial, shape.steps, shape.point.data());
+  fit.fitted.assign(volume_ml.size(), std::numeric_limits<double>::quiet_NaN());
+  std::vector<double> frc, tidal, duration, expiratory_ratio;
+  double sum_squares = 0.0;
+  for (const Breath& b : all) {
+    const std::vector<double> times(time_s.begin() + long(b.from), time_s.begin() + long(b.to));
+    const std::vector<double> volumes(volume_ml.begin() + long(b.from),
+                                      volume_ml.begin() + long(b.to));
+    const LinearFit line = breath_line(best, b, times, volumes);
+    for (std::size_t i = 0; i < u.size(); ++i)
+      fit.fitted[b.from + i] = line.offset + line.scale * u[i];
+    sum_squares += line.sum_squares;
+    frc.push_back(line.offset);
+    tidal.push_back(line.scale);
+    duration.push_back(b.duration_s);
+    expiratory_ratio.push_back((b.duration_s - b.inspiratory_s) / b.inspiratory_s);
+  }
+  fit.result.mode = FitMode::per_breath;
+  fit.breath_tidal_ml = tidal;
+  fit.result.patient.pv = best;
+  fit.result.patient.pv.frc_ml = median(frc);
+  fit.result.patient.pv.tidal_ml = median(tidal);
+  fit.result.patient.pattern.breaths_per_min = 60.0 / median(duration);
+  fit.result.patient.pattern.inspiratory_ratio = 1.0;
+  fit.result.patient.pattern.expiratory_ratio = median(expiratory_ratio);
+  fit.result.has_timing = true;
+  finish(fit.result, sum_squares, all.back().to - all.front().from);
+  return fit;
+}
+
+// Sum of squared residuals of `fitted` over samples [from, to).
+double sum_squares(const std::vector<double>& fitted, const std::vector<double>& volume_ml,
+                   std::size_t from, std::size_t to) {
+  double total = 0.0;
+  for (std::size_t i = from; i < to; ++i)
+    total += (volume_ml[i] - fitted[i]) * (volume_ml[i] - fitted[i]);
+  return total;
+}
+
+std::vector<BreathStatistics> breath_statistics(const std::vector<double>& time_s,
+                                                const std::vector<double>& volume_ml,
+                                                const detail::TraceBreaths& breaths,
+                                                const TraceFit& fit) {
+  const std::vector<double>& fitted = fit.fitted;
+  std::vector<BreathStatistics> out;
+  for (std::size_t k = 0; k < breaths.whole(); ++k) {
+    const std::size_t from = breaths.starts[k], to = breaths.starts[k + 1], peak = breaths.peaks[k];
+    BreathStatistics s;
+    s.start_s = time_s[from];
+    s.duration_s = time_s[to] - time_s[from];
+    s.inspiratory_s = time_s[peak] - time_s[from];
+    // The model's tidal volume for this breath, scaled to the breath by least
+    // squares: noise, the sampling and the smoothing that finds the breath do
+    // not bias it.
+    const std::vector<double> model(fitted.begin() + long(from), fitted.begin() + long(to));
+    const std::vector<double> measured(volume_ml.begin() + long(from),
+                                       volume_ml.begin() + long(to));
+    const double model_tidal_ml =
+        fit.breath_tidal_ml.empty() ? fit.result.patient.pv.tidal_ml : fit.breath_tidal_ml[k];
+    s.tidal_ml = fit_line(model, measured).scale * model_tidal_ml;
+    s.rms_ml = std::sqrt(sum_squares(fitted, volume_ml, from, to) / double(to - from));
+    out.push_back(s);
+  }
+  return out;
 }
 
 }  // namespace
@@ -199,57 +385,26 @@ Result<FitResult> fit_volume_trace(const std::vector<double>& time_s,
                               std::to_string(i + 1) + " does not");
   }
   if (auto status = validate(initial); !status) return status.error();
-  auto guess = guess_timing(time_s, volume_ml);
-  if (!guess) return guess.error();
-
-  const std::size_t levels = initial.weights.size();
-  // point = [period, inspiratory fraction, start time, weights...]; the model
-  // shape u runs from 0 to 1 and the line v = FRC + TV u is solved exactly.
-  auto model_shape = [&](int steps, const std::vector<double>& point,
-                         const std::vector<double>& times, std::vector<double>& u) {
-    if (point[0] <= 0.0 || point[1] < 0.05 || point[1] > 0.95) return false;
-    Patient patient;
-    patient.pv = unit_model(initial, steps, point.data() + 3);
-    patient.pattern.breaths_per_min = 60.0 / point[0];
-    patient.pattern.inspiratory_ratio = point[1];
-    patient.pattern.expiratory_ratio = 1.0 - point[1];
-    auto timeline = BreathingTimeline::create(patient);
-    if (!timeline) return false;
-    u.resize(times.size());
-    for (std::size_t i = 0; i < times.size(); ++i)
-      u[i] = timeline->sample(times[i] - point[2]).volume_ml - kReferenceFrc;
-    return true;
-  };
-  const std::vector<double> search_t = every_nth(time_s), search_v = every_nth(volume_ml);
-  std::vector<double> u;
-  auto cost_for = [&](int steps) {
-    return [&, steps](const std::vector<double>& point) -> double {
-      if (!model_shape(steps, point, search_t, u)) return std::numeric_limits<double>::infinity();
-      const LinearFit line = fit_line(u, search_v);
-      return line.scale > 0.0 ? line.sum_squares : std::numeric_limits<double>::infinity();
-    };
-  };
-  std::vector<double> start{guess->period_s, guess->inspiratory_fraction, guess->start_s};
-  start.insert(start.end(), initial.weights.begin(), initial.weights.end());
-  std::vector<double> edges{0.03 * guess->period_s, 0.04, 0.03 * guess->period_s};
-  edges.insert(edges.end(), levels, 0.05);
-  const ShapeFit shape = search_shape(cost_for, start, edges, initial.steps);
-  if (!std::isfinite(shape.cost)) return invalid_argument("volume trace: no model fits this trace");
-  const int best_steps = shape.steps;
-  const std::vector<double>& best_point = shape.point;
-
-  // FRC, TV and the residual of the winner, over every sample.
-  model_shape(best_steps, best_point, time_s, u);
-  const LinearFit line = fit_line(u, volume_ml);
-  FitResult best;
-  best.patient.pv = unit_model(initial, best_steps, best_point.data() + 3);
-  best.patient.pv.frc_ml = line.offset;
-  best.patient.pv.tidal_ml = line.scale;
-  best.patient.pattern.breaths_per_min = 60.0 / best_point[0];
-  best.patient.pattern.inspiratory_ratio = 1.0;
-  best.patient.pattern.expiratory_ratio = (1.0 - best_point[1]) / best_point[1];
-  best.has_timing = true;
-  finish(best, line.sum_squares, time_s.size());
+  auto breaths = detail::find_breaths(time_s, volume_ml);
+  if (!breaths) return breaths.error();
+  Result<TraceFit> chosen =
+      fit_periodic(time_s, volume_ml, initial, guess_timing(time_s, *breaths));
+  if (breaths->whole() >= 1) {
+    auto per_breath = fit_per_breath(time_s, volume_ml, initial, *breaths);
+    const std::size_t from = breaths->starts.front(), to = breaths->starts.back();
+    if (!chosen && !per_breath)
+      return invalid_argument(
+          "volume trace: the model fits this trace neither as one periodic breath nor breath by "
+          "breath");
+    if (per_breath && (!chosen || sum_squares(per_breath->fitted, volume_ml, from, to) <
+                                      sum_squares(chosen->fitted, volume_ml, from, to)))
+      chosen = std::move(per_breath);
+  }
+  if (!chosen) return chosen.error();
+  std::vector<BreathStatistics> statistics =
+      breath_statistics(time_s, volume_ml, *breaths, *chosen);
+  FitResult best = std::move(chosen->result);
+  best.breaths = std::move(statistics);
   if (auto status = validate(best.patient.pv); !status)
     return invalid_argument("volume trace: the best fit is not a valid patient (" +
                             status.error().message + ")");
@@ -324,7 +479,7 @@ Result<FitResult> fit_pv_samples(const std::vector<double>& pressure_cmh2o,
   const std::size_t search_stride = (n + kSearchSamples - 1) / kSearchSamples;
   auto cost_for = [&](int steps) {
     return [&, steps](const std::vector<double>& weights) -> double {
-      auto curves = generate_curves(unit_model(initial, steps, weights.data()));
+      auto curves = untimed_curves(unit_model(initial, steps, weights.data()));
       if (!curves) return std::numeric_limits<double>::infinity();
       const Mechanics m = solve_mechanics(*curves, search_stride);
       return m.coefficients[0] > 0.0 ? m.sum_squares : std::numeric_limits<double>::infinity();
@@ -343,7 +498,7 @@ Result<FitResult> fit_pv_samples(const std::vector<double>& pressure_cmh2o,
   best.patient.pv.tidal_ml = tidal;
   // The mechanics are solved on the unit model, where the limbs are searched.
   const Mechanics m =
-      solve_mechanics(*generate_curves(unit_model(initial, best_steps, best_weights.data())), 1);
+      solve_mechanics(*untimed_curves(unit_model(initial, best_steps, best_weights.data())), 1);
   const double compliance = 1.0 / m.coefficients[0];
   best.patient.mechanics.compliance_ml_per_cmh2o = compliance;
   // b = R (L/ml) / step duration; the step duration assumes the initial pattern.

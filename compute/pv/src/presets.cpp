@@ -7,6 +7,17 @@ namespace {
 
 Patient normal_patient() { return Patient{}; }
 
+// The seed's eq. 8 and figures: two levels, L = 1 and 0.1, divisors 1 and 2,
+// N = 199, the exhalation driven by a constant force like the inhalation.
+Patient paper_patient() {
+  Patient p;
+  p.pv.weights = {1.0, 0.1};
+  p.pv.levels = {1.0, 2.0};
+  p.pv.steps = 199;
+  p.pv.exhalation = Exhalation::driven;
+  return p;
+}
+
 Patient obstructive_patient() {
   Patient p;
   p.pv.frc_ml = 3500.0;  // air trapping: FRC raised to about 145% of normal
@@ -36,10 +47,14 @@ Patient restrictive_patient() {
 
 const std::vector<Preset>& presets() {
   static const std::vector<Preset> all{
-      {"normal", "healthy adult at rest, the seed's FRC and TV", normal_patient()},
+      {"normal",
+       "healthy adult at rest: the seed's FRC and TV, a spread inhalation, passive exhalation",
+       normal_patient()},
       {"obstructive", "emphysema: air trapping, high compliance and resistance, slow exhalation",
        obstructive_patient()},
       {"restrictive", "fibrosis: small stiff lung, rapid shallow breathing", restrictive_patient()},
+      {"paper", "the seed paper's eq. 8 constants (its figures), driven exhalation",
+       paper_patient()},
   };
   return all;
 }

@@ -11,7 +11,7 @@ BreathingTimeline::BreathingTimeline(Patient patient, PvCurves curves)
 
 Result<BreathingTimeline> BreathingTimeline::create(const Patient& patient) {
   if (auto status = validate(patient); !status) return status.error();
-  auto curves = generate_curves(patient.pv);
+  auto curves = generate_curves(patient);
   if (!curves) return curves.error();
   return BreathingTimeline(patient, std::move(curves).value());
 }

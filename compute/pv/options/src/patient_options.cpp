@@ -14,9 +14,9 @@ void PatientOptions::add_to(CLI::App& command, bool with_timing) {
   tidal_opt_ = command.add_option("--tidal", tidal_, "Tidal volume, ml (preset value; normal 500)");
   steps_opt_ = command.add_option("--steps", steps_, "Steps N per phase (preset value; normal 199)");
   weights_opt_ =
-      command.add_option("--weights", weights_, "Damping weights L1,L2,... (preset value; normal 1,0.1)")
+      command.add_option("--weights", weights_, "Damping weights L1,L2,... (preset value; normal 0.7)")
           ->delimiter(',');
-  levels_opt_ = command.add_option("--levels", levels_, "Level divisors d1,d2,... (preset value; normal 1,2)")
+  levels_opt_ = command.add_option("--levels", levels_, "Level divisors d1,d2,... (preset value; normal 1)")
                     ->delimiter(',');
   command.add_option("--integrator", integrator_, "Reading of eq. 4: damped or literal")
       ->check(CLI::IsMember({"damped", "literal"}))

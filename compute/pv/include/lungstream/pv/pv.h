@@ -22,14 +22,23 @@ namespace lungstream::pv {
 // recurrence oscillate and diverge (docs/pv-model.md, "Two readings of eq. 4").
 enum class Integrator { damped, literal };
 
-// Parameters of the particle and its damping (seed sections 4.1 and 5).
+// What moves the particle back down. `driven`: the constant external force of
+// section 4.1, as for inhalation (the paper's figures). `passive`: no external
+// force; the stiffness K of eq. 1 pulls it back to FRC against the damping, an
+// exponential relaxation with tau = R C (docs/pv-model.md, "Passive exhalation").
+enum class Exhalation { driven, passive };
+
+// Parameters of the particle and its damping (seed sections 4.1 and 5). The
+// defaults are the normal preset, a person at rest; the paper's eq. 8
+// constants are the `paper` preset (docs/pv-model.md, "Presets").
 struct PvParameters {
-  double frc_ml = 2400.0;                 // functional residual capacity, section 5
-  double tidal_ml = 500.0;                // tidal volume, section 5
-  int steps = 199;                        // N, steps per phase (eq. 8, Fig. 3a)
-  std::vector<double> weights{1.0, 0.1};  // L[i] of eq. 7 (eq. 8: 1 and 0.1)
-  std::vector<double> levels{1.0, 2.0};   // d_i of eq. 7, the level divisors (eq. 8: 1 and 2)
+  double frc_ml = 2400.0;            // functional residual capacity, section 5
+  double tidal_ml = 500.0;           // tidal volume, section 5
+  int steps = 199;                   // N, steps per phase (eq. 8, Fig. 3a)
+  std::vector<double> weights{0.7};  // L[i] of eq. 7 (eq. 8: 1 and 0.1)
+  std::vector<double> levels{1.0};   // d_i of eq. 7, the level divisors (eq. 8: 1 and 2)
   Integrator integrator = Integrator::damped;
+  Exhalation exhalation = Exhalation::passive;
 };
 
 // Single-compartment equation of motion, P = (V - FRC)/C + R dV/dt + PEEP.
@@ -77,7 +86,7 @@ struct PhasePath {
   std::vector<double> velocity_ml;      // V[I], volume per step
   std::vector<double> acceleration_ml;  // A[I], volume per step^2
   std::vector<double> damping;          // D[I]/M
-  double force_per_mass = 0.0;          // F_ext/M that moves exactly tidal_ml
+  double force_per_mass = 0.0;          // F_ext/M that moves exactly tidal_ml; 0 when passive
 };
 
 struct PvCurves {
@@ -97,9 +106,18 @@ struct PvCurves {
   bool monotone(Phase phase) const;
 };
 
-// Runs both phases (eqs. 2-4 with the damping of eq. 7). Errors: invalid
-// parameters; a literal-mode run whose gain is not finite and positive.
-Result<PvCurves> generate_curves(const PvParameters& pv);
+// Runs both phases (eqs. 2-4 with the damping of eq. 7). A passive exhalation
+// needs its recoil K/M per step, in (0, 1]; a driven one ignores it. Errors:
+// invalid parameters or recoil; a literal-mode run whose gain is not finite
+// and positive.
+Result<PvCurves> generate_curves(const PvParameters& pv, double exhale_recoil_per_step = 0.0);
+
+// The recoil per step (the ratio K/D of eq. 1) that relaxes a passive
+// exhalation with tau = R C when each of its N steps lasts Te/N.
+// Precondition: validate(patient) is Ok.
+double exhale_recoil_per_step(const Patient& patient);
+// The curves of one patient: generate_curves with the patient's recoil.
+Result<PvCurves> generate_curves(const Patient& patient);
 
 // Pressure of the single-compartment model for a volume and flow (ml/s).
 double pressure_cmh2o(const MechanicsParameters& mechanics, double frc_ml, double volume_ml,
@@ -131,7 +149,8 @@ class BreathingTimeline {
   PvCurves curves_;
 };
 
-// Named conditions: normal, obstructive (emphysema), restrictive (fibrosis).
+// Named patients: normal, obstructive (emphysema), restrictive (fibrosis), and
+// paper (the constants of the seed's eq. 8 and figures, driven exhalation).
 // The numbers and their sources are in docs/pv-model.md, "Presets".
 struct Preset {
   std::string_view name;
@@ -142,15 +161,31 @@ const std::vector<Preset>& presets();
 Result<Patient> find_preset(std::string_view name);
 
 // Fitting patient constants to measurements (docs/pv-model.md, "Fitting").
+// One whole breath of a volume trace, from its trough to the next one.
+struct BreathStatistics {
+  double start_s = 0.0, duration_s = 0.0, inspiratory_s = 0.0;
+  double tidal_ml = 0.0;  // the fitted model's rise over this breath, scaled to it by least squares
+  double rms_ml = 0.0;    // residual of the reported fit over this breath
+};
+
+// How a volume trace was fitted: one periodic breath for the whole trace, or
+// each whole breath on its own measured timing, FRC and TV with one shared
+// shape (weights, N); whichever leaves the smaller residual over the whole breaths.
+enum class FitMode { periodic, per_breath };
+
 struct FitResult {
   Patient patient;
   bool has_timing = false;  // breaths_per_min and I:E were fitted (volume traces only)
   double rms_ml = 0.0;      // residual of the fit, in ml
   double rms_percent_tv = 0.0;
-  int samples = 0;
+  int samples = 0;  // samples the residual is over
+  FitMode mode = FitMode::periodic;
+  std::vector<BreathStatistics> breaths;  // volume traces: every whole breath, in order
 };
 
-// A volume trace: time_s strictly increasing, at least two whole breaths.
+// A volume trace: time_s strictly increasing, at least two breaths (two
+// inhalations through the middle of the volume range). Per-breath fits report
+// the median breath's FRC, TV, rate and I:E.
 Result<FitResult> fit_volume_trace(const std::vector<double>& time_s,
                                    const std::vector<double>& volume_ml,
                                    const PvParameters& initial);

@@ -13,13 +13,15 @@ namespace lungstream::pv::cli {
 
 class PatientOptions {
  public:
+  // `preset` is what --preset defaults to.
+  explicit PatientOptions(std::string preset = "normal") : preset_(std::move(preset)) {}
   // Registers the flags on `command`. `with_timing` adds --breaths-per-min and --ie.
   void add_to(CLI::App& command, bool with_timing = true);
   // The preset with the overrides applied, validated.
   Result<Patient> build() const;
 
  private:
-  std::string preset_ = "normal";
+  std::string preset_;
   std::string integrator_ = "damped";
   double frc_ = 0, tidal_ = 0, compliance_ = 0, resistance_ = 0, peep_ = 0, rate_ = 0;
   int steps_ = 0;
