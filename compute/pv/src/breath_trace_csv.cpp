@@ -22,6 +22,13 @@ std::string shortest(double value) {
   return ec == std::errc{} ? std::string(text.data(), end) : std::to_string(value);
 }
 
+// "FILE:LINE: ", built only for an error message.
+struct Where {
+  const std::string& file;
+  std::size_t line;
+  std::string operator()() const { return file + ":" + std::to_string(line) + ": "; }
+};
+
 std::string_view trim(std::string_view s) {
   const auto first = s.find_first_not_of(" \t\r");
   if (first == std::string_view::npos) return {};
@@ -38,7 +45,7 @@ std::vector<std::string_view> split_cells(std::string_view line) {
   }
 }
 
-Result<std::vector<Column>> parse_header(std::string_view line, const std::string& where) {
+Result<std::vector<Column>> parse_header(std::string_view line, const Where& where) {
   std::vector<Column> columns;
   int time = 0, signals = 0, pressure = 0;
   for (std::string_view name : split_cells(line)) {
@@ -53,36 +60,37 @@ Result<std::vector<Column>> parse_header(std::string_view line, const std::strin
     } else if (name == "pressure_cmh2o") {
       columns.push_back(Column::pressure), ++pressure;
     } else {
-      return parse_error(where + "unknown column '" + std::string(name) +
+      return parse_error(where() + "unknown column '" + std::string(name) +
                          "' (accepted: time_s, volume_ml, flow_ml_s, flow_l_min, pressure_cmh2o)");
     }
   }
-  if (time != 1) return parse_error(where + "the header needs exactly one time_s column");
+  if (time != 1) return parse_error(where() + "the header needs exactly one time_s column");
   if (signals != 1)
-    return parse_error(where + "the header needs exactly one of volume_ml, flow_ml_s, flow_l_min");
-  if (pressure > 1) return parse_error(where + "pressure_cmh2o appears more than once");
+    return parse_error(where() +
+                       "the header needs exactly one of volume_ml, flow_ml_s, flow_l_min");
+  if (pressure > 1) return parse_error(where() + "pressure_cmh2o appears more than once");
   return columns;
 }
 
 Result<double> parse_number(std::string_view cell, double max_abs, std::string_view name,
-                            const std::string& where) {
+                            const Where& where) {
   double value = 0.0;
   const auto [end, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), value);
   if (cell.empty() || ec != std::errc{} || end != cell.data() + cell.size() ||
       !std::isfinite(value))
-    return parse_error(where + std::string(name) + " '" + std::string(cell) +
+    return parse_error(where() + std::string(name) + " '" + std::string(cell) +
                        "' is not a finite number");
   if (std::abs(value) > max_abs)
-    return parse_error(where + std::string(name) + " " + std::string(cell) + " is beyond +-" +
+    return parse_error(where() + std::string(name) + " " + std::string(cell) + " is beyond +-" +
                        shortest(max_abs));
   return value;
 }
 
 Result<BreathSample> parse_row(std::string_view line, const std::vector<Column>& columns,
-                               const BreathTraceLimits& limits, const std::string& where) {
+                               const BreathTraceLimits& limits, const Where& where) {
   const auto cells = split_cells(line);
   if (cells.size() != columns.size())
-    return parse_error(where + "expected " + std::to_string(columns.size()) + " cells, found " +
+    return parse_error(where() + "expected " + std::to_string(columns.size()) + " cells, found " +
                        std::to_string(cells.size()));
   BreathSample sample;
   for (std::size_t i = 0; i < cells.size(); ++i) {
@@ -100,7 +108,7 @@ Result<BreathSample> parse_row(std::string_view line, const std::vector<Column>&
         case Column::pressure:
           return parse_number(cells[i], limits.max_abs_pressure_cmh2o, "pressure_cmh2o", where);
       }
-      return parse_error(where + "unhandled column");
+      return parse_error(where() + "unhandled column");
     }();
     if (!value) return value.error();
     switch (columns[i]) {
@@ -124,10 +132,11 @@ Result<BreathSample> parse_row(std::string_view line, const std::vector<Column>&
   return sample;
 }
 
-// Reads one line into `line`; false at the end of the input or on a line
-// longer than kMaxLineLength (then `too_long` is set).
-bool read_line(std::istream& in, std::string& line, bool& too_long) {
-  std::array<char, kMaxLineLength + 1> buffer{};
+using LineBuffer = std::array<char, kMaxLineLength + 1>;
+
+// Reads one line into `buffer` and sets `line` to it; false at the end of the
+// input or on a line longer than kMaxLineLength (then `too_long` is set).
+bool read_line(std::istream& in, LineBuffer& buffer, std::string_view& line, bool& too_long) {
   in.getline(buffer.data(), static_cast<std::streamsize>(buffer.size()));
   if (in.fail() && !in.eof() && in.gcount() == static_cast<std::streamsize>(buffer.size() - 1)) {
     too_long = true;
@@ -138,7 +147,7 @@ bool read_line(std::istream& in, std::string& line, bool& too_long) {
   // the line so that its cell is refused rather than cut short.
   auto length = static_cast<std::size_t>(in.gcount());
   if (!in.eof()) --length;
-  line.assign(buffer.data(), length);
+  line = std::string_view(buffer.data(), length);
   return true;
 }
 
@@ -154,14 +163,15 @@ Result<std::vector<BreathSample>> read_breath_trace_csv(const std::filesystem::p
 
   std::vector<Column> columns;
   std::vector<BreathSample> samples;
-  std::string line;
+  LineBuffer buffer{};
+  std::string_view line;
   std::size_t line_number = 0;
   bool too_long = false;
-  while (read_line(in, line, too_long)) {
+  while (read_line(in, buffer, line, too_long)) {
     ++line_number;
     const std::string_view text = trim(line);
     if (text.empty() || text.front() == '#') continue;
-    const std::string where = name + ":" + std::to_string(line_number) + ": ";
+    const Where where{name, line_number};
     if (columns.empty()) {
       auto header = parse_header(text, where);
       if (!header) return header.error();
@@ -169,15 +179,15 @@ Result<std::vector<BreathSample>> read_breath_trace_csv(const std::filesystem::p
       continue;
     }
     if (samples.size() >= limits.max_rows)
-      return parse_error(where + "more than " + std::to_string(limits.max_rows) + " rows");
+      return parse_error(where() + "more than " + std::to_string(limits.max_rows) + " rows");
     auto sample = parse_row(text, columns, limits, where);
     if (!sample) return sample.error();
     if (!samples.empty()) {
       const double interval = sample->time_s - samples.back().time_s;
-      if (interval < 0.0) return parse_error(where + "time_s goes backwards");
-      if (interval == 0.0) return parse_error(where + "time_s repeats the previous row's");
+      if (interval < 0.0) return parse_error(where() + "time_s goes backwards");
+      if (interval == 0.0) return parse_error(where() + "time_s repeats the previous row's");
       if (interval < limits.min_interval_s)
-        return parse_error(where + "time_s only " + shortest(interval) +
+        return parse_error(where() + "time_s only " + shortest(interval) +
                            " s after the previous row (faster than 1000 Hz)");
     }
     samples.push_back(*sample);
