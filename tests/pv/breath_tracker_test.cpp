@@ -300,8 +300,9 @@ TEST(BreathTracker, ReportsThePhaseOfEachSample) {
   for (const auto& sample : trace.samples) {
     ASSERT_EQ(tracker.add(sample), SampleVerdict::accepted);
     if (!tracker.state().following) continue;
-    // Away from the turning points (where it is confirmed 0.2 s late) the
-    // phase is the made one: inhaling the first third of each 4 s breath.
+    // Away from the turning points (the phase is confirmed once the volume
+    // moved 75 ml and 0.2 s passed) it is the made one: inhaling the first
+    // third of each 4 s breath.
     const double into = std::fmod(sample.time_s, 4.0);
     if (into < 0.4 || (into > 1.33 && into < 1.8)) continue;
     ++checked;

@@ -74,7 +74,8 @@ struct Breath {
 
 // The lung now, after the latest accepted sample. A phase is known once it is
 // confirmed (see BreathTrackerOptions: min_phase_s and the excursion after the
-// turn), so `phase` changes that long after the breath's own turning point.
+// turn), so `phase` changes that long after the breath's own turning point:
+// a few tenths of a second.
 struct BreathState {
   double time_s = 0.0;  // the latest accepted sample's
   // True from the first confirmed end-expiration inside the signal on; false
