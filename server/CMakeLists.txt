@@ -12,12 +12,22 @@ add_library(lungstream_server_core STATIC
   src/control.cpp
   src/status_board.cpp
   src/control_receiver.cpp
+  src/participant_ledger.cpp
+  src/participant_audit.cpp
   src/stream_model.cpp
   src/keyframe_policy.cpp
   src/frame_pipeline.cpp
   src/stream_publisher.cpp
   src/run_stats.cpp
   src/server_stats.cpp
+  src/breath_sample_check.cpp
+  src/sensor_clock.cpp
+  src/breath_receiver.cpp
+  src/replay_feed.cpp
+  src/model_continuation.cpp
+  src/live_breathing.cpp
+  src/live_source.cpp
+  src/breathing_stats.cpp
   src/server.cpp)
 add_library(lungstream::server_core ALIAS lungstream_server_core)
 target_include_directories(lungstream_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)

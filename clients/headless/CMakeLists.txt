@@ -1,5 +1,5 @@
 # lungstream-client: the headless reference client (stats, JSON summary, PLY recording).
-add_executable(lungstream-client main.cpp ply_writer.cpp)
+add_executable(lungstream-client main.cpp ply_writer.cpp trace_csv.cpp)
 target_link_libraries(lungstream-client
   PRIVATE lungstream::sdk lungstream::cli nlohmann_json::nlohmann_json spdlog::spdlog
           lungstream::warnings)

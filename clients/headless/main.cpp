@@ -16,6 +16,7 @@
 #include "lungstream/sdk/client.h"
 #include "ply_writer.h"
 #include "world_registration.h"
+#include "trace_csv.h"
 
 namespace lungstream::client {
 namespace {
@@ -35,6 +36,7 @@ struct Options {
   std::string register_fiducials;  // WORLD.csv
   std::string client_id;
   std::string security_dir;
+  std::string trace_csv;
 };
 
 // What the frame callback gathers on the SDK's worker thread.
@@ -58,6 +60,7 @@ struct Observed {
     std::uint64_t frames_verified = 0;
   };
   std::vector<Generation> streams;
+  std::optional<TraceCsv> trace;  // --trace-csv, written under the mutex
 };
 
 Error as_error(const sdk::Error& e) {
@@ -158,6 +161,11 @@ int run(const Options& o) {
   co.security_dir = o.security_dir;
   const auto start = Clock::now();
   Observed seen;  // before the client: its callback writes here until the client is gone
+  if (!o.trace_csv.empty()) {
+    auto trace = TraceCsv::open(o.trace_csv);
+    if (!trace) return program::report(trace.error());
+    seen.trace.emplace(std::move(trace).value());
+  }
   sdk::Result<std::unique_ptr<sdk::Client>> client = sdk::Client::create(co);
   if (!client) return program::report(as_error(client.error()));
   spdlog::info("waiting for stream {} on domain {}", o.stream_id.empty() ? "(any)" : o.stream_id,
@@ -182,6 +190,7 @@ int run(const Options& o) {
     if (seen.streams.empty() || seen.streams.back().generation != f->generation)
       seen.streams.push_back({f->generation, f->stream->stream_start_time_ns, f->stream->server_id, 0});
     ++seen.streams.back().frames_verified;
+    if (seen.trace) seen.trace->write(*f);
   });
   (*client)->on_state([](const sdk::StateEvent& e) {
     spdlog::info("connection {} -> {} (generation {}: {})", sdk::to_string(e.previous),
@@ -236,6 +245,8 @@ int run(const Options& o) {
   const sdk::Stats s = (*client)->stats();
   client->reset();  // stop receiving before summarizing
   const nlohmann::ordered_json j = summary(s, seen, seconds);
+  if (seen.trace)
+    if (Status closed = seen.trace->close(); !closed) return program::report(closed.error());
   spdlog::info("done after {:.1f} s: {} frames verified of {} received, {} checksum failures, {} gaps{}",
                seconds, s.frames_verified, s.frames_received, s.checksum_failures, s.gaps,
                recorded > 0 ? fmt::format(", {} frames recorded in {}", recorded, o.record_dir)
@@ -278,6 +289,10 @@ int main(int argc, char** argv) {
         app.add_option("--security", options->security_dir,
                        "DDS Security: one participant's folder written by deploy/security/make-pki.sh "
                        "(default: unsecured)");
+        app.add_option("--trace-csv", options->trace_csv,
+                       "Write one row per verified frame: seq,depicts_time_s (server clock),"
+                       "volume_ml,phase (0 inhalation, 1 exhalation),mesh_volume_ml (of the "
+                       "decoded mesh)");
         return std::vector<program::Command>{{&app, [options] { return client::run(*options); }}};
       });
 }

@@ -54,4 +54,9 @@ Result<v1::ClientStatus> parse_client_status(std::span<const std::uint8_t> bytes
   return parse<v1::ClientStatus>(bytes, expected_stream_id, "ClientStatus");
 }
 
+Result<v1::BreathSamples> parse_breath_samples(std::span<const std::uint8_t> bytes,
+                                               std::string_view expected_stream_id) {
+  return parse<v1::BreathSamples>(bytes, expected_stream_id, "BreathSamples");
+}
+
 }  // namespace lungstream::proto

@@ -36,6 +36,7 @@ struct RawOptions {
   int domain = -1;
   int metrics_port = 0;
   bool no_basis = false;
+  std::string breathing = "model";
   std::string config_file;
   pv::cli::PatientOptions patient;
 };
@@ -77,6 +78,24 @@ void add_options(CLI::App& app, RawOptions& raw) {
   app.add_option("--breathing-change-interval-s", c.breathing_change_interval_s,
                  "Apply at most one breathing change (and republish StreamInfo once) per this "
                  "many seconds (at least 0.1); the newest change wins")
+      ->capture_default_str()
+      ->group(breathing);
+  app.add_option("--breathing", raw.breathing,
+                 "What drives the lung: model (the PV timeline), replay:FILE.csv (a recorded "
+                 "trace in real time; columns as lungstream-breath --help says) or dds (a sensor "
+                 "gateway on lungstream/v1/breath)")
+      ->capture_default_str()
+      ->group(breathing);
+  app.add_flag("--replay-loop", c.replay_loop, "Repeat the replayed trace at its end")
+      ->group(breathing);
+  app.add_option("--dropout-s", c.dropout_s,
+                 "A trace or sensor silent this many seconds hands over to the model, continuing "
+                 "the last estimated breathing (0.05 to 60)")
+      ->capture_default_str()
+      ->group(breathing);
+  app.add_option("--predict-ms", c.predict_ms,
+                 "With a trace or sensor, frames depict the breathing this many ms after the "
+                 "newest sample, extrapolated (0 to 1000)")
       ->capture_default_str()
       ->group(breathing);
 
@@ -183,9 +202,26 @@ Status check_values(const ServerConfig& c, const RawOptions& raw) {
   if (!in_range(c.breathing_change_interval_s, 0.1, 86400))
     return invalid_argument("--breathing-change-interval-s must be in [0.1, 86400]");
   if (raw.domain < -1 || raw.domain > 232) return invalid_argument("--domain must be 0 to 232");
+  if (!in_range(c.dropout_s, 0.05, 60)) return invalid_argument("--dropout-s must be in [0.05, 60]");
+  if (!in_range(c.predict_ms, 0, 1000)) return invalid_argument("--predict-ms must be in [0, 1000]");
   if (!valid_stream_id(c.stream_id))
     return invalid_argument("--stream-id must be 1 to 128 printable characters without spaces");
   if (c.threads > 1024) return invalid_argument("--threads must be 0 to 1024");
+  return Ok{};
+}
+
+Status resolve_breathing_source(const std::string& text, ServerConfig& c) {
+  const std::string replay = "replay:";
+  if (text == "model") {
+    c.breathing_source = BreathingSourceKind::model;
+  } else if (text == "dds") {
+    c.breathing_source = BreathingSourceKind::dds;
+  } else if (text.starts_with(replay) && text.size() > replay.size()) {
+    c.breathing_source = BreathingSourceKind::replay;
+    c.replay_file = text.substr(replay.size());
+  } else {
+    return invalid_argument("--breathing: '" + text + "' is not model, replay:FILE.csv or dds");
+  }
   return Ok{};
 }
 
@@ -261,6 +297,7 @@ Result<std::optional<ServerConfig>> parse_command_line(std::span<const std::stri
   ServerConfig c = raw.config;
   if (auto status = check_values(c, raw); !status) return status.error();
   c.use_basis = !raw.no_basis;
+  if (auto status = resolve_breathing_source(raw.breathing, c); !status) return status.error();
   if (raw.domain >= 0) c.domain = static_cast<std::uint32_t>(raw.domain);
   c.metrics_port = static_cast<std::uint16_t>(raw.metrics_port);
   auto posture = deform::parse_posture(raw.posture);
@@ -306,6 +343,15 @@ std::string describe(const ServerConfig& c) {
       c.allow_breathing_changes
           ? fmt::format("allowed (at most one per {} s)", c.breathing_change_interval_s)
           : std::string("refused"));
+  out += fmt::format("\n  breathing source: {}{}",
+                     c.breathing_source == BreathingSourceKind::model ? std::string("model")
+                     : c.breathing_source == BreathingSourceKind::dds
+                         ? std::string("dds (lungstream/v1/breath)")
+                         : "replay " + c.replay_file + (c.replay_loop ? " (looped)" : ""),
+                     c.breathing_source == BreathingSourceKind::model
+                         ? std::string()
+                         : fmt::format(", dropout after {} s, predict {} ms", c.dropout_s,
+                                       c.predict_ms));
   out += fmt::format("\n  deformer: {}, gpu {}, threads {}", deform::backend_name(c.deformer),
                      c.gpu.empty() ? "(best)" : c.gpu,
                      c.threads == 0 ? std::string("(all)") : std::to_string(c.threads));

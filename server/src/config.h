@@ -29,6 +29,8 @@ namespace lungstream::server {
 
 inline constexpr const char* kEnvPrefix = "LUNGSTREAM_";
 
+enum class BreathingSourceKind { model, replay, dds };
+
 struct ServerConfig {
   // The model.
   std::string mesh = "builtin:100000";
@@ -39,6 +41,13 @@ struct ServerConfig {
   pv::Patient patient;
   std::string preset = "normal";  // empty when any value was set one by one
   std::string pv_fit;             // the --pv-fit file, for the log
+  // What drives the lung: the model's timeline, a replayed trace, or a
+  // sensor on lungstream/v1/breath.
+  BreathingSourceKind breathing_source = BreathingSourceKind::model;
+  std::string replay_file;  // with BreathingSourceKind::replay
+  bool replay_loop = false;
+  double dropout_s = 0.5;   // a live source silent this long hands over to the model
+  double predict_ms = 0.0;  // a live source's frames depict this far past the newest sample
   // The deformer.
   deform::Backend deformer = deform::Backend::automatic;
   std::string gpu;

@@ -96,9 +96,11 @@ Result<double> FramePipeline::scalar_for(const pv::BreathingSample& sample) cons
   return model_->model->scalar_for_breath(sample.volume_ml, timeline_->patient().pv.frc_ml);
 }
 
-Status FramePipeline::start_ahead(double time_s) {
+Status FramePipeline::start_ahead(double time_s) { return start_ahead(sample_at(time_s)); }
+
+Status FramePipeline::start_ahead(const pv::BreathingSample& breath) {
   ahead_.reset();
-  Result<double> scalar = scalar_for(sample_at(time_s));
+  Result<double> scalar = scalar_for(breath);
   if (!scalar) return scalar.error();
   auto ticket = deformer_->submit(*scalar);
   if (!ticket) return ticket.error();
@@ -135,7 +137,7 @@ Result<ProducedFrame> FramePipeline::produce(const FrameSlot& slot) {
     return invalid_argument("frame " + std::to_string(slot.seq) +
                             ": a predicted frame needs an earlier frame");
   ProducedFrame out;
-  const pv::BreathingSample sample = sample_at(slot.time_s);
+  const pv::BreathingSample sample = slot.breath ? *slot.breath : sample_at(slot.time_s);
   Result<double> scalar = scalar_for(sample);
   if (!scalar) return scalar.error();
   if (auto status = deform_and_quantize(*scalar, out.times); !status) return status.error();

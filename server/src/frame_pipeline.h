@@ -44,6 +44,8 @@ struct FrameSlot {
   double time_s = 0.0;               // breathing clock: seconds since the stream's first slot
   std::int64_t depicts_time_ns = 0;  // the same instant on the server clock (Frame.depicts_time_ns)
   bool keyframe = false;             // the keyframe policy's decision
+  // A live source's breathing for this frame; empty: the pipeline's timeline at time_s.
+  std::optional<pv::BreathingSample> breath;
 };
 
 struct ProducedFrame {
@@ -79,6 +81,8 @@ class FramePipeline {
   // competes with encoding (which matters where the "GPU" shares the CPU, as
   // lavapipe does). Errors: the deformer's.
   Status start_ahead(double time_s);
+  // The same for a frame expected to show `breath` (a live source's).
+  Status start_ahead(const pv::BreathingSample& breath);
 
  private:
   FramePipeline() = default;

@@ -46,6 +46,7 @@ nlohmann::ordered_json RunStats::to_json() const {
   j["total_ms"] = summary(total_ms);
   j["cpu_ms"] = summary(cpu_ms);
   j["frame_interval_jitter_ms"] = summary(frame_interval_jitter_ms);
+  j["breathing"] = breathing.to_json();
   j["matched_readers"] = {{"stream", matched_readers.stream},
                           {"keyframe", matched_readers.keyframe},
                           {"frame", matched_readers.frame}};
@@ -87,6 +88,13 @@ nlohmann::ordered_json RunStats::to_json() const {
                {"connections_refused", http.connections_refused},
                {"timeouts", http.timeouts},
                {"oversized", http.oversized}};
+  j["security"] = {{"enabled", participants.has_value()}};
+  if (participants) {
+    j["security"]["participants_discovered"] = participants->discovered;
+    j["security"]["participants_authenticated"] = participants->authenticated;
+    j["security"]["participants_refused"] = participants->refused;
+    j["security"]["participants_evicted"] = participants->evicted;
+  }
   return j;
 }
 

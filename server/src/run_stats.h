@@ -7,7 +7,8 @@
 // forced_keyframes, frames_skipped, publish_errors, bytes_published,
 // bytes_per_frame_mean, keyframe_bytes_mean, predicted_bytes_mean,
 // deform_ms, quantize_ms, encode_ms, publish_ms, total_ms and
-// frame_interval_jitter_ms, cpu_ms (each {mean, p50, p99, max}), matched_readers
+// frame_interval_jitter_ms, cpu_ms (each {mean, p50, p99, max}), breathing
+// (breathing_stats.h), matched_readers
 // {stream, keyframe, frame} at the end, rejected_control_messages, control
 // {received, rejected, keyframe_requests, breathing_changes, breathing_applied,
 // other_streams, rate_limited, total_rate_limited, duplicates, breathing_on_control,
@@ -17,19 +18,25 @@
 // presentation_delay_ms_max, checksum_failures}, dds {other_streams,
 // rejected, lost, unseen} (what Cyclone dropped on the client-to-server
 // readers, and the gaps in the writers' control seqs),
-// http {responses, connections_refused, timeouts, oversized}.
+// http {responses, connections_refused, timeouts, oversized}, security
+// {enabled, participants_discovered, participants_authenticated,
+// participants_refused, participants_evicted} (counts with --security only;
+// see participant_ledger.h for what refused means).
 #pragma once
 
 #include <cstdint>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "breathing_stats.h"
 #include "control.h"
 #include "control_receiver.h"
 #include "http_endpoint.h"
 #include "latency_histogram.h"
 #include "lungstream/result.h"
+#include "participant_ledger.h"
 #include "stream_publisher.h"
 
 namespace lungstream::server {
@@ -57,7 +64,9 @@ struct RunStats {
   std::vector<ClientControlCounts> control_clients;  // at the end
   StatusSummary status;
   DdsRefusals dds;
+  BreathingStats breathing;  // the `breathing` object (breathing_stats.h)
   MetricsEndpoint::Counters http;
+  std::optional<ParticipantCounts> participants;  // with DDS Security only
 
   nlohmann::ordered_json to_json() const;
 };

@@ -12,6 +12,7 @@
 
 #include "control.h"
 #include "control_receiver.h"
+#include "participant_audit.h"
 #include "frame_pipeline.h"
 #include "http_endpoint.h"
 #include "keyframe_policy.h"
@@ -69,6 +70,7 @@ class Server {
   std::unique_ptr<ControlHandler> control_;
   std::unique_ptr<StatusBoard> status_;
   std::unique_ptr<ControlReceiver> receiver_;
+  std::unique_ptr<ParticipantAudit> audit_;  // with --security only
   std::optional<KeyframePolicy> keyframes_;
   v1::StreamInfo info_;
   std::optional<FrameScheduler> scheduler_;
@@ -119,6 +121,11 @@ int Server::setup() {
       ControlReceiver::start(publisher_->participant(), config_.stream_id, *control_, *status_);
   if (!receiver) return report(receiver.error());
   receiver_ = std::move(receiver).value();
+  if (!config_.security_dir.empty()) {
+    auto audit = ParticipantAudit::start(publisher_->participant());
+    if (!audit) return report(audit.error());
+    audit_ = std::move(audit).value();
+  }
 
   RunStats identity;
   identity.stream_id = config_.stream_id;
@@ -249,6 +256,7 @@ void Server::observe() {
   stats_->observe(publisher_->matched_readers(), control_->counters(), status_->summary(),
                   receiver_->refusals(), scheduler_->skipped());
   if (endpoint_) stats_->http_observed(endpoint_->counters());
+  if (audit_) stats_->participants_observed(audit_->counts());
 }
 
 int Server::loop() {

@@ -58,6 +58,8 @@ void declare_metrics(MetricsRegistry& m) {
             "Responses of the metrics endpoint, errors included");
   m.declare("lungstream_server_http_refused_total", T::counter,
             "Metrics endpoint connections refused or cut, by reason");
+  m.declare("lungstream_server_participants_total", T::counter,
+            "With DDS Security: remote participants that authenticated or were refused");
   m.declare("lungstream_server_vertices", T::gauge, "Vertices of the streamed mesh");
   m.declare("lungstream_server_rate_hz", T::gauge, "Configured frame rate");
 }
@@ -169,6 +171,15 @@ void ServerStats::export_counts() {
   m.set("lungstream_server_clients_reporting", as_double(s.status.clients_reporting));
   m.set("lungstream_server_client_presentation_delay_ms_max", s.status.presentation_delay_ms_max);
   m.set("lungstream_server_client_checksum_failures", as_double(s.status.checksum_failures));
+}
+
+void ServerStats::participants_observed(const ParticipantCounts& participants) {
+  stats_.participants = participants;
+  const std::pair<const char*, std::uint64_t> outcomes[] = {
+      {"authenticated", participants.authenticated}, {"refused", participants.refused}};
+  for (const auto& [outcome, count] : outcomes)
+    metrics_.set("lungstream_server_participants_total", as_double(count),
+                 {{"outcome", outcome}});
 }
 
 void ServerStats::http_observed(const MetricsEndpoint::Counters& http) {

@@ -49,6 +49,8 @@ class ServerStats {
 
   // What the metrics endpoint served and refused.
   void http_observed(const MetricsEndpoint::Counters& http);
+  // With DDS Security: the remote participants authenticated and refused.
+  void participants_observed(const ParticipantCounts& participants);
 
   // The log line of the interval since the last call (or the start), which
   // also updates the per-interval gauges; then starts the next interval.

@@ -148,6 +148,10 @@ TEST_F(SecuredStream, APermittedHeadsetVerifiesTheSecuredStream) {
   EXPECT_GE(c["frames_verified"].get<double>(), 30) << c.dump();
   EXPECT_EQ(c["checksum_failures"], 0) << c.dump();
   EXPECT_EQ(c["vertices"], json("server")["vertices"]);
+  // Both headsets took part: none is counted as refused.
+  const Json security = json("server")["security"];
+  EXPECT_EQ(security["participants_refused"], 0) << security.dump();
+  EXPECT_GE(security["participants_authenticated"].get<double>(), 2) << security.dump();
 }
 
 TEST_F(SecuredStream, ParticipantsWithoutAPermittedIdentityGetNoFrames) {
@@ -165,6 +169,18 @@ TEST_F(SecuredStream, ParticipantsWithoutAPermittedIdentityGetNoFrames) {
   EXPECT_NE(expired.wait(60s), std::optional<int>(0));
   EXPECT_NE(testing::read_file(expired.log_path()).find("certificate expired"), std::string::npos)
       << testing::read_file(expired.log_path());
+  // The server names each participant that never authenticated, once it has
+  // left (if its goodbye arrives) or its 10 s grace period has passed.
+  const auto refusal_lines = [&] {
+    const std::string log = testing::read_file(s.log_path());
+    std::size_t lines = 0;
+    for (std::size_t at = log.find("refused (no certificate"); at != std::string::npos;
+         at = log.find("refused (no certificate", at + 1))
+      ++lines;
+    return lines;
+  };
+  for (int i = 0; i < 600 && refusal_lines() < 2; ++i) std::this_thread::sleep_for(100ms);
+  EXPECT_EQ(refusal_lines(), 2u) << testing::read_file(s.log_path());
   s.signal(SIGTERM);
   expect_exit(s, 0);
   EXPECT_GE(json("permitted")["frames_verified"].get<double>(), 30);
@@ -172,6 +188,11 @@ TEST_F(SecuredStream, ParticipantsWithoutAPermittedIdentityGetNoFrames) {
     const Json c = json(name);
     EXPECT_EQ(c["frames_received"], 0) << name << ": " << c.dump();
   }
+  // The server counted the two it named.
+  const Json security = json("server")["security"];
+  EXPECT_EQ(security["enabled"], true) << security.dump();
+  EXPECT_EQ(security["participants_refused"], 2) << security.dump();
+  EXPECT_GE(security["participants_authenticated"].get<double>(), 2) << security.dump();
 }
 
 // Its own plugins accept the rogue server's folder (its permissions CA signed

@@ -7,7 +7,8 @@
 # lungstream_server_process_tests (each test its own domain, 101-139).
 add_executable(lungstream_server_tests
   scheduler_test.cpp config_test.cpp pv_fit_test.cpp latency_histogram_test.cpp
-  stop_signal_test.cpp frame_pipeline_test.cpp keyframe_policy_test.cpp server_stats_test.cpp)
+  stop_signal_test.cpp frame_pipeline_test.cpp keyframe_policy_test.cpp server_stats_test.cpp
+  participant_ledger_test.cpp)
 target_link_libraries(lungstream_server_tests
   PRIVATE lungstream_server_core GTest::gtest_main lungstream::warnings)
 target_compile_definitions(lungstream_server_tests
@@ -15,7 +16,8 @@ target_compile_definitions(lungstream_server_tests
 lungstream_discover_tests(lungstream_server_tests LABELS server)
 
 add_executable(lungstream_server_untrusted_tests
-  control_test.cpp http_endpoint_test.cpp metrics_registry_test.cpp status_board_test.cpp)
+  control_test.cpp http_endpoint_test.cpp metrics_registry_test.cpp status_board_test.cpp
+  breathing_test.cpp)
 target_link_libraries(lungstream_server_untrusted_tests
   PRIVATE lungstream_server_core GTest::gtest_main lungstream::warnings)
 lungstream_discover_tests(lungstream_server_untrusted_tests LABELS server untrusted)

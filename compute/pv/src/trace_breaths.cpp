@@ -95,7 +95,10 @@ Result<TraceBreaths> find_breaths(const std::vector<double>& t, const std::vecto
       exhales_at_end && (troughs.back() + 1 < v.size() || b.smooth[troughs.back()] <= bottom);
   const std::size_t first = first_is_whole ? 0 : 1;
   const std::size_t end = exhales_at_end && !last_is_whole ? troughs.size() - 1 : troughs.size();
-  for (std::size_t k = first; k < end; ++k) b.starts.push_back(troughs[k]);
+  // Onsets are searched back to the previous rise, so two can meet there; a
+  // breath needs samples of its own.
+  for (std::size_t k = first; k < end; ++k)
+    if (b.starts.empty() || troughs[k] > b.starts.back() + 1) b.starts.push_back(troughs[k]);
   for (std::size_t k = 0; k + 1 < b.starts.size(); ++k) {
     const auto peak =
         std::max_element(fine.begin() + long(b.starts[k]), fine.begin() + long(b.starts[k + 1]));

@@ -15,6 +15,7 @@
 #include <string_view>
 
 #include "lungstream/result.h"
+#include "lungstream/v1/breath.pb.h"
 #include "lungstream/v1/control.pb.h"
 #include "lungstream/v1/frame.pb.h"
 #include "lungstream/v1/stream.pb.h"
@@ -71,8 +72,7 @@ inline constexpr TopicSpec kBreathingControlTopic{"lungstream/v1/breathing_contr
 // ClientStatus, client to server, for observability only.
 inline constexpr TopicSpec kStatusTopic{"lungstream/v1/status", Reliability::best_effort,
                                         Durability::volatile_, 1, EnvelopeType::small};
-// Breath samples, breathing-sensor gateway to server (the payload comes with
-// the gateway; the bound holds already).
+// BreathSamples, breathing-sensor gateway to server.
 inline constexpr TopicSpec kBreathTopic{"lungstream/v1/breath", Reliability::best_effort,
                                         Durability::volatile_, 8, EnvelopeType::small};
 
@@ -90,6 +90,8 @@ Result<v1::Control> parse_control(std::span<const std::uint8_t> bytes,
                                   std::string_view expected_stream_id = {});
 Result<v1::ClientStatus> parse_client_status(std::span<const std::uint8_t> bytes,
                                              std::string_view expected_stream_id = {});
+Result<v1::BreathSamples> parse_breath_samples(std::span<const std::uint8_t> bytes,
+                                               std::string_view expected_stream_id = {});
 
 // libprotobuf writes a line to stderr for every hostile string field it
 // parses (invalid UTF-8), so one peer could flood a program's log. Programs
