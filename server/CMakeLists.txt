@@ -15,6 +15,7 @@ add_library(lungstream_server_core STATIC
   src/participant_ledger.cpp
   src/participant_audit.cpp
   src/stream_model.cpp
+  src/model_fiducials.cpp
   src/keyframe_policy.cpp
   src/frame_pipeline.cpp
   src/stream_publisher.cpp
@@ -34,7 +35,7 @@ target_include_directories(lungstream_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_
 target_link_libraries(lungstream_server_core
   PUBLIC lungstream::codec lungstream::proto lungstream::vulkan lungstream::patient_options lungstream::cli
          CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE lungstream::warnings)
+  PRIVATE lungstream_sdk_internal lungstream::warnings)  # the SDK reads --fiducials files
 
 add_executable(lungstream-server src/main.cpp)
 target_link_libraries(lungstream-server PRIVATE lungstream_server_core lungstream::warnings)

@@ -61,6 +61,10 @@ void add_options(CLI::App& app, RawOptions& raw) {
   app.add_flag("--no-basis", raw.no_basis,
                "No deformation basis: predicted frames use temporal prediction only")
       ->group(model);
+  app.add_option("--fiducials", c.fiducials_csv,
+                 "The model's fiducials for registration, CSV name,x_mm,y_mm,z_mm in the mesh's "
+                 "frame (default: the mesh's landmarks)")
+      ->group(model);
 
   const char* breathing = "Breathing";
   app.add_option("--pv-fit", c.pv_fit,

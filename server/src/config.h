@@ -37,6 +37,7 @@ struct ServerConfig {
   deform::Posture posture = deform::Posture::upright;
   double step_mm = codec::kDefaultStepMm;
   bool use_basis = true;
+  std::string fiducials_csv;  // --fiducials; empty: the mesh's landmarks
   // The breathing: the preset, the fit and the flags, validated.
   pv::Patient patient;
   std::string preset = "normal";  // empty when any value was set one by one

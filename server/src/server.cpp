@@ -92,6 +92,7 @@ int Server::setup() {
   model_options.step_mm = config_.step_mm;
   model_options.use_basis = config_.use_basis;
   model_options.threads = config_.threads;
+  model_options.fiducials_csv = config_.fiducials_csv;
   auto model = build_stream_model(model_options);
   if (!model) return report(model.error());
   model_ = std::move(model).value();

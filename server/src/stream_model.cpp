@@ -7,6 +7,7 @@
 
 #include "lungstream/mesh/mesh.h"
 #include "lungstream/proto/stream_codec.h"
+#include "model_fiducials.h"
 
 namespace lungstream::server {
 namespace {
@@ -64,6 +65,11 @@ Result<StreamModel> build_stream_model(const StreamModelOptions& options) {
   StreamModel out;
   out.source = loaded->source;
   out.posture = options.posture;
+  auto fiducials = model_fiducials(options.fiducials_csv, m);
+  if (!fiducials) return fiducials.error();
+  out.fiducials = std::move(fiducials).value();
+  spdlog::info("{} fiducials ({})", out.fiducials.size(),
+               options.fiducials_csv.empty() ? "the mesh's landmarks" : options.fiducials_csv);
   t0 = Clock::now();
   deform::FieldParameters parameters;
   parameters.posture = options.posture;
@@ -95,35 +101,6 @@ Result<StreamModel> build_stream_model(const StreamModelOptions& options) {
   return out;
 }
 
-std::vector<v1::Fiducial> fiducials_of(std::span<const float> p) {
-  const std::size_t n = p.size() / 3;
-  std::vector<v1::Fiducial> out;
-  auto fiducial = [](const char* name, double x, double y, double z) {
-    v1::Fiducial f;
-    f.set_name(name);
-    f.set_x_mm(x);
-    f.set_y_mm(y);
-    f.set_z_mm(z);
-    return f;
-  };
-  // LPS: +x is the patient's left.
-  for (const bool left : {true, false}) {
-    std::size_t best = n;
-    for (std::size_t v = 0; v < n; ++v)
-      if ((p[3 * v] > 0) == left && (best == n || p[3 * v + 2] > p[3 * best + 2])) best = v;
-    if (best < n)
-      out.push_back(fiducial(left ? "apex_left" : "apex_right", p[3 * best], p[3 * best + 1],
-                             p[3 * best + 2]));
-  }
-  if (n > 0) {
-    double sum[3] = {0, 0, 0};
-    for (std::size_t i = 0; i < 3 * n; ++i) sum[i % 3] += static_cast<double>(p[i]);
-    const auto count = static_cast<double>(n);
-    out.push_back(fiducial("centroid", sum[0] / count, sum[1] / count, sum[2] / count));
-  }
-  return out;
-}
-
 void set_breathing(v1::StreamInfo& info, const Breathing& breathing) {
   const pv::Patient& p = breathing.patient;
   v1::BreathingParameters& b = *info.mutable_breathing();
@@ -151,7 +128,7 @@ Result<v1::StreamInfo> describe_stream(const StreamModel& model, const StreamDes
   // The medial faces are found only when there are lungs on both sides.
   frame.set_side(model.model->report.mediastinum_found ? v1::AnatomicalFrame::SIDE_BOTH
                                                        : v1::AnatomicalFrame::SIDE_UNSPECIFIED);
-  for (v1::Fiducial& f : fiducials_of(model.model->base)) *info->add_fiducials() = std::move(f);
+  for (const v1::Fiducial& f : model.fiducials) *info->add_fiducials() = f;
   set_breathing(*info, d.breathing);
   info->set_stream_start_time_ns(d.stream_start_time_ns);
   return info;

@@ -28,6 +28,7 @@ struct StreamModelOptions {
   double step_mm = codec::kDefaultStepMm;
   bool use_basis = true;
   unsigned threads = 0;  // for the model's precomputation
+  std::string fiducials_csv;  // model_fiducials.h; empty: the mesh's landmarks
 };
 
 struct StreamModel {
@@ -36,6 +37,7 @@ struct StreamModel {
   std::shared_ptr<const deform::DeformationModel> model;
   codec::Grid grid;
   std::unique_ptr<codec::Basis> basis;  // null without a basis; a stable address for the codec
+  std::vector<v1::Fiducial> fiducials;  // what StreamInfo publishes (model_fiducials.h)
   std::uint32_t vertex_count() const { return static_cast<std::uint32_t>(model->vertex_count()); }
   std::uint32_t triangle_count() const {
     return static_cast<std::uint32_t>(model->indices.size() / 3);
@@ -43,11 +45,6 @@ struct StreamModel {
 };
 
 Result<StreamModel> build_stream_model(const StreamModelOptions& options);
-
-// Landmarks of a mesh in LPS: "apex_left" and "apex_right" (the most superior
-// vertex on each side of the midline x = 0, where the mesh has one) and
-// "centroid" (the mean vertex).
-std::vector<v1::Fiducial> fiducials_of(std::span<const float> positions_mm);
 
 struct StreamDescription {
   std::string stream_id;

@@ -25,6 +25,12 @@ if(NOT LUNGSTREAM_SDK_ONLY)
   add_dependencies(lungstream_register_cli_tests lungstream-register)
   lungstream_discover_tests(lungstream_register_cli_tests LABELS registration untrusted)
 
+  # The server's --fiducials files and the mesh's landmarks it publishes.
+  add_executable(lungstream_registration_server_tests server_fiducials_test.cpp)
+  target_include_directories(lungstream_registration_server_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/mesh)
+  target_link_libraries(lungstream_registration_server_tests
+    PRIVATE lungstream_server_core lungstream_sdk_internal GTest::gtest_main lungstream::warnings)
+  lungstream_discover_tests(lungstream_registration_server_tests LABELS registration untrusted)
 endif()
 
 # ClientStatus.registration over real Cyclone DDS (loopback profile, domain 160).
@@ -35,3 +41,20 @@ target_link_libraries(lungstream_registration_dds_tests
 target_compile_definitions(lungstream_registration_dds_tests
   PRIVATE LUNGSTREAM_LOOPBACK_PROFILE="${PROJECT_SOURCE_DIR}/deploy/dds/loopback.xml")
 lungstream_discover_tests(lungstream_registration_dds_tests LABELS registration dds untrusted)
+
+if(NOT LUNGSTREAM_SDK_ONLY)
+  # lungstream-server --fiducials and lungstream-client --register-fiducials
+  # as processes (loopback profile, domain 161), one at a time like the
+  # integration tests.
+  add_executable(lungstream_registration_process_tests world_registration_test.cpp)
+  target_link_libraries(lungstream_registration_process_tests
+    PRIVATE lungstream_test_support nlohmann_json::nlohmann_json GTest::gtest_main lungstream::warnings)
+  target_compile_definitions(lungstream_registration_process_tests PRIVATE
+    LUNGSTREAM_SERVER_BIN="$<TARGET_FILE:lungstream-server>"
+    LUNGSTREAM_CLIENT_BIN="$<TARGET_FILE:lungstream-client>"
+    LUNGSTREAM_LOOPBACK_PROFILE="${PROJECT_SOURCE_DIR}/deploy/dds/loopback.xml"
+    LUNGSTREAM_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/out")
+  add_dependencies(lungstream_registration_process_tests lungstream-server lungstream-client)
+  gtest_discover_tests(lungstream_registration_process_tests TEST_LIST lungstream_registration_process_TESTS
+    DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE TIMEOUT 120 LABELS registration)
+endif()

@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <cstring>
+#include <thread>
 
 #include "lungstream/sdk/lungstream_sdk.h"
 #include "publisher.h"
@@ -109,6 +110,42 @@ TEST_F(CApi, HandsOutFramesThatOutliveNewerOnes) {
   EXPECT_GE(stats.frames_verified, 15u);
   lungstream_connection_state state = LUNGSTREAM_STATE_WAITING;
   EXPECT_EQ(lungstream_client_state(client, &state), LUNGSTREAM_OK);
+  lungstream_client_destroy(client);
+}
+
+// A second writer claiming the stream id shows in the C structs too: frames
+// and a state event marked contested, and the followed server kept.
+TEST_F(CApi, AnImpostorMarksFramesAndEventsContested) {
+  Publisher server(83, "lung", 100);
+  lungstream_client* client = create_client(83);
+  ASSERT_NE(client, nullptr);
+  std::atomic<int> contested_events{0};
+  ASSERT_EQ(lungstream_client_set_state_callback(
+                client,
+                [](const lungstream_state_event* e, void* user) {
+                  if (e->contested != 0) ++*static_cast<std::atomic<int>*>(user);
+                },
+                &contested_events),
+            LUNGSTREAM_OK);
+  run_frames(server, 10);
+  Publisher impostor(83, "lung", 200);
+  lungstream_frame_info info{};
+  info.struct_size = sizeof info;
+  ASSERT_TRUE(eventually([&] {
+    server.step();
+    impostor.step();
+    std::this_thread::sleep_for(5ms);
+    lungstream_frame* frame = nullptr;
+    const bool got = lungstream_client_acquire_latest(client, 0, 0, &frame, &info) == LUNGSTREAM_OK;
+    lungstream_frame_release(frame);
+    return got && info.contested != 0;
+  })) << "no frame marked contested";
+  EXPECT_EQ(info.generation, 1u);  // still the first server's stream
+  EXPECT_GE(contested_events.load(), 1);
+  lungstream_stats stats{};
+  stats.struct_size = sizeof stats;
+  ASSERT_EQ(lungstream_client_stats(client, &stats), LUNGSTREAM_OK);
+  EXPECT_GE(stats.rival_stream_infos, 1u);
   lungstream_client_destroy(client);
 }
 
