@@ -10,7 +10,8 @@ std::int64_t SensorClock::map(double sensor_time_s, std::int64_t arrival_ns) {
   const std::int64_t offset = arrival_ns - sensor_ns;
   offset_ns_ = offset_ns_ ? std::min(*offset_ns_, offset) : offset;
   std::int64_t mapped = sensor_ns + *offset_ns_;
-  if (last_mapped_ns_) mapped = std::max(mapped, *last_mapped_ns_);
+  // Strictly later than the last: the tracker refuses a repeated time.
+  if (last_mapped_ns_) mapped = std::max(mapped, *last_mapped_ns_ + 1);
   last_mapped_ns_ = mapped;
   return mapped;
 }

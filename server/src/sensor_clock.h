@@ -2,8 +2,8 @@
 // the offset being the smallest (arrival - sensor time) seen so far, i.e.
 // that of the least delayed sample, so a mapped time is never after the
 // sample's arrival. A lower offset found later moves the mapping back; the
-// mapped times are kept monotone all the same, so a frame never depicts an
-// earlier instant than the one before.
+// mapped times are kept strictly increasing all the same, so a frame never
+// depicts an earlier instant than the one before.
 //
 // Contract: not thread-safe; allocates nothing. Times are ns on the server's
 // wall clock (Frame.depicts_time_ns's clock).

@@ -16,6 +16,7 @@
 #include "frame_pipeline.h"
 #include "http_endpoint.h"
 #include "keyframe_policy.h"
+#include "live_source.h"
 #include "lungstream/program/program.h"
 #include "run_stats.h"
 #include "scheduler.h"
@@ -57,6 +58,7 @@ class Server {
   int loop();
   void produce_frame(std::uint64_t slot, Clock::time_point frame_start);
   void apply_breathing_changes(std::uint64_t slot);
+  void publish_breathing_estimates();
   void observe();
   int finish();
 
@@ -72,6 +74,9 @@ class Server {
   std::unique_ptr<ControlReceiver> receiver_;
   std::unique_ptr<ParticipantAudit> audit_;  // with --security only
   std::optional<KeyframePolicy> keyframes_;
+  std::unique_ptr<LiveSource> live_;  // --breathing replay:FILE or dds
+  std::optional<pv::BreathingSample> live_breath_;  // the last frame's, for start_ahead
+  std::chrono::steady_clock::time_point estimates_published_{};
   v1::StreamInfo info_;
   std::optional<FrameScheduler> scheduler_;
   Clock::time_point run_start_{}, interval_start_{};
@@ -126,6 +131,12 @@ int Server::setup() {
     auto audit = ParticipantAudit::start(publisher_->participant());
     if (!audit) return report(audit.error());
     audit_ = std::move(audit).value();
+  }
+
+  if (config_.breathing_source != BreathingSourceKind::model) {
+    auto live = LiveSource::create(config_, publisher_->participant(), *model_.model);
+    if (!live) return report(live.error());
+    live_ = std::move(live).value();
   }
 
   RunStats identity;
@@ -218,6 +229,13 @@ void Server::produce_frame(std::uint64_t slot, Clock::time_point frame_start) {
   frame_slot.time_s = scheduler_->time_s(slot);
   frame_slot.depicts_time_ns = first_slot_ns_ + scheduler_->since_start(slot).count();
   frame_slot.keyframe = is_keyframe(reason);
+  std::optional<Clock::time_point> sample_arrived;
+  if (live_) {
+    const DepictedBreath depicted = live_->next(frame_slot.depicts_time_ns);
+    frame_slot.breath = live_breath_ = depicted.sample;
+    frame_slot.depicts_time_ns = depicted.depicts_time_ns;
+    sample_arrived = depicted.new_sample_arrived;
+  }
   auto produced = pipeline_->produce(frame_slot);
   if (!produced)
     throw std::runtime_error("frame " + std::to_string(next_seq_) + ": " +
@@ -251,9 +269,27 @@ void Server::produce_frame(std::uint64_t slot, Clock::time_point frame_start) {
   published.total_ms = ms_between(frame_start, publish_end);
   published.cpu_ms = process_cpu_ms() - cpu_start;
   stats_->frame_published(published);
+  if (sample_arrived) stats_->sample_published(ms_between(*sample_arrived, publish_end));
+  if (live_ && live_->take_new_breath()) publish_breathing_estimates();
+}
+
+// StreamInfo carries the online estimates, republished at most every 10 s:
+// it is large (the topology), and every client reads it again.
+void Server::publish_breathing_estimates() {
+  const auto now = Clock::now();
+  if (now - estimates_published_ < std::chrono::seconds(10)) return;
+  const pv::BreathEstimates e = live_->estimates();
+  if (e.breaths == 0) return;
+  estimates_published_ = now;
+  set_breathing(info_, Breathing{estimated_patient(config_.patient, e), ""});
+  if (auto status = publisher_->publish_stream_info(info_); !status)
+    spdlog::warn("StreamInfo with the estimated breathing not published: {}",
+                 status.error().message);
+  keyframes_->force();
 }
 
 void Server::observe() {
+  if (live_) stats_->breathing_observed(live_->stats());
   stats_->observe(publisher_->matched_readers(), control_->counters(), status_->summary(),
                   receiver_->refusals(), scheduler_->skipped());
   if (endpoint_) stats_->http_observed(endpoint_->counters());
@@ -270,6 +306,7 @@ int Server::loop() {
   run_start_ = interval_start_ = Clock::now();
   first_slot_ns_ = system_now_ns();
   scheduler_.emplace(run_start_, config_.rate_hz);
+  if (live_) live_->start(first_slot_ns_);
   spdlog::info("streaming {} at {} Hz{}", config_.stream_id, config_.rate_hz,
                config_.duration_s > 0 ? fmt::format(" for {} s", config_.duration_s)
                                       : std::string(" until SIGINT or SIGTERM"));
@@ -298,7 +335,9 @@ int Server::loop() {
     // that fails, produce() submits the frame itself and reports what is wrong.
     if (scheduler_->slot() < end_slot) {
       ahead_cpu_start_ms_ = process_cpu_ms();
-      if (auto started = pipeline_->start_ahead(scheduler_->time_s(scheduler_->slot())); !started)
+      auto started = live_breath_ ? pipeline_->start_ahead(*live_breath_)
+                                  : pipeline_->start_ahead(scheduler_->time_s(scheduler_->slot()));
+      if (!started)
         spdlog::warn("frame {}: not submitted ahead: {}", next_seq_, started.error().message);
     }
   }

@@ -60,6 +60,23 @@ void declare_metrics(MetricsRegistry& m) {
             "Metrics endpoint connections refused or cut, by reason");
   m.declare("lungstream_server_participants_total", T::counter,
             "With DDS Security: remote participants that authenticated or were refused");
+  m.declare("lungstream_server_breath_samples_total", T::counter,
+            "Breath samples that reached the server from the live source");
+  m.declare("lungstream_server_breath_samples_rejected_total", T::counter,
+            "Breath samples refused, by reason");
+  m.declare("lungstream_server_breath_samples_dropped_total", T::counter,
+            "Breath samples dropped, by reason (queue: a flood overran the bounded queue)");
+  m.declare("lungstream_server_breaths_total", T::counter, "Whole breaths the tracker detected");
+  m.declare("lungstream_server_breath_dropouts_total", T::counter,
+            "Hand-overs to the model after the live source fell silent");
+  m.declare("lungstream_server_breathing_live", T::gauge,
+            "1 while the lung follows the live source, 0 while the model carries it");
+  m.declare("lungstream_server_breathing_estimate", T::gauge,
+            "The last breath's estimates: tidal_ml, rate_bpm, ie_ratio");
+  m.declare("lungstream_server_breath_sample_to_publish_ms", T::gauge,
+            "From a breath sample's arrival to the publication of its frame: p50, p99, max");
+  m.declare("lungstream_server_breath_prediction_error_ml", T::gauge,
+            "|predicted - measured volume| of past frames (--predict-ms): p50, p99, max");
   m.declare("lungstream_server_vertices", T::gauge, "Vertices of the streamed mesh");
   m.declare("lungstream_server_rate_hz", T::gauge, "Configured frame rate");
 }
@@ -180,6 +197,43 @@ void ServerStats::participants_observed(const ParticipantCounts& participants) {
   for (const auto& [outcome, count] : outcomes)
     metrics_.set("lungstream_server_participants_total", as_double(count),
                  {{"outcome", outcome}});
+}
+
+void ServerStats::breathing_observed(const BreathingStats& b) {
+  LatencyHistogram published = std::move(stats_.breathing.sample_to_publish_ms);
+  stats_.breathing = b;
+  stats_.breathing.sample_to_publish_ms = std::move(published);
+  MetricsRegistry& m = metrics_;
+  m.set("lungstream_server_breath_samples_total", as_double(b.samples_received));
+  const std::pair<const char*, std::uint64_t> rejected[] = {
+      {"not_finite", b.rejected.not_finite}, {"out_of_range", b.rejected.out_of_range},
+      {"empty", b.rejected.empty},           {"backwards", b.rejected.backwards},
+      {"duplicate", b.rejected.duplicate},   {"over_message_limit", b.over_message_limit},
+      {"tracker", b.tracker_rejected}};
+  for (const auto& [reason, count] : rejected)
+    m.set("lungstream_server_breath_samples_rejected_total", as_double(count), {{"reason", reason}});
+  m.set("lungstream_server_breath_samples_dropped_total", as_double(b.queue_dropped),
+        {{"reason", "queue"}});
+  m.set("lungstream_server_breath_samples_dropped_total", as_double(b.other_streams),
+        {{"reason", "other_stream"}});
+  m.set("lungstream_server_breaths_total", as_double(b.breaths_detected));
+  m.set("lungstream_server_breath_dropouts_total", as_double(b.dropouts));
+  m.set("lungstream_server_breathing_live", b.live ? 1.0 : 0.0);
+  m.set("lungstream_server_breathing_estimate", b.tidal_ml_last, {{"value", "tidal_ml"}});
+  m.set("lungstream_server_breathing_estimate", b.rate_bpm_last, {{"value", "rate_bpm"}});
+  m.set("lungstream_server_breathing_estimate", b.ie_ratio_last, {{"value", "ie_ratio"}});
+  const LatencyHistogram& p = b.prediction_error_ml;
+  m.set("lungstream_server_breath_prediction_error_ml", p.percentile(0.5), {{"quantile", "0.5"}});
+  m.set("lungstream_server_breath_prediction_error_ml", p.percentile(0.99), {{"quantile", "0.99"}});
+  m.set("lungstream_server_breath_prediction_error_ml", p.max(), {{"quantile", "1"}});
+}
+
+void ServerStats::sample_published(double ms) {
+  LatencyHistogram& h = stats_.breathing.sample_to_publish_ms;
+  h.add(ms);
+  metrics_.set("lungstream_server_breath_sample_to_publish_ms", h.percentile(0.5), {{"quantile", "0.5"}});
+  metrics_.set("lungstream_server_breath_sample_to_publish_ms", h.percentile(0.99), {{"quantile", "0.99"}});
+  metrics_.set("lungstream_server_breath_sample_to_publish_ms", h.max(), {{"quantile", "1"}});
 }
 
 void ServerStats::http_observed(const MetricsEndpoint::Counters& http) {

@@ -49,6 +49,10 @@ class ServerStats {
 
   // What the metrics endpoint served and refused.
   void http_observed(const MetricsEndpoint::Counters& http);
+  // What the live breathing source counted (its sample_to_publish_ms is ignored).
+  void breathing_observed(const BreathingStats& breathing);
+  // A frame depicting a new sample was published this long after the sample arrived.
+  void sample_published(double ms);
   // With DDS Security: the remote participants authenticated and refused.
   void participants_observed(const ParticipantCounts& participants);
 

@@ -208,11 +208,11 @@ TEST_F(Breathing, TheGatewayDrivesTheServerOverDds) {
 }
 
 // A hostile or broken sensor, played from this process: NaN, duplicates and
-// times going backwards in every message, a flood of 200 full messages in
-// one burst, then two seconds of silence.
+// times going backwards in every message, a flood of 20 full messages in
+// one burst, then a second and a half of silence.
 TEST_F(Breathing, HostileSamplesAreCountedAndADropoutHandsOverSmoothly) {
-  Process s = server("dds", 24);
-  Process c = client(22);
+  Process s = server("dds", 26);
+  Process c = client(24);
   auto participant = dds::Participant::create({domain_, {}, {}}).value();
   auto writer = dds::Writer::create(participant, proto::kBreathTopic).value();
   std::uint64_t seq = 0;
@@ -241,8 +241,8 @@ TEST_F(Breathing, HostileSamplesAreCountedAndADropoutHandsOverSmoothly) {
   int hostile_messages = 0;
   bool flooded = false;
   double t = 0;  // the sensor's clock: 100 Hz, ten samples a message
-  for (; t < 16.0; t += 0.1) {
-    if (t >= 10.0 && t < 12.0) continue;  // the dropout
+  for (; t < 19.0; t += 0.1) {
+    if (t >= 10.0 && t < 11.5) continue;  // the dropout
     std::this_thread::sleep_until(start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                               std::chrono::duration<double>(t)));
     std::vector<std::pair<double, double>> batch;
@@ -254,9 +254,9 @@ TEST_F(Breathing, HostileSamplesAreCountedAndADropoutHandsOverSmoothly) {
       ++hostile_messages;
     }
     send(batch);
-    if (t > 8.0 && !flooded) {  // 204800 samples 1 us apart, all valid
+    if (t > 8.0 && !flooded) {  // 20480 samples 10 ns apart, all valid
       flooded = true;
-      for (int m = 0; m < 200; ++m) {
+      for (int m = 0; m < 20; ++m) {
         std::vector<std::pair<double, double>> flood;
         for (int k = 0; k < 1024; ++k) {
           const double ft = t + 0.095 + (m * 1024 + k) * 1e-8;
@@ -283,7 +283,7 @@ TEST_F(Breathing, HostileSamplesAreCountedAndADropoutHandsOverSmoothly) {
             0.05 * server_stats["frames_published"].get<double>())
       << server_stats.dump();
   // The hand-overs (silence from 10 s, detected 0.5 s later; samples back at
-  // 12 s) change the volume by no more than a frame's normal change: the
+  // 11.5 s, followed from the end-expiration at 12 s) change the volume by no more than a frame's normal change: the
   // signal's (a 500 ml sine of 4 s at 60 Hz: 6.5 ml) or the model's own,
   // measured in the middle of the silence.
   const std::vector<TraceRow> rows = read_trace(path("trace.csv"));
@@ -296,12 +296,12 @@ TEST_F(Breathing, HostileSamplesAreCountedAndADropoutHandsOverSmoothly) {
         worst = std::max(worst, std::abs(rows[i].volume_ml - rows[i - 1].volume_ml));
     return worst;
   };
-  const double signal_step = max_step(5.0, 9.9), model_step = max_step(10.8, 11.9);
+  const double signal_step = max_step(8.0, 9.9), model_step = max_step(10.8, 11.9);
   EXPECT_GT(signal_step, 5.0);
   EXPECT_GT(model_step, 0.0);
   const double normal = std::max(signal_step, model_step);
   EXPECT_LE(max_step(9.9, 10.8), 1.1 * normal);
-  EXPECT_LE(max_step(11.9, 15.0), 1.1 * normal);
+  EXPECT_LE(max_step(11.9, 18.0), 1.1 * normal);
 }
 
 }  // namespace

@@ -23,7 +23,7 @@ deform::DeformerOptions on(deform::Backend backend) {
 
 FrameSlot slot_at(std::uint64_t seq, std::uint64_t slot, bool keyframe) {
   return {seq, static_cast<double>(slot) / 60.0,
-          1'700'000'000'000'000'000 + static_cast<std::int64_t>(slot) * 16'666'667, keyframe};
+          1'700'000'000'000'000'000 + static_cast<std::int64_t>(slot) * 16'666'667, keyframe, {}};
 }
 
 TEST(FramePipeline, GpuFramesStartedAheadAreTheFramesTheirTimesAskFor) {
