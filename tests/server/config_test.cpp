@@ -233,6 +233,11 @@ TEST(ServerConfig, BadValuesAreOneLineErrorsNamingTheFlag) {
       {{"--breathing-change-interval-s", "0"}, "--breathing-change-interval-s must be in [0.1,"},
       {{"--breathing-change-interval-s", "0.05"}, "--breathing-change-interval-s"},
       {{"--domain", "233"}, "--domain"},
+      {{"--breathing", "sensor"}, "--breathing: 'sensor'"},
+      {{"--breathing", "replay:"}, "--breathing"},
+      {{"--dropout-s", "0"}, "--dropout-s"},
+      {{"--predict-ms", "-1"}, "--predict-ms"},
+      {{"--predict-ms", "5000"}, "--predict-ms"},
       {{"--stream-id", ""}, "--stream-id"},
       {{"--stream-id", "two words"}, "--stream-id"},
       {{"--posture", "sideways"}, "--posture"},
@@ -275,6 +280,18 @@ TEST(ServerConfig, HelpExplainsThePrecedenceAndTheDefaults) {
         "--rate-hz", "=60", "--keyframe-interval-s", "builtin:100000", "--stats-json",
         "--metrics-port", "--pv-fit", "--allow-breathing-changes", "--dds-config", "--domain"})
     EXPECT_NE(help.find(text), std::string::npos) << text;
+}
+
+TEST(ServerConfig, BreathingSourcesParse) {
+  EXPECT_EQ(parse_ok({}).breathing_source, BreathingSourceKind::model);
+  EXPECT_EQ(parse_ok({"--breathing", "dds"}).breathing_source, BreathingSourceKind::dds);
+  const ServerConfig c = parse_ok(
+      {"--breathing", "replay:trace.csv", "--replay-loop", "--dropout-s", "2", "--predict-ms", "30"});
+  EXPECT_EQ(c.breathing_source, BreathingSourceKind::replay);
+  EXPECT_EQ(c.replay_file, "trace.csv");
+  EXPECT_TRUE(c.replay_loop);
+  EXPECT_DOUBLE_EQ(c.dropout_s, 2.0);
+  EXPECT_DOUBLE_EQ(c.predict_ms, 30.0);
 }
 
 }  // namespace
