@@ -123,8 +123,7 @@ void ParticipantAudit::poll() {
   }
   for (const std::string& p : expired)
     report_refused(p, fmt::format("has not authenticated {} s after it appeared",
-                                  std::chrono::duration_cast<std::chrono::seconds>(kGrace).count())
-                          .c_str());
+                                  std::chrono::duration_cast<std::chrono::seconds>(kGrace).count()));
 }
 
 void ParticipantAudit::take_endpoints(const dds::Entity& reader) {
@@ -155,7 +154,7 @@ void ParticipantAudit::take_participants() {
       });
 }
 
-void ParticipantAudit::report_refused(const std::string& participant, const char* how) {
+void ParticipantAudit::report_refused(const std::string& participant, std::string_view how) {
   if (!log_budget_.take(ParticipantLedger::Clock::now())) {
     ++unlogged_;
     return;

@@ -11,6 +11,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <string_view>
 #include <thread>
 
 #include "lungstream/proto/dds.h"
@@ -36,7 +37,7 @@ class ParticipantAudit {
   void poll();
   void take_endpoints(const dds::Entity& reader);
   void take_participants();
-  void report_refused(const std::string& participant, const char* how);
+  void report_refused(const std::string& participant, std::string_view how);
 
   dds::Entity participants_, publications_, subscriptions_;
   std::string own_key_;
