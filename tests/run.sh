@@ -5,15 +5,20 @@
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 jobs=$(nproc)
+# Line tables are enough for the backtraces CI prints, and full debug info
+# costs about a third of the compile time; the sanitizer build runs at -O1
+# (ASan's recommendation), which compiles in half the time of -O2.
+ci_flags=(-DCMAKE_C_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG")
+sanitize_flags=(-DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG")
 
 echo "== build (RelWithDebInfo) =="
-"$root/deploy/build.sh" "$root/build" -DLUNGSTREAM_WERROR=ON
+"$root/deploy/build.sh" "$root/build" -DLUNGSTREAM_WERROR=ON "${ci_flags[@]}"
 echo "== tests =="
 ctest --test-dir "$root/build" --output-on-failure --parallel "$jobs" --timeout 600 --no-tests=error
 
 echo "== build (address + undefined sanitizers; the untrusted-input tests only) =="
 LUNGSTREAM_TARGET=lungstream_untrusted_tests \
-  "$root/deploy/build.sh" "$root/build-sanitize" -DLUNGSTREAM_SANITIZE=ON -DLUNGSTREAM_WERROR=ON
+  "$root/deploy/build.sh" "$root/build-sanitize" -DLUNGSTREAM_SANITIZE=ON -DLUNGSTREAM_WERROR=ON "${sanitize_flags[@]}"
 echo "== tests under the sanitizers (label untrusted) =="
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir "$root/build-sanitize" --output-on-failure --parallel "$jobs" --no-tests=error \
@@ -24,7 +29,7 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
 # check in tests/sdk covers the shared library of the main build).
 echo "== build the client SDK alone (LUNGSTREAM_SDK_ONLY) =="
 cmake -S "$root" -B "$root/build-sdk" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DLUNGSTREAM_SDK_ONLY=ON -DLUNGSTREAM_BUILD_TESTS=OFF -DLUNGSTREAM_WERROR=ON >/dev/null
+  -DLUNGSTREAM_SDK_ONLY=ON -DLUNGSTREAM_BUILD_TESTS=OFF -DLUNGSTREAM_WERROR=ON "${ci_flags[@]}" >/dev/null
 cmake --build "$root/build-sdk" --parallel "$jobs" --target lungstream_sdk lungstream-client
 
 # libFuzzer targets, one per decoder of network data (tests/fuzz). libFuzzer
