@@ -27,6 +27,7 @@ add_library(lungstream_sdk_objects OBJECT
   src/connection.cpp
   src/description.cpp
   src/frame_chain.cpp
+  src/server_clock.cpp
   src/client.cpp
   src/discovery.cpp
   src/c_api.cpp

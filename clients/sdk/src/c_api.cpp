@@ -280,6 +280,7 @@ lungstream_result lungstream_client_create(const lungstream_client_options* opti
     if (c.security_dir != nullptr) o.security_dir = c.security_dir;
     if (c.max_triangles != 0) o.max_triangles = c.max_triangles;
     if (c.max_stream_ids != 0) o.max_stream_ids = c.max_stream_ids;
+    if (c.clock != nullptr) o.clock = [clock = c.clock, user = c.clock_user] { return clock(user); };
     auto client = Client::create(o);
     if (!client) return fail(client.error());
     auto handle = std::make_unique<lungstream_client>();
@@ -405,6 +406,46 @@ lungstream_result lungstream_client_stats(lungstream_client* client, lungstream_
     c.frames_unchained = s.frames_unchained;
     c.keys_refused = s.keys_refused;
     return give(c, stats, "lungstream_stats");
+  });
+}
+
+lungstream_result lungstream_client_clock(lungstream_client* client,
+                                          lungstream_clock_estimate* estimate) {
+  return guarded([&] {
+    if (client == nullptr) return null_argument("client");
+    if (estimate == nullptr) return null_argument("estimate");
+    const lungstream::sdk::ClockEstimate e = client->client->clock();
+    lungstream_clock_estimate c{};
+    c.struct_size = sizeof c;
+    c.valid = e.valid ? 1 : 0;
+    c.offset_ns = e.offset_ns;
+    c.drift_ppm = e.drift_ppm;
+    c.round_trip_ns = e.round_trip_ns;
+    c.uncertainty_ns = e.uncertainty_ns;
+    c.exchanges = e.exchanges;
+    c.clock_jumps = e.clock_jumps;
+    c.replies_refused = e.replies_refused;
+    return give(c, estimate, "lungstream_clock_estimate");
+  });
+}
+
+lungstream_result lungstream_client_to_server_time(lungstream_client* client, int64_t client_ns,
+                                                   int64_t* server_ns) {
+  return guarded([&] {
+    if (client == nullptr) return null_argument("client");
+    if (server_ns == nullptr) return null_argument("server_ns");
+    *server_ns = client->client->to_server_time(client_ns);
+    return LUNGSTREAM_OK;
+  });
+}
+
+lungstream_result lungstream_client_to_client_time(lungstream_client* client, int64_t server_ns,
+                                                   int64_t* client_ns) {
+  return guarded([&] {
+    if (client == nullptr) return null_argument("client");
+    if (client_ns == nullptr) return null_argument("client_ns");
+    *client_ns = client->client->to_client_time(server_ns);
+    return LUNGSTREAM_OK;
   });
 }
 

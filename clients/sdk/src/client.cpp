@@ -19,6 +19,8 @@
 #include "lungstream/codec/codec.h"
 #include "lungstream/proto/dds.h"
 #include "lungstream/proto/stream_codec.h"
+#include "presentation_counters.h"
+#include "server_clock.h"
 #include "thread_name.h"
 
 namespace lungstream::sdk {
@@ -186,7 +188,8 @@ struct __attribute__((visibility("hidden"))) Client::Impl {
       : options(std::move(o)),
         dds(std::move(e)),
         chain(options.reorder_wait),
-        connection(options.stale_after, options.lost_after) {
+        connection(options.stale_after, options.lost_after),
+        server_clock(options.clock) {
     if (options.client_id.empty()) options.client_id = default_client_id();
     followed_id = options.stream_id;
     reader_filter = options.stream_id;
@@ -237,6 +240,10 @@ struct __attribute__((visibility("hidden"))) Client::Impl {
   std::string followed_id;  // empty until a stream is chosen
   FrameChain chain;
   Connection connection;
+  // The client's clock and the server's relative to it, for any thread.
+  ServerClock server_clock;
+  // Written by the presenter, read into each ClientStatus.
+  PresentationCounters presentation;
   std::unique_ptr<proto::StreamDecoder> decoder;
   std::shared_ptr<const StreamDescription> description;
   std::shared_ptr<FramePool> pool = std::make_shared<FramePool>();
@@ -599,6 +606,12 @@ void Client::Impl::maybe_publish_status(Clock::time_point now) {
     r.set_rms_error_mm(registration.fre_mm);
     r.set_fiducials_used(registration.fiducials_used);
   }
+  const ClockEstimate clock = server_clock.estimate();
+  status.set_clock_offset_ms(static_cast<double>(clock.offset_ns) / 1e6);
+  status.set_clock_uncertainty_ms(clock.valid ? static_cast<double>(clock.uncertainty_ns) / 1e6
+                                              : -1.0);
+  status.set_presentation_delay_ms(presentation.presentation_delay_ms.load());
+  status.set_late_frames(presentation.late_frames.load());
   const std::string bytes = status.SerializeAsString();
   if (lungstream::Status s = dds.status.write(followed_id, ++status_seq, bytes_of(bytes)); !s)
     log::debug("status: {}", s.error().message);
@@ -720,6 +733,16 @@ void Client::on_state(StateCallback callback) {
 void Client::set_registration(const RegistrationStatus& status) {
   const std::lock_guard lock(impl_->mutex);
   impl_->registration = status;
+}
+
+ClockEstimate Client::clock() const { return impl_->server_clock.estimate(); }
+
+std::int64_t Client::to_server_time(std::int64_t client_ns) const {
+  return impl_->server_clock.to_server_ns(client_ns);
+}
+
+std::int64_t Client::to_client_time(std::int64_t server_ns) const {
+  return impl_->server_clock.to_client_ns(server_ns);
 }
 
 }  // namespace lungstream::sdk

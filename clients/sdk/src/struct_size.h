@@ -30,6 +30,7 @@ LUNGSTREAM_FIRST_SIZE(lungstream_frame_info, positions_mm);
 LUNGSTREAM_FIRST_SIZE(lungstream_stream_info, generation);
 LUNGSTREAM_FIRST_SIZE(lungstream_fiducial, position_mm);
 LUNGSTREAM_FIRST_SIZE(lungstream_stats, stale_periods);
+LUNGSTREAM_FIRST_SIZE(lungstream_clock_estimate, replies_refused);
 #undef LUNGSTREAM_FIRST_SIZE
 
 // No tail padding: a field added later can never hide in it, so each
@@ -38,13 +39,14 @@ LUNGSTREAM_FIRST_SIZE(lungstream_stats, stale_periods);
 // field.
 #define LUNGSTREAM_ENDS_AT(T, last) \
   static_assert(sizeof(T) == offsetof(T, last) + sizeof(T::last), #T " has tail padding")
-LUNGSTREAM_ENDS_AT(lungstream_client_options, max_stream_ids);
+LUNGSTREAM_ENDS_AT(lungstream_client_options, clock_user);
 LUNGSTREAM_ENDS_AT(lungstream_discovery_options, security_dir);
 LUNGSTREAM_ENDS_AT(lungstream_frame_info, reserved);
 LUNGSTREAM_ENDS_AT(lungstream_stream_info, generation);
 LUNGSTREAM_ENDS_AT(lungstream_fiducial, position_mm);
 LUNGSTREAM_ENDS_AT(lungstream_state_event, reserved);
 LUNGSTREAM_ENDS_AT(lungstream_stats, keys_refused);
+LUNGSTREAM_ENDS_AT(lungstream_clock_estimate, replies_refused);
 #undef LUNGSTREAM_ENDS_AT
 
 // Reads the caller's struct into *out (which holds the defaults). False when

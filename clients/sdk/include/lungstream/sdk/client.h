@@ -44,6 +44,30 @@ namespace lungstream::sdk {
 // Cyclone's default domain (0, or the one its configuration names).
 inline constexpr std::uint32_t kDefaultDomain = LUNGSTREAM_DEFAULT_DOMAIN;
 
+// The client's clock: its now in nanoseconds, on whatever epoch the
+// application uses for display times (e.g. XrTime converted to ns). Called
+// on the client's worker thread and on any thread that converts a time; it
+// must be cheap, thread-safe and never decrease except when the clock is set.
+using ClientClock = std::function<std::int64_t()>;
+
+// What the client knows of the server's clock (Frame::depicts_time_ns and
+// published_time_ns are on it: ns since the Unix epoch) relative to its own,
+// from time exchanges with the server (docs/client-sdk.md, "Clock").
+struct ClockEstimate {
+  // False until enough exchanges agree; until then the conversions use the
+  // newest exchange's offset (0 before any).
+  bool valid = false;
+  std::int64_t offset_ns = 0;       // server clock minus client clock, now
+  double drift_ppm = 0;             // how much faster the server's clock runs
+  std::int64_t round_trip_ns = 0;   // the lowest round trip in the window
+  std::int64_t uncertainty_ns = 0;  // bound on |offset_ns - true offset|
+  std::uint64_t exchanges = 0;      // replies accepted since the client started
+  std::uint64_t clock_jumps = 0;    // times the client's clock was seen to jump
+  // Replies refused: another writer than the followed server, a request
+  // never sent or already answered, times out of order or absurd.
+  std::uint64_t replies_refused = 0;
+};
+
 struct ClientOptions {
   // The stream to follow; empty follows the first stream that appears.
   std::string stream_id;
@@ -82,6 +106,10 @@ struct ClientOptions {
   // writes it; empty: an unsecured participant. A folder that does not
   // validate makes create() fail with io, never an unsecured run.
   std::string security_dir;
+  // The clock display times are on; empty: CLOCK_REALTIME in ns (the
+  // server's clock's epoch). Initialized so that callers' brace lists that
+  // end before it compile without -Wmissing-field-initializers.
+  ClientClock clock{};
 };
 
 enum class ConnectionState {
@@ -173,6 +201,14 @@ class LUNGSTREAM_SDK_API Client {
   // What the status topic's ClientStatus.registration says from now on
   // (status_of a FiducialRegistration); not_registered until called.
   void set_registration(const RegistrationStatus& status);
+
+  // The newest estimate of the server's clock; refreshed about once a second.
+  ClockEstimate clock() const;
+  // A time on the client's clock (ClientOptions::clock) as the server's
+  // clock shows it at that instant, and back, with the drift applied (see
+  // ClockEstimate::valid).
+  std::int64_t to_server_time(std::int64_t client_ns) const;
+  std::int64_t to_client_time(std::int64_t server_ns) const;
 
  private:
   struct Impl;

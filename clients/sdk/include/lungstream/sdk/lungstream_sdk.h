@@ -28,7 +28,7 @@
 #include <stdint.h>
 
 #define LUNGSTREAM_SDK_VERSION_MAJOR 0
-#define LUNGSTREAM_SDK_VERSION_MINOR 3
+#define LUNGSTREAM_SDK_VERSION_MINOR 4
 #define LUNGSTREAM_SDK_VERSION_PATCH 0
 /* MAJOR * 10000 + MINOR * 100 + PATCH, as lungstream_version() returns it. */
 #define LUNGSTREAM_SDK_VERSION                                                 \
@@ -169,6 +169,11 @@ typedef enum lungstream_connection_state {
   LUNGSTREAM_STATE_LOST = 4       /* the server's writers are gone, or no frame for lost_after_ms */
 } lungstream_connection_state;
 
+/* The client's clock: its now in ns, on the epoch the application's display
+ * times use (e.g. XrTime). Called on the worker thread and on any thread
+ * that converts a time: cheap, thread-safe, never decreasing unless set. */
+typedef int64_t (*lungstream_clock_callback)(void* user);
+
 typedef struct lungstream_client_options {
   uint32_t struct_size;
   uint32_t domain;        /* LUNGSTREAM_DEFAULT_DOMAIN: Cyclone's default */
@@ -185,6 +190,10 @@ typedef struct lungstream_client_options {
   const char* security_dir;
   uint32_t max_triangles;  /* a larger StreamInfo is refused; 0: 8388608 */
   uint32_t max_stream_ids; /* stream ids (DDS instances) a reader holds; 0: 64 */
+  /* Added in 0.4: the clock display times are on; NULL: CLOCK_REALTIME in
+   * ns (the server clock's epoch). clock_user is passed to it. */
+  lungstream_clock_callback clock;
+  void* clock_user;
 } lungstream_client_options;
 
 LUNGSTREAM_SDK_API void lungstream_client_options_init(lungstream_client_options* options);
@@ -268,6 +277,33 @@ LUNGSTREAM_SDK_API lungstream_result lungstream_client_stats(lungstream_client* 
                                                              lungstream_stats* stats);
 LUNGSTREAM_SDK_API lungstream_result lungstream_client_state(lungstream_client* client,
                                                              lungstream_connection_state* state);
+
+/* ---- The server's clock ------------------------------------------------
+ * Added in 0.4, as lungstream::sdk::ClockEstimate: the server's clock (the
+ * one of depicts_time_ns and published_time_ns) relative to the client's,
+ * from time exchanges with the server, refreshed about once a second. */
+typedef struct lungstream_clock_estimate {
+  uint32_t struct_size;
+  int32_t valid;            /* 0 until enough exchanges agree (offset provisional) */
+  int64_t offset_ns;        /* server clock minus client clock */
+  double drift_ppm;         /* how much faster the server's clock runs */
+  int64_t round_trip_ns;    /* the lowest round trip in the window */
+  int64_t uncertainty_ns;   /* bound on the offset's error */
+  uint64_t exchanges;       /* replies accepted */
+  uint64_t clock_jumps;     /* times the client's clock was seen to jump */
+  uint64_t replies_refused; /* impostor, unknown seq, absurd times */
+} lungstream_clock_estimate;
+
+LUNGSTREAM_SDK_API lungstream_result lungstream_client_clock(lungstream_client* client,
+                                                             lungstream_clock_estimate* estimate);
+/* A client-clock time as the server's clock shows it at that instant, and
+ * back, drift applied (offset 0 before any exchange). */
+LUNGSTREAM_SDK_API lungstream_result lungstream_client_to_server_time(lungstream_client* client,
+                                                                      int64_t client_ns,
+                                                                      int64_t* server_ns);
+LUNGSTREAM_SDK_API lungstream_result lungstream_client_to_client_time(lungstream_client* client,
+                                                                      int64_t server_ns,
+                                                                      int64_t* client_ns);
 
 /* ---- Callbacks (on the client's worker thread) ------------------------- */
 /* For each verified frame, in seq order; info and its positions are valid
