@@ -7,6 +7,9 @@ add_library(lungstream_deform
   src/field.cpp
   src/volume.cpp
   src/thread_pool.cpp
+  src/deform_span.cpp
+  src/fused_kernel.cpp
+  src/cpu_kernel_choice.cpp
   src/cpu_deformer.cpp)
 add_library(lungstream::deform ALIAS lungstream_deform)
 target_include_directories(lungstream_deform PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

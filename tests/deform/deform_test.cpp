@@ -3,10 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <numeric>
 #include <random>
+#include <string>
 #include <utility>
 
 #include "lungstream/deform/deform.h"
@@ -381,14 +384,95 @@ TEST(CpuDeformer, ThePipelinedFormGivesThePositionsAndTheCodecsIntegers) {
   EXPECT_FALSE((*deformer)->wait(99).ok());
 }
 
+// Runs the CPU deformers made in its scope on one kernel (LUNGSTREAM_CPU_KERNEL).
+class ForcedKernel {
+ public:
+  explicit ForcedKernel(const char* name) { setenv("LUNGSTREAM_CPU_KERNEL", name, 1); }
+  ~ForcedKernel() { unsetenv("LUNGSTREAM_CPU_KERNEL"); }
+  ForcedKernel(const ForcedKernel&) = delete;
+  ForcedKernel& operator=(const ForcedKernel&) = delete;
+};
+
+// Every kernel this machine can run.
+std::vector<const char*> runnable_kernels() {
+  std::vector<const char*> kernels{"portable"};
+#if defined(__x86_64__)
+  if (__builtin_cpu_supports("avx2")) kernels.push_back("avx2");
+#endif
+  return kernels;
+}
+
+// The pipeline the fused kernels replace: base + factor * field in float, then
+// codec::quantize. Frames of every kernel must equal it bit for bit.
+void expect_reference_bits(const std::shared_ptr<const DeformationModel>& model, const codec::Grid& grid,
+                           double s, const std::string& what) {
+  const auto factor = float(s * double(model->field_scale));
+  std::vector<float> expected(model->base.size());
+  for (std::size_t j = 0; j < expected.size(); ++j) expected[j] = model->base[j] + factor * float(model->field[j]);
+  std::vector<std::int32_t> integers(expected.size());
+  ASSERT_TRUE(codec::quantize(grid, expected, integers).ok());
+  for (unsigned threads : {1u, 2u}) {
+    auto deformer = make_cpu_deformer(model, threads, grid);
+    ASSERT_TRUE(deformer.ok()) << deformer.error().message;
+    auto ticket = (*deformer)->submit(s);
+    ASSERT_TRUE(ticket.ok());
+    auto frame = (*deformer)->wait(*ticket);
+    ASSERT_TRUE(frame.ok()) << frame.error().message;
+    ASSERT_EQ(frame->positions.size(), expected.size());
+    EXPECT_EQ(std::memcmp(frame->positions.data(), expected.data(), expected.size() * sizeof(float)), 0)
+        << what << ", " << threads << " threads: positions";
+    EXPECT_TRUE(std::equal(integers.begin(), integers.end(), frame->quantized.begin()))
+        << what << ", " << threads << " threads: integers";
+  }
+}
+
+TEST(CpuDeformer, EveryFusedKernelGivesTheReferencePipelinesBits) {
+  const codec::Grid grid{{-1.25, 2.5, 0.75}, 0.05};
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> scalar(50.0, 900.0);
+  for (const char* kernel : runnable_kernels()) {
+    ForcedKernel forced(kernel);
+    for (std::size_t vertices : std::initializer_list<std::size_t>{1, 7, 8, 9, 4095, 4096, 4097, 100'000, 1'000'000}) {
+      const double s = std::uniform_int_distribution<int>(0, 1)(rng) ? scalar(rng) : -scalar(rng);
+      expect_reference_bits(random_model(vertices, unsigned(vertices) + 3), grid, s,
+                            std::string(kernel) + ", " + std::to_string(vertices) + " vertices, s " +
+                                std::to_string(s));
+    }
+  }
+}
+
+// Positions exactly half a step between grid points (one value in 256 here):
+// the fast rounding must hand them to the exact one, which rounds away from zero.
+TEST(CpuDeformer, EveryFusedKernelRoundsExactHalfStepsAwayFromZero) {
+  const codec::Grid grid{{0.0, 0.0, 0.0}, 0.25};
+  DeformationModel ties = *random_model(4097, 5);
+  for (float& x : ties.base) x = std::round(x * 8.0f) / 8.0f;
+  ties.field_scale = 1.0f / 1024.0f;  // base + 3 * field / 1024 is exact in float
+  const auto model = std::make_shared<const DeformationModel>(std::move(ties));
+  for (const char* kernel : runnable_kernels()) {
+    ForcedKernel forced(kernel);
+    expect_reference_bits(model, grid, 3.0, std::string(kernel) + ", half steps");
+  }
+}
+
+TEST(CpuDeformer, AnUnknownForcedKernelIsRefused) {
+  ForcedKernel forced("sse9");
+  auto deformer = make_cpu_deformer(random_model(7, 1), 1, {});
+  ASSERT_FALSE(deformer.ok());
+  EXPECT_NE(deformer.error().message.find("LUNGSTREAM_CPU_KERNEL"), std::string::npos);
+}
+
 TEST(CpuDeformer, APositionOffTheInt32GridIsAnErrorNotAWrongInteger) {
-  auto deformer = make_cpu_deformer(lung_model(), 2, {{1e4, 1e4, 1e4}, 1e-6});
-  ASSERT_TRUE(deformer.ok());
-  auto ticket = (*deformer)->submit(0.0);
-  ASSERT_TRUE(ticket.ok());
-  auto frame = (*deformer)->wait(*ticket);
-  ASSERT_FALSE(frame.ok());
-  EXPECT_EQ(frame.error().code, Error::Code::invalid_argument);
+  for (const char* kernel : runnable_kernels()) {
+    ForcedKernel forced(kernel);
+    auto deformer = make_cpu_deformer(lung_model(), 2, {{1e4, 1e4, 1e4}, 1e-6});
+    ASSERT_TRUE(deformer.ok());
+    auto ticket = (*deformer)->submit(0.0);
+    ASSERT_TRUE(ticket.ok());
+    auto frame = (*deformer)->wait(*ticket);
+    ASSERT_FALSE(frame.ok()) << kernel;
+    EXPECT_EQ(frame.error().code, Error::Code::invalid_argument) << kernel;
+  }
 }
 
 TEST(CpuDeformer, RefusesWhatItCannotRun) {

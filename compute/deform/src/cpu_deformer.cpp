@@ -9,11 +9,8 @@
 #include <thread>
 #include <utility>
 
-#if defined(__x86_64__) || defined(__SSE2__)
-#include <immintrin.h>
-#endif
-
 #include "lungstream/deform/deform.h"
+#include "cpu_kernels.h"
 #include "lungstream/huge_pages.h"
 #include "thread_pool.h"
 
@@ -30,70 +27,6 @@ void check_size(std::size_t got, std::size_t want, const char* what) {
     throw std::invalid_argument(std::string("deformer: ") + what + " has " + std::to_string(got) +
                                 " floats, expected " + std::to_string(want));
 }
-
-// out[j] = base[j] + factor * field[j] for j in [begin, end) (floats).
-void deform_span(const float* base, const std::int16_t* field, float factor, float* out, std::size_t begin,
-                 std::size_t end, bool streaming) {
-  std::size_t j = begin;
-#if defined(__SSE2__)
-  // Scalar until the output is 16-byte aligned, then 8 floats a step.
-  while (j < end && (reinterpret_cast<std::uintptr_t>(out + j) & 15) != 0) {
-    out[j] = base[j] + factor * float(field[j]);
-    ++j;
-  }
-  const __m128 f = _mm_set1_ps(factor);
-  for (; j + 8 <= end; j += 8) {
-    const __m128i q = _mm_loadu_si128(reinterpret_cast<const __m128i*>(field + j));
-    // Sign-extend 16 -> 32 bits: interleave with itself, shift right arithmetically.
-    const __m128 lo = _mm_cvtepi32_ps(_mm_srai_epi32(_mm_unpacklo_epi16(q, q), 16));
-    const __m128 hi = _mm_cvtepi32_ps(_mm_srai_epi32(_mm_unpackhi_epi16(q, q), 16));
-    const __m128 a = _mm_add_ps(_mm_loadu_ps(base + j), _mm_mul_ps(f, lo));
-    const __m128 b = _mm_add_ps(_mm_loadu_ps(base + j + 4), _mm_mul_ps(f, hi));
-    if (streaming) {
-      _mm_stream_ps(out + j, a);
-      _mm_stream_ps(out + j + 4, b);
-    } else {
-      _mm_store_ps(out + j, a);
-      _mm_store_ps(out + j + 4, b);
-    }
-  }
-  if (streaming) _mm_sfence();
-#else
-  (void)streaming;
-#endif
-  for (; j < end; ++j) out[j] = base[j] + factor * float(field[j]);
-}
-
-#if defined(__x86_64__) && defined(__GNUC__)
-#define LUNGSTREAM_HAVE_AVX2_PATH 1
-// The same arithmetic 8 floats at a time with AVX2 (multiply, then add: no
-// fused multiply-add, so the result is bit-identical to deform_span).
-__attribute__((target("avx2"))) void deform_span_avx2(const float* base, const std::int16_t* field,
-                                                      float factor, float* out, std::size_t begin,
-                                                      std::size_t end, bool streaming) {
-  std::size_t j = begin;
-  while (j < end && (reinterpret_cast<std::uintptr_t>(out + j) & 31) != 0) {
-    out[j] = base[j] + factor * float(field[j]);
-    ++j;
-  }
-  const __m256 f = _mm256_set1_ps(factor);
-  for (; j + 16 <= end; j += 16) {
-    const __m128i q0 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(field + j));
-    const __m128i q1 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(field + j + 8));
-    const __m256 a = _mm256_add_ps(_mm256_loadu_ps(base + j), _mm256_mul_ps(f, _mm256_cvtepi32_ps(_mm256_cvtepi16_epi32(q0))));
-    const __m256 b = _mm256_add_ps(_mm256_loadu_ps(base + j + 8), _mm256_mul_ps(f, _mm256_cvtepi32_ps(_mm256_cvtepi16_epi32(q1))));
-    if (streaming) {
-      _mm256_stream_ps(out + j, a);
-      _mm256_stream_ps(out + j + 8, b);
-    } else {
-      _mm256_store_ps(out + j, a);
-      _mm256_store_ps(out + j + 8, b);
-    }
-  }
-  if (streaming) _mm_sfence();
-  for (; j < end; ++j) out[j] = base[j] + factor * float(field[j]);
-}
-#endif
 
 void normals_span(std::span<const float> positions, std::span<const std::uint32_t> indices,
                   const std::uint32_t* offsets, const std::uint32_t* triangles, std::span<float> normals,
@@ -129,11 +62,9 @@ void vertex_triangles(std::span<const std::uint32_t> indices, std::size_t vertic
 
 class CpuDeformer final : public Deformer {
  public:
-  CpuDeformer(std::shared_ptr<const DeformationModel> model, unsigned threads, const codec::Grid& grid)
-      : model_(std::move(model)), grid_(grid), failures_(threads), pool_(threads) {
-#if defined(LUNGSTREAM_HAVE_AVX2_PATH)
-    if (__builtin_cpu_supports("avx2")) kernel_ = deform_span_avx2;
-#endif
+  CpuDeformer(std::shared_ptr<const DeformationModel> model, unsigned threads, const codec::Grid& grid,
+              CpuKernels kernels)
+      : model_(std::move(model)), grid_(grid), kernels_(kernels), failures_(threads), pool_(threads) {
     vertex_triangles(model_->indices, model_->vertex_count(), offsets_, triangles_);
   }
 
@@ -170,7 +101,7 @@ class CpuDeformer final : public Deformer {
     // Shares in whole 64-byte lines of output.
     pool_.run([&](unsigned member) {
       const auto [begin, end] = share_of(positions.size(), pool_.size(), member, 16);
-      kernel_(model_->base.data(), model_->field.data(), factor, positions.data(), begin, end, streaming);
+      kernels_.deform(model_->base.data(), model_->field.data(), factor, positions.data(), begin, end, streaming);
     });
   }
 
@@ -196,21 +127,19 @@ class CpuDeformer final : public Deformer {
 
   float factor_of(double s) const { return float(s * double(model_->field_scale)); }
 
-  // Each member deforms its share of whole vertices, then quantizes it while
-  // it is still warm in its cache.
+  // Each member deforms and quantizes its share of whole vertices in one pass.
   Status deform_and_quantize(Slot& slot) {
     const std::size_t vertices = model_->vertex_count();
     slot.positions.resize(3 * vertices);
     slot.quantized.resize(3 * vertices);
-    const float factor = factor_of(slot.s);
-    const bool streaming = slot.positions.size() * sizeof(float) >= kStreamingBytes;
+    const FrameShare frame{model_->base.data(), model_->field.data(), factor_of(slot.s), slot.positions.data(),
+                           slot.quantized.data(), 0, 0, slot.positions.size() * sizeof(float) >= kStreamingBytes};
     pool_.run([&](unsigned member) {
       const auto [first, last] = share_of(vertices, pool_.size(), member, 16);
-      const std::size_t begin = 3 * first, end = 3 * last;
-      kernel_(model_->base.data(), model_->field.data(), factor, slot.positions.data(), begin, end, streaming);
-      const Status quantized = codec::quantize(grid_, std::span(slot.positions).subspan(begin, end - begin),
-                                               std::span(slot.quantized).subspan(begin, end - begin));
-      if (!quantized) failures_[member] = quantized.error();
+      FrameShare share = frame;
+      share.begin = 3 * first;
+      share.end = 3 * last;
+      if (Status status = kernels_.deform_and_quantize(grid_, share); !status) failures_[member] = status.error();
     });
     for (std::optional<Error>& failure : failures_)
       if (failure) return *std::exchange(failure, std::nullopt);
@@ -222,8 +151,8 @@ class CpuDeformer final : public Deformer {
   std::vector<std::uint32_t> offsets_, triangles_;
   std::array<Slot, 2> slots_;
   std::uint64_t next_ticket_ = 1;
-  std::vector<std::optional<Error>> failures_;    // one per member
-  decltype(&deform_span) kernel_ = deform_span;  // the widest the CPU runs
+  CpuKernels kernels_;  // the widest the CPU runs
+  std::vector<std::optional<Error>> failures_;  // one per member
   ThreadPool pool_;  // last: its threads use the members above
 };
 
@@ -242,8 +171,10 @@ Result<std::unique_ptr<Deformer>> make_cpu_deformer(std::shared_ptr<const Deform
   if (!model || model->vertex_count() == 0) return invalid_argument("deformer: no model");
   if (threads > 1024) return invalid_argument("deformer: at most 1024 threads");
   if (auto status = codec::validate(grid); !status) return status.error();
+  auto kernels = choose_cpu_kernels();
+  if (!kernels) return kernels.error();
   if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
-  return std::unique_ptr<Deformer>(std::make_unique<CpuDeformer>(std::move(model), threads, grid));
+  return std::unique_ptr<Deformer>(std::make_unique<CpuDeformer>(std::move(model), threads, grid, *kernels));
 }
 
 }  // namespace lungstream::deform
