@@ -37,7 +37,12 @@ add_library(lungstream_sdk_objects OBJECT
   src/registration_csv.cpp
   src/registration_surface_index.cpp
   src/registration_icp.cpp
-  src/registration_tracking.cpp)
+  src/registration_tracking.cpp
+  src/frame_history.cpp
+  src/playout_delay.cpp
+  src/vertex_convention.cpp
+  src/normals.cpp
+  src/presenter.cpp)
 target_include_directories(lungstream_sdk_objects
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

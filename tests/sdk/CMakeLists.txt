@@ -14,6 +14,14 @@ target_link_libraries(lungstream_sdk_tests
   PRIVATE lungstream_sdk_internal GTest::gtest_main lungstream::warnings)
 lungstream_discover_tests(lungstream_sdk_tests LABELS sdk untrusted)
 
+# sample()'s engine on synthetic frames (no DDS): history, interpolation,
+# playout delay, conventions, normals, buffer checks.
+add_executable(lungstream_presentation_tests presentation_test.cpp)
+target_include_directories(lungstream_presentation_tests PRIVATE ${PROJECT_SOURCE_DIR}/clients/sdk/src)
+target_link_libraries(lungstream_presentation_tests
+  PRIVATE lungstream_sdk_internal GTest::gtest_main lungstream::warnings)
+lungstream_discover_tests(lungstream_presentation_tests LABELS sdk)
+
 add_executable(lungstream_sdk_dds_tests client_test.cpp identity_test.cpp lifetime_test.cpp
   c_api_test.cpp trust_test.cpp)
 target_link_libraries(lungstream_sdk_dds_tests

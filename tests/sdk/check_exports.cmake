@@ -7,9 +7,9 @@ if(NOT rc EQUAL 0)
   message(FATAL_ERROR "nm -D ${LIBRARY} failed")
 endif()
 string(REPLACE "\n" ";" lines "${listing}")
-# The public C++ names (client.h, registration.h); anything else of
+# The public C++ names (client.h, registration.h, presentation.h); anything else of
 # lungstream::sdk is internal.
-set(public "^lungstream::sdk::(Client::[~A-Za-z_]+|discover_streams|set_log_handler|to_string|version|(RigidTransform|FiducialRegistration|RegistrationTracker)::[~A-Za-z_=]+(\\[abi:cxx11\\])?|register_fiducials|refine_on_surface|parse_fiducials_csv|read_fiducials_csv|interpolate_pose|status_of)$")
+set(public "^lungstream::sdk::(Client::[~A-Za-z_]+|discover_streams|set_log_handler|to_string|version|(RigidTransform|FiducialRegistration|RegistrationTracker)::[~A-Za-z_=]+(\\[abi:cxx11\\])?|register_fiducials|refine_on_surface|parse_fiducials_csv|read_fiducials_csv|interpolate_pose|status_of|triangle_indices)$")
 set(bad "")
 set(count 0)
 foreach(line IN LISTS lines)

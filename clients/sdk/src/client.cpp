@@ -20,6 +20,7 @@
 #include "lungstream/proto/dds.h"
 #include "lungstream/proto/stream_codec.h"
 #include "presentation_counters.h"
+#include "presenter.h"
 #include "server_clock.h"
 #include "thread_name.h"
 
@@ -244,6 +245,8 @@ struct __attribute__((visibility("hidden"))) Client::Impl {
   ServerClock server_clock;
   // Written by the presenter, read into each ClientStatus.
   PresentationCounters presentation;
+  // The followed generation's last frames and the playout delay: sample().
+  Presenter presenter{options.presentation};
   std::unique_ptr<proto::StreamDecoder> decoder;
   std::shared_ptr<const StreamDescription> description;
   std::shared_ptr<FramePool> pool = std::make_shared<FramePool>();
@@ -528,6 +531,10 @@ void Client::Impl::deliver(const v1::Frame& f, std::span<const std::int32_t> q) 
     const std::lock_guard lock(mutex);
     latest_frame = shared;
   }
+  presenter.add(shared, server_clock.to_server_ns(server_clock.client_now_ns()));
+  const PresentationStats shown = presenter.stats();
+  presentation.presentation_delay_ms = shown.delay_ms;
+  presentation.late_frames = shown.late_frames;
   changed(connection.frame_verified(Clock::now()));
   const std::lock_guard lock(callback_mutex);
   const std::shared_ptr<const FrameCallback> callback = frame_callback;
@@ -744,5 +751,11 @@ std::int64_t Client::to_server_time(std::int64_t client_ns) const {
 std::int64_t Client::to_client_time(std::int64_t server_ns) const {
   return impl_->server_clock.to_client_ns(server_ns);
 }
+
+Result<SampleResult> Client::sample(std::int64_t display_time_ns, const SampleTarget& target) {
+  return impl_->presenter.sample(impl_->server_clock.to_server_ns(display_time_ns), target);
+}
+
+PresentationStats Client::presentation() const { return impl_->presenter.stats(); }
 
 }  // namespace lungstream::sdk

@@ -35,6 +35,7 @@
 #include <vector>
 
 #include "lungstream/sdk/lungstream_sdk.h"
+#include "lungstream/sdk/presentation.h"
 #include "lungstream/sdk/registration.h"
 #include "lungstream/sdk/result.h"
 #include "lungstream/sdk/stream.h"
@@ -110,6 +111,8 @@ struct ClientOptions {
   // server's clock's epoch). Initialized so that callers' brace lists that
   // end before it compile without -Wmissing-field-initializers.
   ClientClock clock{};
+  // The playout delay sample() uses (presentation.h).
+  PresentationOptions presentation{};
 };
 
 enum class ConnectionState {
@@ -209,6 +212,18 @@ class LUNGSTREAM_SDK_API Client {
   // ClockEstimate::valid).
   std::int64_t to_server_time(std::int64_t client_ns) const;
   std::int64_t to_client_time(std::int64_t server_ns) const;
+
+  // The mesh as it depicts display_time_ns (the client's clock, as
+  // ClientOptions::clock) into the caller's buffers (presentation.h): the
+  // time mapped to the server's clock, the playout delay subtracted, the
+  // followed generation's frames around it blended. Errors: no_data before
+  // the first frame; invalid_argument for a null or too small buffer
+  // (nothing written then). Any thread; it does not wait for the worker
+  // beyond a short lock, and computes normals (when asked) on its own.
+  Result<SampleResult> sample(std::int64_t display_time_ns, const SampleTarget& target);
+  // The playout delay in use and what sample() did (ClientStatus carries
+  // the delay and late_frames).
+  PresentationStats presentation() const;
 
  private:
   struct Impl;

@@ -13,6 +13,7 @@ enum class ErrorCode {
   invalid_argument,  // a bad option or argument
   io,                // DDS could not join the domain or create an endpoint
   internal,          // a broken invariant inside the SDK
+  no_data,           // nothing to answer with yet (no frame)
 };
 
 struct Error {
