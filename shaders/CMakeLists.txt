@@ -1,6 +1,6 @@
-# lungstream::shaders: the GLSL compute shaders, compiled to SPIR-V by
+# lungstream::shaders: the GLSL compute shaders and the viewer's graphics shaders, compiled to SPIR-V by
 # glslangValidator at build time and embedded as uint32_t arrays. Editing a
-# .comp file (or grid.glsl, which deform.comp includes) regenerates its
+# shader file (or grid.glsl, which deform.comp includes) regenerates its
 # header and relinks whatever uses it.
 if(TARGET glslang::glslangValidator)
   set(LUNGSTREAM_GLSLANG_VALIDATOR $<TARGET_FILE:glslang::glslangValidator>)
@@ -10,15 +10,16 @@ endif()
 
 set(_spirv_dir ${CMAKE_CURRENT_BINARY_DIR}/spirv)
 set(_spirv_headers)
-foreach(shader deform normals)
+foreach(file deform.comp normals.comp mesh_vertex.vert mesh_fragment.frag)
+  get_filename_component(shader ${file} NAME_WE)
   set(_header ${_spirv_dir}/${shader}_spirv.h)
   add_custom_command(
     OUTPUT ${_header}
     COMMAND ${CMAKE_COMMAND} -E make_directory ${_spirv_dir}
     COMMAND ${LUNGSTREAM_GLSLANG_VALIDATOR} -V --target-env vulkan1.1 --quiet
-            --vn ${shader}_spirv_words -o ${_header} ${CMAKE_CURRENT_SOURCE_DIR}/${shader}.comp
-    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${shader}.comp ${CMAKE_CURRENT_SOURCE_DIR}/grid.glsl
-    COMMENT "glslangValidator ${shader}.comp"
+            --vn ${shader}_spirv_words -o ${_header} ${CMAKE_CURRENT_SOURCE_DIR}/${file}
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${file} ${CMAKE_CURRENT_SOURCE_DIR}/grid.glsl
+    COMMENT "glslangValidator ${file}"
     VERBATIM)
   list(APPEND _spirv_headers ${_header})
 endforeach()

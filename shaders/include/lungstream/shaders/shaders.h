@@ -1,4 +1,4 @@
-// The embedded SPIR-V of the compute shaders in shaders/. Each span is valid
+// The embedded SPIR-V of the shaders in shaders/. Each span is valid
 // for the life of the program; its bindings and push constants are documented
 // at the top of the .comp file.
 #pragma once
@@ -13,5 +13,9 @@ namespace lungstream::shaders {
 std::span<const std::uint32_t> deform_spirv();
 // Area-weighted vertex normals from the triangles around each vertex.
 std::span<const std::uint32_t> normals_spirv();
+// The viewer's graphics pair (clients/viewer): the lung's vertices to clip
+// space, and its colour (solid, phase or displacement) under a head light.
+std::span<const std::uint32_t> mesh_vertex_spirv();
+std::span<const std::uint32_t> mesh_fragment_spirv();
 
 }  // namespace lungstream::shaders

@@ -1,0 +1,25 @@
+# lungstream-view: the renderer (Vulkan graphics on the shaders' embedded
+# SPIR-V, libpng for the images, the OpenXR loader for --xr). The local lung
+# uses the mesh, the deformation model and the PV driver.
+find_package(PNG REQUIRED)
+find_package(OpenXR REQUIRED)
+add_executable(lungstream-view
+  main.cpp
+  view_options.cpp
+  camera.cpp
+  colour_mode.cpp
+  frame_stats.cpp
+  local_lung.cpp
+  vulkan_context.cpp
+  gpu_memory.cpp
+  offscreen_target.cpp
+  mesh_pipeline.cpp
+  mesh_buffers.cpp
+  renderer.cpp
+  png_writer.cpp
+  offscreen_mode.cpp
+  xr_mode.cpp)
+target_link_libraries(lungstream-view PRIVATE
+  lungstream::mesh lungstream::deform lungstream::pv lungstream::patient_options lungstream::cli lungstream::shaders
+  Vulkan::Vulkan PNG::PNG OpenXR::openxr_loader CLI11::CLI11 spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json
+  lungstream::warnings)

@@ -1,0 +1,110 @@
+// --offscreen: every frame samples the lung at its instant, then each eye is
+// drawn, read back and written as PNG (and mask); frames.csv says what each
+// frame depicts.
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+
+#include "frame_stats.h"
+#include "local_lung.h"
+#include "lungstream/program/program.h"
+#include "modes.h"
+#include "png_writer.h"
+#include "renderer.h"
+
+namespace lungstream::viewer {
+namespace {
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+ViewConstants view_constants(const Matrix4& eye_from_world, const ViewSetup& setup, const ViewOptions& options,
+                             int phase) {
+  const Matrix4 clip = multiply(projection(setup.fov, options.near_mm, options.far_mm), eye_from_world);
+  ViewConstants c{};
+  for (std::size_t r = 0; r < 4; ++r)
+    for (std::size_t col = 0; col < 4; ++col) c.clip_from_world[col * 4 + r] = float(clip[r * 4 + col]);
+  const auto eye = eye_position(eye_from_world);
+  c.eye_world = {float(eye[0]), float(eye[1]), float(eye[2]), 1.0f};
+  c.params = {float(int(setup.colour)), float(phase == 1 ? 1 : 0), float(options.displacement_max_mm),
+              float(options.alpha)};
+  return c;
+}
+
+Status write_eye(const OffscreenTarget& target, const ViewOptions& options, const ViewSetup& setup,
+                 const std::string& stem) {
+  const int w = int(target.extent().width), h = int(target.extent().height);
+  std::vector<std::uint8_t> rgba(target.rgba().begin(), target.rgba().end());
+  if (setup.colour == ColourMode::displacement) draw_displacement_legend(rgba, w, h);
+  if (auto s = write_png_rgba(fs::path(options.out) / (stem + ".png"), w, h, rgba); !s) return s;
+  if (!options.mask) return Ok{};
+  std::vector<std::uint8_t> mask(std::size_t(w) * std::size_t(h));
+  const std::span<const float> depth = target.depth();
+  for (std::size_t i = 0; i < mask.size(); ++i) mask[i] = depth[i] < 1.0f ? 255 : 0;
+  return write_png_grey(fs::path(options.out) / (stem + "-mask.png"), w, h, mask);
+}
+
+}  // namespace
+
+int run_offscreen(const ViewOptions& options, const ViewSetup& setup) {
+  std::optional<pv::Patient> patient;
+  if (options.breathe) {
+    auto built = options.patient.build();
+    if (!built) return program::report(built.error());
+    patient = *built;
+  }
+  auto lung = LocalLung::open(options.mesh, patient ? &*patient : nullptr, options.threads);
+  if (!lung) return program::report(lung.error());
+  std::error_code ec;
+  fs::create_directories(options.out, ec);
+  if (ec || !fs::is_directory(options.out)) return program::report(io_error(options.out + ": cannot create the folder"));
+  std::ofstream csv(fs::path(options.out) / "frames.csv");
+  if (!csv) return program::report(io_error(options.out + "/frames.csv: cannot open for writing"));
+  csv << "seq,time_s,volume_ml,phase\n";
+
+  auto context = VulkanContext::create();
+  if (!context) return program::report(context.error());
+  spdlog::info("Vulkan device: {}", context->device_name());
+  Renderer renderer(*context, options.alpha < 1);
+  OffscreenTarget target(*context, renderer.render_pass(), {std::uint32_t(options.width), std::uint32_t(options.height)});
+  MeshBuffers buffers(*context);
+  buffers.set_topology(lung->rest().vertex_count(), lung->rest().indices);
+  const Matrix4 head = setup.head_from_world.value_or(front_view(mesh::bounds(lung->rest().positions), setup.fov));
+
+  FrameStats stats;
+  for (int seq = 0; seq < options.frames; ++seq) {
+    const auto sample_start = Clock::now();
+    auto depicted = lung->fill(options.start_s + seq * options.every_s, buffers.vertices());
+    if (!depicted) return program::report(depicted.error());
+    stats.add_sample_ms(ms_since(sample_start));
+    for (Eye eye : setup.eyes) {
+      const auto render_start = Clock::now();
+      renderer.render(target, buffers, view_constants(multiply(eye_from_head(eye, options.ipd_mm), head), setup, options,
+                                                      depicted->phase),
+                      [] {});
+      stats.add_render_ms(ms_since(render_start));
+      const std::string stem = fmt::format("frame-{:04d}-{}", seq, eye_name(eye));
+      if (auto s = write_eye(target, options, setup, stem); !s) return program::report(s.error());
+    }
+    stats.add_frame();
+    csv << fmt::format("{},{:.6f},{:.6f},{}\n", seq, depicted->time_s, depicted->volume_ml, depicted->phase);
+  }
+  csv.flush();
+  if (!csv) return program::report(io_error(options.out + "/frames.csv: write failed"));
+  spdlog::info("wrote {} frames ({} eye{} each) to {}", stats.frames(), setup.eyes.size(),
+               setup.eyes.size() == 1 ? "" : "s", options.out);
+  if (!options.stats_json.empty()) {
+    std::ofstream out(options.stats_json);
+    out << stats.to_json().dump() << "\n";
+    if (!out) return program::report(io_error(options.stats_json + ": cannot write"));
+  }
+  return program::kExitOk;
+}
+
+}  // namespace lungstream::viewer

@@ -1,0 +1,72 @@
+#include "view_options.h"
+
+namespace lungstream::viewer {
+
+void ViewOptions::add_to(CLI::App& app) {
+  app.add_option("--mesh", mesh, "builtin, builtin:VERTICES or a mesh file, as lungstream-mesh reads it")->required();
+  app.add_flag("--breathe", breathe, "Breathe through the local model (PV timeline and CPU deformer); else at rest");
+  app.add_option("--threads", threads, "CPU deformer threads (0: all cores)")->capture_default_str();
+  app.add_flag("--offscreen", offscreen, "Render to PNG files in --out");
+  app.add_flag("--xr", xr, "Render to an OpenXR headset (needs an OpenXR runtime)");
+  app.add_option("--out", out, "Folder for frame-SEQ-EYE.png (created if missing)");
+  app.add_option("--frames", frames, "Frames to render (offscreen)")->capture_default_str();
+  app.add_option("--every-s", every_s, "Model time between frames, s")->capture_default_str();
+  app.add_option("--start-s", start_s, "Model time of the first frame, s")->capture_default_str();
+  app.add_flag("--mask", mask, "Also write frame-SEQ-EYE-mask.png: white where the lung covers the pixel");
+  app.add_option("--stats-json", stats_json, "At exit: frames_rendered, render_ms, sample_ms, depicts_to_submit_ms");
+  app.add_option("--view-matrix", view_matrix,
+                 "m00,m01,...,m33: world mm to the head, row-major, the eye looking down -Z with +Y up "
+                 "(default: from the patient's front, framing the mesh)");
+  app.add_option("--fov-deg", fov_deg, "L,R,U,D: the asymmetric field of view in degrees (left and down negative; "
+                                       "default 30 up and down, the width's share across)");
+  app.add_option("--near-mm", near_mm, "Near plane, mm")->capture_default_str();
+  app.add_option("--far-mm", far_mm, "Far plane, mm")->capture_default_str();
+  app.add_option("--width", width, "Image width per eye, pixels")->capture_default_str();
+  app.add_option("--height", height, "Image height per eye, pixels")->capture_default_str();
+  app.add_option("--eye", eye, "mono, left, right or both")->capture_default_str();
+  app.add_option("--ipd-mm", ipd_mm, "Distance between the eyes, mm")->capture_default_str();
+  app.add_option("--colour", colour, "solid, phase or displacement")->capture_default_str();
+  app.add_option("--displacement-max-mm", displacement_max_mm, "Displacement at the top of the colour map, mm")
+      ->capture_default_str();
+  app.add_option("--alpha", alpha, "Opacity of the lung (below 1: translucent)")->capture_default_str();
+  patient.add_to(app);
+}
+
+Result<ViewSetup> check(const ViewOptions& o) {
+  ViewSetup setup;
+  if (o.offscreen == o.xr) return invalid_argument("choose one of --offscreen and --xr");
+  if (o.offscreen && o.out.empty()) return invalid_argument("--offscreen needs --out DIR");
+  if (o.frames < 1 || o.frames > 1000000) return invalid_argument("--frames must be 1 to 1000000");
+  if (!(o.every_s >= 0) || !(o.start_s >= 0)) return invalid_argument("--every-s and --start-s must be 0 or more");
+  if (o.width < 16 || o.width > 8192 || o.height < 16 || o.height > 8192)
+    return invalid_argument("--width and --height must be 16 to 8192 pixels");
+  if (!(o.near_mm > 0) || !(o.far_mm > o.near_mm) || !std::isfinite(o.far_mm))
+    return invalid_argument("--near-mm and --far-mm: need 0 < near < far (finite)");
+  if (!(o.ipd_mm >= 0 && o.ipd_mm <= 200)) return invalid_argument("--ipd-mm must be 0 to 200");
+  if (!(o.displacement_max_mm > 0) || !std::isfinite(o.displacement_max_mm))
+    return invalid_argument("--displacement-max-mm must be a positive number");
+  if (!(o.alpha > 0 && o.alpha <= 1)) return invalid_argument("--alpha must be in (0, 1]");
+  if (o.eye == "both") setup.eyes = {Eye::left, Eye::right};
+  else if (o.eye == "left") setup.eyes = {Eye::left};
+  else if (o.eye == "right") setup.eyes = {Eye::right};
+  else if (o.eye == "mono") setup.eyes = {Eye::mono};
+  else return invalid_argument("--eye: '" + o.eye + "' is not mono, left, right or both");
+  auto colour = parse_colour_mode(o.colour);
+  if (!colour) return colour.error();
+  setup.colour = *colour;
+  if (!o.view_matrix.empty()) {
+    auto m = parse_view_matrix(o.view_matrix);
+    if (!m) return m.error();
+    setup.head_from_world = *m;
+  }
+  if (o.fov_deg.empty()) {
+    setup.fov = symmetric_fov(30, o.width, o.height);
+  } else {
+    auto fov = parse_fov_degrees(o.fov_deg);
+    if (!fov) return fov.error();
+    setup.fov = *fov;
+  }
+  return setup;
+}
+
+}  // namespace lungstream::viewer

@@ -1,0 +1,110 @@
+#include "vulkan_context.h"
+
+#include <stdexcept>
+#include <utility>
+
+namespace lungstream::viewer {
+namespace {
+
+std::vector<const char*> c_strings(const std::vector<std::string>& names) {
+  std::vector<const char*> out;
+  for (const std::string& n : names) out.push_back(n.c_str());
+  return out;
+}
+
+}  // namespace
+
+void vk_check(VkResult result, const char* what) {
+  if (result == VK_SUCCESS) return;
+  if (result == VK_ERROR_DEVICE_LOST) throw std::runtime_error(std::string("Vulkan device lost during ") + what);
+  throw std::runtime_error(std::string(what) + " failed (VkResult " + std::to_string(int(result)) + ")");
+}
+
+Result<VulkanContext> VulkanContext::create(const std::vector<std::string>& instance_extensions,
+                                            const std::vector<std::string>& device_extensions) {
+  VulkanContext c;
+  VkApplicationInfo app{};
+  app.sType = VK_STRUCTURE_TYPE_APPLICATION_INFO;
+  app.pApplicationName = "lungstream-view";
+  app.apiVersion = VK_API_VERSION_1_1;
+  const auto instance_names = c_strings(instance_extensions);
+  VkInstanceCreateInfo info{};
+  info.sType = VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO;
+  info.pApplicationInfo = &app;
+  info.enabledExtensionCount = std::uint32_t(instance_names.size());
+  info.ppEnabledExtensionNames = instance_names.data();
+  if (VkResult r = vkCreateInstance(&info, nullptr, &c.instance_); r != VK_SUCCESS)
+    return Error{Error::Code::unsupported, "Vulkan: no instance (VkResult " + std::to_string(int(r)) + ")"};
+
+  std::uint32_t count = 0;
+  vkEnumeratePhysicalDevices(c.instance_, &count, nullptr);
+  std::vector<VkPhysicalDevice> devices(count);
+  vkEnumeratePhysicalDevices(c.instance_, &count, devices.data());
+  for (VkPhysicalDevice device : devices) {
+    std::uint32_t families = 0;
+    vkGetPhysicalDeviceQueueFamilyProperties(device, &families, nullptr);
+    std::vector<VkQueueFamilyProperties> props(families);
+    vkGetPhysicalDeviceQueueFamilyProperties(device, &families, props.data());
+    for (std::uint32_t f = 0; f < families && c.physical_ == VK_NULL_HANDLE; ++f)
+      if (props[f].queueFlags & VK_QUEUE_GRAPHICS_BIT) {
+        c.physical_ = device;
+        c.family_ = f;
+      }
+    if (c.physical_ != VK_NULL_HANDLE) break;
+  }
+  if (c.physical_ == VK_NULL_HANDLE) return Error{Error::Code::unsupported, "Vulkan: no device with a graphics queue"};
+  VkPhysicalDeviceProperties properties;
+  vkGetPhysicalDeviceProperties(c.physical_, &properties);
+  c.name_ = properties.deviceName;
+
+  const float priority = 1.0f;
+  VkDeviceQueueCreateInfo queue{};
+  queue.sType = VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO;
+  queue.queueFamilyIndex = c.family_;
+  queue.queueCount = 1;
+  queue.pQueuePriorities = &priority;
+  const auto device_names = c_strings(device_extensions);
+  VkDeviceCreateInfo device_info{};
+  device_info.sType = VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO;
+  device_info.queueCreateInfoCount = 1;
+  device_info.pQueueCreateInfos = &queue;
+  device_info.enabledExtensionCount = std::uint32_t(device_names.size());
+  device_info.ppEnabledExtensionNames = device_names.data();
+  if (VkResult r = vkCreateDevice(c.physical_, &device_info, nullptr, &c.device_); r != VK_SUCCESS)
+    return Error{Error::Code::unsupported, c.name_ + ": no Vulkan device (VkResult " + std::to_string(int(r)) + ")"};
+  vkGetDeviceQueue(c.device_, c.family_, 0, &c.queue_);
+  VkCommandPoolCreateInfo pool{};
+  pool.sType = VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO;
+  pool.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+  pool.queueFamilyIndex = c.family_;
+  vk_check(vkCreateCommandPool(c.device_, &pool, nullptr, &c.pool_), "vkCreateCommandPool");
+  return c;
+}
+
+VulkanContext::VulkanContext(VulkanContext&& o) noexcept
+    : instance_(std::exchange(o.instance_, VK_NULL_HANDLE)),
+      physical_(o.physical_),
+      device_(std::exchange(o.device_, VK_NULL_HANDLE)),
+      queue_(o.queue_),
+      family_(o.family_),
+      pool_(std::exchange(o.pool_, VK_NULL_HANDLE)),
+      name_(std::move(o.name_)) {}
+
+VulkanContext::~VulkanContext() {
+  if (device_ != VK_NULL_HANDLE) {
+    vkDeviceWaitIdle(device_);
+    if (pool_ != VK_NULL_HANDLE) vkDestroyCommandPool(device_, pool_, nullptr);
+    vkDestroyDevice(device_, nullptr);
+  }
+  if (instance_ != VK_NULL_HANDLE) vkDestroyInstance(instance_, nullptr);
+}
+
+std::uint32_t VulkanContext::memory_type(std::uint32_t type_bits, VkMemoryPropertyFlags flags) const {
+  VkPhysicalDeviceMemoryProperties memory;
+  vkGetPhysicalDeviceMemoryProperties(physical_, &memory);
+  for (std::uint32_t i = 0; i < memory.memoryTypeCount; ++i)
+    if ((type_bits & (1u << i)) && (memory.memoryTypes[i].propertyFlags & flags) == flags) return i;
+  throw std::runtime_error("Vulkan: no memory type with the properties asked for");
+}
+
+}  // namespace lungstream::viewer

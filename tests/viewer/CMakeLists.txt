@@ -1,0 +1,22 @@
+# lungstream-view as a user runs it, on lavapipe: renders checked against the
+# CPU's silhouette of the same camera, and its refusals (untrusted: bad flags
+# and mesh files, run under the sanitizers).
+find_package(PNG REQUIRED)
+add_library(lungstream_viewer_test_support STATIC viewer_run.cpp)
+target_include_directories(lungstream_viewer_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
+                           ${PROJECT_SOURCE_DIR}/tests/mesh)
+target_link_libraries(lungstream_viewer_test_support PUBLIC lungstream::mesh GTest::gtest PNG::PNG
+                      PRIVATE lungstream::warnings)
+target_compile_definitions(lungstream_viewer_test_support PRIVATE
+  LUNGSTREAM_VIEW_PROGRAM="$<TARGET_FILE:lungstream-view>")
+add_dependencies(lungstream_viewer_test_support lungstream-view)
+
+add_executable(lungstream_viewer_render_tests render_test.cpp)
+target_link_libraries(lungstream_viewer_render_tests PRIVATE lungstream_viewer_test_support GTest::gtest_main
+                      lungstream::warnings)
+lungstream_discover_tests(lungstream_viewer_render_tests LABELS viewer vulkan)
+
+add_executable(lungstream_viewer_cli_tests cli_test.cpp)
+target_link_libraries(lungstream_viewer_cli_tests PRIVATE lungstream_viewer_test_support GTest::gtest_main
+                      lungstream::warnings)
+lungstream_discover_tests(lungstream_viewer_cli_tests LABELS viewer untrusted)

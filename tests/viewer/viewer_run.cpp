@@ -1,0 +1,110 @@
+#include "viewer_run.h"
+
+#include <gtest/gtest.h>
+#include <png.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace lungstream::viewer::testing {
+
+ProgramRun run_viewer(const std::filesystem::path& dir, const std::string& args) {
+  const std::string err_path = (dir / "stderr").string();
+  const std::string command =
+      std::string("'") + LUNGSTREAM_VIEW_PROGRAM + "' " + args + " > /dev/null 2> '" + err_path + "'";
+  const int status = std::system(command.c_str());
+  ProgramRun r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream in(err_path);
+  std::stringstream s;
+  s << in.rdbuf();
+  r.err = s.str();
+  return r;
+}
+
+Image read_png(const std::filesystem::path& path, int channels) {
+  png_image png{};
+  png.version = PNG_IMAGE_VERSION;
+  Image image;
+  if (!png_image_begin_read_from_file(&png, path.c_str())) {
+    ADD_FAILURE() << path << ": " << png.message;
+    return image;
+  }
+  png.format = channels == 1 ? PNG_FORMAT_GRAY : PNG_FORMAT_RGBA;
+  image.width = int(png.width);
+  image.height = int(png.height);
+  image.channels = channels;
+  image.pixels.resize(PNG_IMAGE_SIZE(png));
+  if (!png_image_finish_read(&png, nullptr, image.pixels.data(), 0, nullptr)) ADD_FAILURE() << path << ": " << png.message;
+  return image;
+}
+
+std::vector<std::uint8_t> silhouette(const mesh::Mesh& mesh, const Camera& c) {
+  const std::size_t w = std::size_t(c.width), h = std::size_t(c.height);
+  std::vector<std::uint8_t> mask(w * h, 0);
+  // Each vertex in pixels: the tangent of its direction from the eye, placed
+  // between the field of view's edges (row 0 at the top, where +Y points).
+  std::vector<std::array<double, 2>> pixel(mesh.vertex_count());
+  std::vector<bool> in_front(mesh.vertex_count());
+  const auto& m = c.eye_from_world;
+  for (std::size_t v = 0; v < mesh.vertex_count(); ++v) {
+    const double x = mesh.positions[3 * v], y = mesh.positions[3 * v + 1], z = mesh.positions[3 * v + 2];
+    const double ex = m[0] * x + m[1] * y + m[2] * z + m[3];
+    const double ey = m[4] * x + m[5] * y + m[6] * z + m[7];
+    const double ez = m[8] * x + m[9] * y + m[10] * z + m[11];
+    in_front[v] = -ez > c.near_mm;
+    const double u = ex / -ez, t = ey / -ez;
+    pixel[v] = {(u - c.tan_left) / (c.tan_right - c.tan_left) * c.width,
+                (c.tan_up - t) / (c.tan_up - c.tan_down) * c.height};
+  }
+  for (std::size_t f = 0; f < mesh.triangle_count(); ++f) {
+    const std::uint32_t* t = &mesh.indices[3 * f];
+    if (!in_front[t[0]] || !in_front[t[1]] || !in_front[t[2]]) continue;
+    const auto &a = pixel[t[0]], &b = pixel[t[1]], &p = pixel[t[2]];
+    const double area = (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]);
+    if (area == 0) continue;
+    const auto clampi = [](double v, std::size_t hi) { return std::size_t(std::clamp(v, 0.0, double(hi))); };
+    const std::size_t x0 = clampi(std::floor(std::min({a[0], b[0], p[0]})), w), x1 = clampi(std::ceil(std::max({a[0], b[0], p[0]})), w);
+    const std::size_t y0 = clampi(std::floor(std::min({a[1], b[1], p[1]})), h), y1 = clampi(std::ceil(std::max({a[1], b[1], p[1]})), h);
+    for (std::size_t py = y0; py < y1; ++py)
+      for (std::size_t px = x0; px < x1; ++px) {
+        const double sx = double(px) + 0.5, sy = double(py) + 0.5;
+        const double e0 = ((b[0] - a[0]) * (sy - a[1]) - (b[1] - a[1]) * (sx - a[0])) / area;
+        const double e1 = ((p[0] - b[0]) * (sy - b[1]) - (p[1] - b[1]) * (sx - b[0])) / area;
+        const double e2 = ((a[0] - p[0]) * (sy - p[1]) - (a[1] - p[1]) * (sx - p[0])) / area;
+        if (e0 >= 0 && e1 >= 0 && e2 >= 0) mask[py * w + px] = 1;
+      }
+  }
+  return mask;
+}
+
+double intersection_over_union(const std::vector<std::uint8_t>& a, const std::vector<std::uint8_t>& b) {
+  std::size_t both = 0, either = 0;
+  for (std::size_t i = 0; i < a.size() && i < b.size(); ++i) {
+    both += (a[i] && b[i]);
+    either += (a[i] || b[i]);
+  }
+  return either == 0 ? 0.0 : double(both) / double(either);
+}
+
+double centroid_x(const std::vector<std::uint8_t>& mask, int width) {
+  double sum = 0, count = 0;
+  for (std::size_t i = 0; i < mask.size(); ++i)
+    if (mask[i]) {
+      sum += double(i % std::size_t(width)) + 0.5;
+      ++count;
+    }
+  return count == 0 ? 0.0 : sum / count;
+}
+
+std::string matrix_flag(const std::array<double, 16>& m) {
+  std::ostringstream s;
+  s.precision(17);
+  for (std::size_t i = 0; i < 16; ++i) s << (i ? "," : "") << m[i];
+  return s.str();
+}
+
+}  // namespace lungstream::viewer::testing

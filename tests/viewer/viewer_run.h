@@ -1,0 +1,49 @@
+// lungstream-view as a user runs it (the path comes from CMake,
+// LUNGSTREAM_VIEW_PROGRAM), the PNGs it writes, and the silhouette a mesh
+// should have, rasterized on the CPU from the camera's numbers alone.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "lungstream/mesh/mesh.h"
+
+namespace lungstream::viewer::testing {
+
+struct ProgramRun {
+  int code = -1;
+  std::string err;
+};
+
+// Runs the viewer with `args` in a shell; stderr is kept, stdout dropped.
+ProgramRun run_viewer(const std::filesystem::path& dir, const std::string& args);
+
+struct Image {
+  int width = 0, height = 0, channels = 0;  // channels 1 (grey) or 4 (RGBA)
+  std::vector<std::uint8_t> pixels;         // rows top to bottom
+};
+// Reads a PNG as grey (channels 1) or RGBA (4); fails the test if it cannot.
+Image read_png(const std::filesystem::path& path, int channels);
+
+// The camera as the viewer's flags give it: a row-major world-to-eye matrix
+// (the eye looks down -Z, +Y up) and tangents of the XrFovf angles.
+struct Camera {
+  std::array<double, 16> eye_from_world{};
+  double tan_left = 0, tan_right = 0, tan_up = 0, tan_down = 0;
+  double near_mm = 10;
+  int width = 0, height = 0;
+};
+
+// 1 where a triangle covers the pixel's centre (either winding), else 0.
+std::vector<std::uint8_t> silhouette(const mesh::Mesh& mesh, const Camera& camera);
+
+double intersection_over_union(const std::vector<std::uint8_t>& a, const std::vector<std::uint8_t>& b);
+// The mean column of the set pixels.
+double centroid_x(const std::vector<std::uint8_t>& mask, int width);
+// "m00,...,m33" for --view-matrix.
+std::string matrix_flag(const std::array<double, 16>& m);
+
+}  // namespace lungstream::viewer::testing
