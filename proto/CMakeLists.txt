@@ -9,7 +9,8 @@ set(_proto_files
   ${CMAKE_CURRENT_SOURCE_DIR}/lungstream/v1/stream.proto
   ${CMAKE_CURRENT_SOURCE_DIR}/lungstream/v1/frame.proto
   ${CMAKE_CURRENT_SOURCE_DIR}/lungstream/v1/control.proto
-  ${CMAKE_CURRENT_SOURCE_DIR}/lungstream/v1/breath.proto)
+  ${CMAKE_CURRENT_SOURCE_DIR}/lungstream/v1/breath.proto
+  ${CMAKE_CURRENT_SOURCE_DIR}/lungstream/v1/time.proto)
 set(_gen_dir ${CMAKE_CURRENT_BINARY_DIR}/gen)
 file(MAKE_DIRECTORY ${_gen_dir}/lungstream/v1)
 protobuf_generate(LANGUAGE cpp OUT_VAR _proto_sources PROTOS ${_proto_files}

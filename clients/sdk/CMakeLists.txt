@@ -28,6 +28,8 @@ add_library(lungstream_sdk_objects OBJECT
   src/description.cpp
   src/frame_chain.cpp
   src/server_clock.cpp
+  src/clock_filter.cpp
+  src/clock_sync.cpp
   src/client.cpp
   src/discovery.cpp
   src/c_api.cpp

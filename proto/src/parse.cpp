@@ -59,4 +59,14 @@ Result<v1::BreathSamples> parse_breath_samples(std::span<const std::uint8_t> byt
   return parse<v1::BreathSamples>(bytes, expected_stream_id, "BreathSamples");
 }
 
+Result<v1::TimeRequest> parse_time_request(std::span<const std::uint8_t> bytes,
+                                           std::string_view expected_stream_id) {
+  return parse<v1::TimeRequest>(bytes, expected_stream_id, "TimeRequest");
+}
+
+Result<v1::TimeReply> parse_time_reply(std::span<const std::uint8_t> bytes,
+                                       std::string_view expected_stream_id) {
+  return parse<v1::TimeReply>(bytes, expected_stream_id, "TimeReply");
+}
+
 }  // namespace lungstream::proto

@@ -8,7 +8,8 @@
 # lungstream_sdk_internal, not liblungstream_sdk.so: the shared library
 # carries its own copy of the lungstream.v1 messages, and protobuf refuses a
 # second registration of one .proto in a process.
-add_executable(lungstream_sdk_tests frame_chain_test.cpp connection_test.cpp struct_size_test.cpp)
+add_executable(lungstream_sdk_tests frame_chain_test.cpp connection_test.cpp struct_size_test.cpp
+  clock_filter_test.cpp)
 target_include_directories(lungstream_sdk_tests PRIVATE ${PROJECT_SOURCE_DIR}/clients/sdk/src)
 target_link_libraries(lungstream_sdk_tests
   PRIVATE lungstream_sdk_internal GTest::gtest_main lungstream::warnings)
@@ -36,6 +37,18 @@ target_compile_definitions(lungstream_sdk_dds_tests
   PRIVATE LUNGSTREAM_KEY_FLOOD="$<TARGET_FILE:lungstream_sdk_key_flood>")
 add_dependencies(lungstream_sdk_dds_tests lungstream_sdk_key_flood)
 lungstream_discover_tests(lungstream_sdk_dds_tests LABELS sdk dds untrusted)
+
+# The clock estimate over DDS against the server's own time responder,
+# whose two sources compile
+# in here rather than linking the whole server.
+add_executable(lungstream_sdk_clock_tests clock_sync_test.cpp
+  ${PROJECT_SOURCE_DIR}/server/src/time_answers.cpp ${PROJECT_SOURCE_DIR}/server/src/time_responder.cpp)
+target_include_directories(lungstream_sdk_clock_tests PRIVATE ${PROJECT_SOURCE_DIR}/server/src)
+target_link_libraries(lungstream_sdk_clock_tests
+  PRIVATE lungstream_sdk_internal GTest::gtest_main lungstream::warnings)
+target_compile_definitions(lungstream_sdk_clock_tests
+  PRIVATE LUNGSTREAM_LOOPBACK_PROFILE="${PROJECT_SOURCE_DIR}/deploy/dds/loopback.xml")
+lungstream_discover_tests(lungstream_sdk_clock_tests LABELS sdk dds untrusted)
 
 # Every allocation of the calling thread fails in turn: the C API answers
 # LUNGSTREAM_ERROR_OUT_OF_MEMORY and never lets the exception out. Its own

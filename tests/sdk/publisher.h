@@ -109,6 +109,7 @@ class Publisher {
     EXPECT_TRUE(stream_.write(id_, 1, bytes_of(info_bytes_)));
   }
 
+  const dds::Participant& participant() const { return participant_; }
   dds::Writer& stream_writer() { return stream_; }
   dds::Writer& frame_writer() { return frames_; }
   std::uint64_t requests() const { return requests_; }

@@ -11,6 +11,7 @@
 #include <thread>
 #include <utility>
 
+#include "clock_sync.h"
 #include "connection.h"
 #include "description.h"
 #include "frame_chain.h"
@@ -98,9 +99,11 @@ struct Endpoints {
   dds::Participant participant;
   dds::Reader stream, keyframe, frame;
   dds::Writer control, status;
+  ClockSync clock_sync;
   dds::WaitSet waitset;
 };
 
+// o.client_id is set (the time replies are filtered on it).
 Result<Endpoints> open_endpoints(const ClientOptions& o) {
   log::CycloneCapture capture;
   lungstream::Result<dds::Participant> participant =
@@ -113,15 +116,18 @@ Result<Endpoints> open_endpoints(const ClientOptions& o) {
   if (!control) return io_failure(control.error(), capture);
   lungstream::Result<dds::Writer> status = dds::Writer::create(*participant, proto::kStatusTopic);
   if (!status) return io_failure(status.error(), capture);
+  lungstream::Result<ClockSync> clock_sync = ClockSync::create(*participant, o.client_id);
+  if (!clock_sync) return io_failure(clock_sync.error(), capture);
   lungstream::Result<dds::WaitSet> waitset = dds::WaitSet::create(*participant);
   if (!waitset) return io_failure(waitset.error(), capture);
   Endpoints e{std::move(participant).value(), std::move(readers->stream),
               std::move(readers->keyframe),   std::move(readers->frame),
               std::move(control).value(),     std::move(status).value(),
-              std::move(waitset).value()};
+              std::move(clock_sync).value(),  std::move(waitset).value()};
   e.waitset.attach(e.stream);
   e.waitset.attach(e.keyframe);
   e.waitset.attach(e.frame);
+  e.waitset.attach(e.clock_sync.replies());
   return e;
 }
 
@@ -308,6 +314,7 @@ void Client::Impl::run() {
 void Client::Impl::step() {
   dds.waitset.wait(std::chrono::milliseconds(20));
   const auto now = Clock::now();
+  dds.clock_sync.take_replies(followed_id, server_clock);  // first: t4 is read as each is taken
   take_stream_infos(now);
   take_frames(dds.keyframe);
   take_frames(dds.frame);
@@ -319,6 +326,8 @@ void Client::Impl::step() {
               [this](const v1::Frame& f, std::span<const std::int32_t> q) { deliver(f, q); });
   check_server(Clock::now());
   maybe_request_keyframe(Clock::now());
+  if (description)
+    dds.clock_sync.maybe_request(followed_id, description->server_id, server_clock, Clock::now());
   maybe_publish_status(Clock::now());
   publish_stats();
 }
@@ -685,9 +694,11 @@ Result<std::unique_ptr<Client>> Client::create(const ClientOptions& options) {
                  "stale_after must be positive and lost_after at least stale_after"};
   log::quiet_protobuf();
   reaper().join_finished();
-  Result<Endpoints> endpoints = open_endpoints(options);
+  ClientOptions named = options;
+  if (named.client_id.empty()) named.client_id = default_client_id();
+  Result<Endpoints> endpoints = open_endpoints(named);
   if (!endpoints) return endpoints.error();
-  auto impl = std::make_shared<Impl>(options, std::move(endpoints).value());
+  auto impl = std::make_shared<Impl>(std::move(named), std::move(endpoints).value());
   std::unique_ptr<Client> client(new Client(impl));
   try {
     impl->worker = std::thread([impl, done = impl->worker_done]() mutable {

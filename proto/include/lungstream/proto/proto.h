@@ -19,6 +19,7 @@
 #include "lungstream/v1/control.pb.h"
 #include "lungstream/v1/frame.pb.h"
 #include "lungstream/v1/stream.pb.h"
+#include "lungstream/v1/time.pb.h"
 
 namespace lungstream::proto {
 
@@ -76,6 +77,15 @@ inline constexpr TopicSpec kStatusTopic{"lungstream/v1/status", Reliability::bes
 inline constexpr TopicSpec kBreathTopic{"lungstream/v1/breath", Reliability::best_effort,
                                         Durability::volatile_, 8, EnvelopeType::small};
 
+// TimeRequest, client to server, keyed by the stream id (time.proto).
+inline constexpr TopicSpec kTimeRequestTopic{"lungstream/v1/time_request",
+                                             Reliability::best_effort, Durability::volatile_, 8,
+                                             EnvelopeType::small};
+// TimeReply, server to client: the envelope's key holds the asker's client
+// id, so a client filters on it.
+inline constexpr TopicSpec kTimeReplyTopic{"lungstream/v1/time_reply", Reliability::best_effort,
+                                           Durability::volatile_, 4, EnvelopeType::small};
+
 // Parse one serialized message. Each returns a parse error when the bytes are
 // not a valid message, are larger than kMaxMessageBytes, or carry a
 // protocol_version other than kProtocolVersion, and an invalid_argument error
@@ -92,6 +102,10 @@ Result<v1::ClientStatus> parse_client_status(std::span<const std::uint8_t> bytes
                                              std::string_view expected_stream_id = {});
 Result<v1::BreathSamples> parse_breath_samples(std::span<const std::uint8_t> bytes,
                                                std::string_view expected_stream_id = {});
+Result<v1::TimeRequest> parse_time_request(std::span<const std::uint8_t> bytes,
+                                           std::string_view expected_stream_id = {});
+Result<v1::TimeReply> parse_time_reply(std::span<const std::uint8_t> bytes,
+                                       std::string_view expected_stream_id = {});
 
 // libprotobuf writes a line to stderr for every hostile string field it
 // parses (invalid UTF-8), so one peer could flood a program's log. Programs
