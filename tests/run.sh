@@ -7,7 +7,8 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 jobs=$(nproc)
 # Line tables are enough for the backtraces CI prints, and full debug info
 # costs about a third of the compile time; the sanitizer build runs at -O1
-# (ASan's recommendation), which compiles in half the time of -O2.
+# (ASan's recommendation), which compiles in half the time of -O2. Warnings
+# are the main build's to refuse: -O1 warns differently (maybe-uninitialized).
 ci_flags=(-DCMAKE_C_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG")
 sanitize_flags=(-DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG")
 
@@ -18,7 +19,7 @@ ctest --test-dir "$root/build" --output-on-failure --parallel "$jobs" --timeout 
 
 echo "== build (address + undefined sanitizers; the untrusted-input tests only) =="
 LUNGSTREAM_TARGET=lungstream_untrusted_tests \
-  "$root/deploy/build.sh" "$root/build-sanitize" -DLUNGSTREAM_SANITIZE=ON -DLUNGSTREAM_WERROR=ON "${sanitize_flags[@]}"
+  "$root/deploy/build.sh" "$root/build-sanitize" -DLUNGSTREAM_SANITIZE=ON "${sanitize_flags[@]}"
 echo "== tests under the sanitizers (label untrusted) =="
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir "$root/build-sanitize" --output-on-failure --parallel "$jobs" --no-tests=error \
