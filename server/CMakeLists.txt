@@ -11,6 +11,8 @@ add_library(lungstream_server_core STATIC
   src/http_endpoint.cpp
   src/control.cpp
   src/status_board.cpp
+  src/time_answers.cpp
+  src/time_responder.cpp
   src/control_receiver.cpp
   src/participant_ledger.cpp
   src/participant_audit.cpp

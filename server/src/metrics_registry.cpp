@@ -86,6 +86,20 @@ void MetricsRegistry::set(std::string_view name, double value, const Labels& lab
   series(family(name), labels).value = value;
 }
 
+void MetricsRegistry::set_all(std::string_view name,
+                              const std::vector<std::pair<Labels, double>>& series) {
+  std::vector<Series> next;
+  next.reserve(series.size());
+  for (const auto& [labels, value] : series) {
+    for (const auto& [label, ignored] : labels)
+      if (!valid_label_name(label))
+        throw std::invalid_argument("metrics: invalid label name '" + label + "'");
+    next.push_back({labels, value});
+  }
+  const std::lock_guard lock(mutex_);
+  family(name).series = std::move(next);
+}
+
 void MetricsRegistry::add(std::string_view name, double delta, const Labels& labels) {
   const std::lock_guard lock(mutex_);
   series(family(name), labels).value += delta;

@@ -24,6 +24,9 @@ class MetricsRegistry {
   void declare(std::string name, Type type, std::string help);
   void set(std::string_view name, double value, const Labels& labels = {});
   void add(std::string_view name, double delta, const Labels& labels = {});
+  // Replaces every series of a family at once (a scrape sees the old set or
+  // the new, never half): for per-client series whose clients come and go.
+  void set_all(std::string_view name, const std::vector<std::pair<Labels, double>>& series);
   // 0 for a series never set.
   double get(std::string_view name, const Labels& labels = {}) const;
 

@@ -80,6 +80,20 @@ nlohmann::ordered_json RunStats::to_json() const {
                  {"clients_reporting", status.clients_reporting},
                  {"presentation_delay_ms_max", status.presentation_delay_ms_max},
                  {"checksum_failures", status.checksum_failures}};
+  j["time"] = {{"received", time.received},
+               {"rejected", time.rejected},
+               {"rate_limited", time.rate_limited},
+               {"replied", time.replied},
+               {"writers", time.writers},
+               {"writers_evicted", time.writers_evicted}};
+  nlohmann::ordered_json presenting = nlohmann::ordered_json::array();
+  for (const ClientPresentation& c : clients)
+    presenting.push_back({{"client_id", c.client_id},
+                          {"presentation_delay_ms", c.presentation_delay_ms},
+                          {"clock_offset_ms", c.clock_offset_ms},
+                          {"clock_uncertainty_ms", c.clock_uncertainty_ms},
+                          {"late_frames", c.late_frames}});
+  j["clients"] = presenting;
   j["dds"] = {{"other_streams", dds.other_streams},
               {"rejected", dds.rejected},
               {"lost", dds.lost},

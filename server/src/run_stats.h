@@ -21,7 +21,11 @@
 // http {responses, connections_refused, timeouts, oversized}, security
 // {enabled, participants_discovered, participants_authenticated,
 // participants_refused, participants_evicted} (counts with --security only;
-// see participant_ledger.h for what refused means).
+// see participant_ledger.h for what refused means), time {received,
+// rejected, rate_limited, replied, writers, writers_evicted} (the time
+// requests, time_answers.h), clients [{client_id, presentation_delay_ms,
+// clock_offset_ms, clock_uncertainty_ms, late_frames}] (each client's newest
+// status, status_board.h).
 #pragma once
 
 #include <cstdint>
@@ -37,7 +41,9 @@
 #include "latency_histogram.h"
 #include "lungstream/result.h"
 #include "participant_ledger.h"
+#include "status_board.h"
 #include "stream_publisher.h"
+#include "time_answers.h"
 
 namespace lungstream::server {
 
@@ -63,6 +69,8 @@ struct RunStats {
   ControlCounters control;
   std::vector<ClientControlCounts> control_clients;  // at the end
   StatusSummary status;
+  TimeCounters time;
+  std::vector<ClientPresentation> clients;  // seen within the status window
   DdsRefusals dds;
   BreathingStats breathing;  // the `breathing` object (breathing_stats.h)
   MetricsEndpoint::Counters http;

@@ -22,6 +22,7 @@
 #include "scheduler.h"
 #include "server_stats.h"
 #include "status_board.h"
+#include "time_responder.h"
 #include "stream_model.h"
 #include "stream_publisher.h"
 
@@ -72,6 +73,8 @@ class Server {
   std::unique_ptr<ControlHandler> control_;
   std::unique_ptr<StatusBoard> status_;
   std::unique_ptr<ControlReceiver> receiver_;
+  std::unique_ptr<TimeResponder> time_;
+  Clock::time_point clients_observed_{};
   std::unique_ptr<ParticipantAudit> audit_;  // with --security only
   std::optional<KeyframePolicy> keyframes_;
   std::unique_ptr<LiveSource> live_;  // --breathing replay:FILE or dds
@@ -127,6 +130,9 @@ int Server::setup() {
       ControlReceiver::start(publisher_->participant(), config_.stream_id, *control_, *status_);
   if (!receiver) return report(receiver.error());
   receiver_ = std::move(receiver).value();
+  auto responder = TimeResponder::start(publisher_->participant(), config_.stream_id);
+  if (!responder) return report(responder.error());
+  time_ = std::move(responder).value();
   if (!config_.security_dir.empty()) {
     auto audit = ParticipantAudit::start(publisher_->participant());
     if (!audit) return report(audit.error());
@@ -292,6 +298,12 @@ void Server::observe() {
   if (live_) stats_->breathing_observed(live_->stats());
   stats_->observe(publisher_->matched_readers(), control_->counters(), status_->summary(),
                   receiver_->refusals(), scheduler_->skipped());
+  stats_->time_observed(time_->counters());
+  // The per-client list once a second: clients report at 1 Hz.
+  if (const auto now = Clock::now(); now - clients_observed_ >= std::chrono::seconds(1)) {
+    clients_observed_ = now;
+    stats_->clients_observed(status_->clients());
+  }
   if (endpoint_) stats_->http_observed(endpoint_->counters());
   if (audit_) stats_->participants_observed(audit_->counts());
 }
@@ -350,6 +362,7 @@ int Server::finish() {
     // Count what arrived since the last frame too, so the stats see every
     // control message delivered before the stop.
     if (receiver_) receiver_->stop();
+    if (time_) time_->stop();
     control_->flush_log(now, /*force=*/true);
   }
   if (!stats_) return program::kExitOk;
@@ -361,6 +374,7 @@ int Server::finish() {
   }
   RunStats totals = stats_->totals(duration_s);
   if (control_) totals.control_clients = control_->clients();
+  if (status_) totals.clients = status_->clients();
   const int signal = stop_.signal_number();
   spdlog::info(
       "stopped ({}): {} frames published ({} keyframes, {} forced), {} skipped, {} write "

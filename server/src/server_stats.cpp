@@ -54,6 +54,16 @@ void declare_metrics(MetricsRegistry& m) {
             "Worst presentation delay the reporting clients state");
   m.declare("lungstream_server_client_checksum_failures", T::gauge,
             "Checksum failures the reporting clients state, summed");
+  m.declare("lungstream_server_time_requests_total", T::counter,
+            "Time requests for this stream, by outcome (replied, rate_limited, rejected)");
+  m.declare("lungstream_server_client_clock_offset_ms", T::gauge,
+            "Each reporting client's estimate of the server's clock minus its own");
+  m.declare("lungstream_server_client_clock_uncertainty_ms", T::gauge,
+            "Each reporting client's clock estimate uncertainty (-1: none yet)");
+  m.declare("lungstream_server_client_presentation_delay_ms", T::gauge,
+            "Each reporting client's playout delay");
+  m.declare("lungstream_server_client_late_frames", T::gauge,
+            "Each reporting client's display times whose next frame was late");
   m.declare("lungstream_server_http_responses_total", T::counter,
             "Responses of the metrics endpoint, errors included");
   m.declare("lungstream_server_http_refused_total", T::counter,
@@ -188,6 +198,32 @@ void ServerStats::export_counts() {
   m.set("lungstream_server_clients_reporting", as_double(s.status.clients_reporting));
   m.set("lungstream_server_client_presentation_delay_ms_max", s.status.presentation_delay_ms_max);
   m.set("lungstream_server_client_checksum_failures", as_double(s.status.checksum_failures));
+}
+
+void ServerStats::time_observed(const TimeCounters& time) {
+  stats_.time = time;
+  const std::pair<const char*, std::uint64_t> outcomes[] = {
+      {"replied", time.replied}, {"rate_limited", time.rate_limited}, {"rejected", time.rejected}};
+  for (const auto& [outcome, count] : outcomes)
+    metrics_.set("lungstream_server_time_requests_total", as_double(count),
+                 {{"outcome", outcome}});
+}
+
+void ServerStats::clients_observed(std::vector<ClientPresentation> clients) {
+  using Series = std::vector<std::pair<MetricsRegistry::Labels, double>>;
+  Series offset, uncertainty, delay, late;
+  for (const ClientPresentation& c : clients) {
+    const MetricsRegistry::Labels id{{"client_id", c.client_id}};
+    offset.emplace_back(id, c.clock_offset_ms);
+    uncertainty.emplace_back(id, c.clock_uncertainty_ms);
+    delay.emplace_back(id, c.presentation_delay_ms);
+    late.emplace_back(id, as_double(c.late_frames));
+  }
+  metrics_.set_all("lungstream_server_client_clock_offset_ms", offset);
+  metrics_.set_all("lungstream_server_client_clock_uncertainty_ms", uncertainty);
+  metrics_.set_all("lungstream_server_client_presentation_delay_ms", delay);
+  metrics_.set_all("lungstream_server_client_late_frames", late);
+  stats_.clients = std::move(clients);
 }
 
 void ServerStats::participants_observed(const ParticipantCounts& participants) {

@@ -47,6 +47,10 @@ class ServerStats {
   void observe(const MatchedReaders& readers, const ControlCounters& control,
                const StatusSummary& status, const DdsRefusals& dds, std::uint64_t frames_skipped);
 
+  // What the time responder answered and refused.
+  void time_observed(const TimeCounters& time);
+  // Each client's newest status (the per-client gauges follow the list).
+  void clients_observed(std::vector<ClientPresentation> clients);
   // What the metrics endpoint served and refused.
   void http_observed(const MetricsEndpoint::Counters& http);
   // What the live breathing source counted (its sample_to_publish_ms is ignored).

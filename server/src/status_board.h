@@ -2,7 +2,8 @@
 // ClientStatus (parsed against our stream id), kept per client_id in a
 // bounded table, and the aggregate the metrics show: how many clients
 // reported in the last reporting window, the worst presentation delay and
-// checksum failures among them.
+// checksum failures among them; and, per client, how it presents the stream
+// (its playout delay, its estimate of our clock, its late frames).
 //
 // Contract: safe for untrusted input (a bad status is counted, never
 // thrown); per-client state bounded by max_clients (least recently seen
@@ -16,6 +17,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "bounded_table.h"
 
@@ -31,6 +33,15 @@ struct StatusSummary {
   std::uint64_t checksum_failures = 0;  // summed over the reporting clients
 };
 
+// One client's newest report of how it presents the stream.
+struct ClientPresentation {
+  std::string client_id;
+  double presentation_delay_ms = 0.0;
+  double clock_offset_ms = 0.0;        // its estimate of our clock minus its own
+  double clock_uncertainty_ms = -1.0;  // -1: no valid estimate yet
+  std::uint64_t late_frames = 0;
+};
+
 class StatusBoard {
  public:
   using Clock = std::chrono::steady_clock;
@@ -41,11 +52,15 @@ class StatusBoard {
   void handle(std::string_view envelope_stream_id, std::uint32_t envelope_protocol_version,
               std::span<const std::uint8_t> payload, Clock::time_point now = Clock::now());
   StatusSummary summary(Clock::time_point now = Clock::now()) const;
+  // The clients seen within the window, by client id (at most max_clients).
+  std::vector<ClientPresentation> clients(Clock::time_point now = Clock::now()) const;
 
  private:
   struct Latest {
     double presentation_delay_ms = 0.0;
     std::uint64_t checksum_failures = 0;
+    double clock_offset_ms = 0.0, clock_uncertainty_ms = -1.0;
+    std::uint64_t late_frames = 0;
   };
   const std::string stream_id_;
   const std::chrono::seconds window_;

@@ -17,7 +17,7 @@ lungstream_discover_tests(lungstream_server_tests LABELS server)
 
 add_executable(lungstream_server_untrusted_tests
   control_test.cpp http_endpoint_test.cpp metrics_registry_test.cpp status_board_test.cpp
-  breathing_test.cpp)
+  breathing_test.cpp time_answers_test.cpp)
 target_link_libraries(lungstream_server_untrusted_tests
   PRIVATE lungstream_server_core GTest::gtest_main lungstream::warnings)
 lungstream_discover_tests(lungstream_server_untrusted_tests LABELS server untrusted)

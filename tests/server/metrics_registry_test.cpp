@@ -42,6 +42,21 @@ TEST(MetricsRegistry, ProgrammingErrorsThrow) {
   EXPECT_THROW(m.set("ok", 1, {{"bad-label", "x"}}), std::invalid_argument);
 }
 
+TEST(MetricsRegistry, SetAllReplacesAFamilysSeriesSoGoneClientsDisappear) {
+  MetricsRegistry m;
+  m.declare("lungstream_server_client_late_frames", MetricsRegistry::Type::gauge, "Late");
+  m.set_all("lungstream_server_client_late_frames",
+            {{{{"client_id", "a"}}, 1}, {{{"client_id", "b\"x"}}, 2}});
+  EXPECT_EQ(m.get("lungstream_server_client_late_frames", {{"client_id", "a"}}), 1);
+  m.set_all("lungstream_server_client_late_frames", {{{{"client_id", "c"}}, 3}});
+  EXPECT_EQ(m.exposition(),
+            "# HELP lungstream_server_client_late_frames Late\n"
+            "# TYPE lungstream_server_client_late_frames gauge\n"
+            "lungstream_server_client_late_frames{client_id=\"c\"} 3\n");
+  EXPECT_THROW(m.set_all("lungstream_server_client_late_frames", {{{{"bad-label", "x"}}, 1}}),
+               std::invalid_argument);
+}
+
 TEST(MetricsRegistry, ValuesFormatAsPrometheusExpects) {
   EXPECT_EQ(format_metric_value(0), "0");
   EXPECT_EQ(format_metric_value(1234567), "1234567");
