@@ -16,6 +16,7 @@ packages=(
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   tcpdump  # tests/security captures the loopback traffic of a secured run
+  iproute2 iptables docker.io mmdebstrap python3-yaml  # tests/net (hosts, faults), tests/container, tests/deploy
   # Vulkan on the CPU (lavapipe), and its tools
   mesa-vulkan-drivers vulkan-tools
   # plots
