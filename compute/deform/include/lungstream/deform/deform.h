@@ -191,8 +191,13 @@ class Deformer {
 };
 
 // The CPU reference backend (the factory, lungstream::vulkan::make_deformer,
-// calls it for `cpu`). `threads` as in DeformerOptions. Errors
-// (invalid_argument): no model, more than 1024 threads, an invalid grid.
+// calls it for `cpu`). `threads` as in DeformerOptions. The pipelined form
+// deforms and quantizes in one pass over blocks of vertices with the widest
+// kernel the CPU runs (AVX2, else portable code; the environment variable
+// LUNGSTREAM_CPU_KERNEL=portable|avx2 forces one), every kernel giving the
+// same bits as deform() followed by codec::quantize. Errors
+// (invalid_argument): no model, more than 1024 threads, an invalid grid, a
+// LUNGSTREAM_CPU_KERNEL this CPU cannot run.
 // Allocates the deformer, its worker threads and a vertex-to-triangle table
 // for normals; the pipelined form's two frames of positions and integers on
 // its first use.
