@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The main job, from a fresh clone: installs dependencies, builds, plots the
-# breathing PV driver of the default patient, then streams the built-in lung
+# breathing PV driver of the default patient, renders the breathing lung
+# (lungstream-view), then streams the built-in lung
 # (100k vertices, 60 Hz) from lungstream-server to one lungstream-client over
 # loopback DDS for about 15 seconds, printing both sides' statistics and
 # recording frames the client received as PLY.
@@ -11,12 +12,24 @@ seconds=${LUNGSTREAM_DEMO_SECONDS:-15}
 
 "$root/deploy/build.sh" "$root/build"
 bin="$root/build"
-rm -rf "$out/frames"
+rm -rf "$out/frames" "$out/view"
 mkdir -p "$out"
 
 echo "== PV driver, default patient (FRC 2400 ml, TV 500 ml, 15/min, I:E 1:2) =="
 "$bin/compute/pv/app/lungstream-pv" curve --csv "$out/curve.csv" --png "$out/curve.png" --pv-png "$out/pv-loop.png"
 "$bin/compute/pv/app/lungstream-pv" timeline --hz 60 --seconds 12 --csv "$out/timeline.csv" --png "$out/timeline.png"
+
+echo "== the breathing lung rendered offscreen (lungstream-view) =="
+# The default breath lasts 4 s with I:E 1:2: inhalation peaks at 1.33 s and
+# exhalation ends at 4 s; frame 0 is the peak, frame 1 (3.93 s) the end of exhalation.
+view="$bin/clients/viewer/lungstream-view"
+"$view" -q --mesh builtin:100000 --breathe --offscreen --colour phase --frames 2 --start-s 1.3333 \
+  --every-s 2.6 --out "$out/view/phase"
+"$view" -q --mesh builtin:100000 --breathe --offscreen --colour displacement --start-s 1.3333 \
+  --out "$out/view/displacement"
+cp "$out/view/phase/frame-0000-mono.png" "$out/lung-peak-inhalation.png"
+cp "$out/view/phase/frame-0001-mono.png" "$out/lung-end-exhalation.png"
+cp "$out/view/displacement/frame-0000-mono.png" "$out/lung-displacement.png"
 
 echo "== streaming the built-in lung over loopback DDS for ${seconds} s =="
 # Loopback only (no multicast, no other host), on a domain of its own.
@@ -43,6 +56,10 @@ Wrote:
   $out/curve.png          the inhalation and exhalation volume paths (the hysteresis)
   $out/pv-loop.png        the pressure-volume loop
   $out/timeline.png       12 s of breathing volume, as the server samples it (CSVs beside them)
+  $out/lung-peak-inhalation.png, lung-end-exhalation.png
+                          the built-in lung rendered by lungstream-view (phase colours)
+  $out/lung-displacement.png
+                          the same at peak inhalation, coloured by displacement from rest (viridis, 0-10 mm)
   $out/frames/            lung frames as the client reconstructed them (PLY; open in any
                           mesh viewer, e.g. MeshLab or Blender)
   $out/server-stats.json  frames published and skipped, time per stage

@@ -12,7 +12,7 @@ packages=(
   libssl-dev openssl  # DDS Security: the PKI script and the preflight of --security folders
   libvulkan-dev glslang-tools glslang-dev spirv-tools libassimp-dev libmeshoptimizer-dev
   libzstd-dev libcli11-dev libspdlog-dev nlohmann-json3-dev libpng-dev libdraco-dev
-  libopenxr-dev  # clients/viewer --xr: the Khronos OpenXR loader
+  libopenxr-dev libglfw3-dev xvfb xauth  # clients/viewer: --xr (the Khronos OpenXR loader), --window and its test
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   tcpdump  # tests/security captures the loopback traffic of a secured run

@@ -1,8 +1,10 @@
 # lungstream-view: the renderer (Vulkan graphics on the shaders' embedded
-# SPIR-V, libpng for the images, the OpenXR loader for --xr). The local lung
+# SPIR-V, libpng for the images, GLFW for --window, the OpenXR loader for
+# --xr); a live stream comes through the client SDK (lungstream::sdk). The local lung
 # uses the mesh, the deformation model and the PV driver.
 find_package(PNG REQUIRED)
 find_package(OpenXR REQUIRED)
+find_package(glfw3 3.3 REQUIRED)
 add_executable(lungstream-view
   main.cpp
   view_options.cpp
@@ -17,9 +19,13 @@ add_executable(lungstream-view
   mesh_buffers.cpp
   renderer.cpp
   png_writer.cpp
+  stream_lung.cpp
+  frame_view.cpp
   offscreen_mode.cpp
+  swapchain.cpp
+  window_mode.cpp
   xr_mode.cpp)
 target_link_libraries(lungstream-view PRIVATE
-  lungstream::mesh lungstream::deform lungstream::pv lungstream::patient_options lungstream::cli lungstream::shaders
-  Vulkan::Vulkan PNG::PNG OpenXR::openxr_loader CLI11::CLI11 spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json
+  lungstream::sdk lungstream::mesh lungstream::deform lungstream::pv lungstream::patient_options lungstream::cli lungstream::shaders
+  Vulkan::Vulkan PNG::PNG OpenXR::openxr_loader glfw CLI11::CLI11 spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json
   lungstream::warnings)

@@ -83,7 +83,9 @@ std::array<double, 3> eye_position(const Matrix4& m) {
   return p;
 }
 
-Matrix4 front_view(const mesh::Bounds& box, const FieldOfView& fov) {
+Matrix4 front_view(const mesh::Bounds& box, const FieldOfView& fov) { return orbit_view(box, fov, 0, 0); }
+
+Matrix4 orbit_view(const mesh::Bounds& box, const FieldOfView& fov, double yaw_rad, double pitch_rad) {
   std::array<double, 3> centre{};
   double radius = 0;
   for (std::size_t i = 0; i < 3; ++i) {
@@ -93,12 +95,19 @@ Matrix4 front_view(const mesh::Bounds& box, const FieldOfView& fov) {
   radius = std::max(std::sqrt(radius), 1.0);
   const double half = std::min({-fov.left_rad, fov.right_rad, fov.up_rad, -fov.down_rad});
   const double distance = radius / std::sin(std::max(half, radians(5)));
-  // Rows are the eye's axes in the world: X = +x, Y = +z, Z = -y (the eye looks along +y).
-  const std::array<double, 3> eye{centre[0], centre[1] - distance, centre[2]};
-  return {1, 0, 0, -eye[0],
-          0, 0, 1, -eye[2],
-          0, -1, 0, eye[1],
-          0, 0, 0, 1};
+  const double pitch = std::clamp(pitch_rad, radians(-85), radians(85));
+  // The eye looks along f; its rows are its axes in the world: X = f x (+z),
+  // Y = Z x X, Z = -f (at yaw and pitch 0: X = +x, Y = +z, Z = -y).
+  const std::array<double, 3> f{std::sin(yaw_rad) * std::cos(pitch), std::cos(yaw_rad) * std::cos(pitch),
+                                -std::sin(pitch)};
+  const double horizontal = std::hypot(f[0], f[1]);
+  const std::array<double, 3> x{f[1] / horizontal, -f[0] / horizontal, 0};
+  const std::array<double, 3> z{-f[0], -f[1], -f[2]};
+  const std::array<double, 3> y{z[1] * x[2] - z[2] * x[1], z[2] * x[0] - z[0] * x[2], z[0] * x[1] - z[1] * x[0]};
+  const std::array<double, 3> eye{centre[0] - distance * f[0], centre[1] - distance * f[1],
+                                  centre[2] - distance * f[2]};
+  const auto dot = [&](const std::array<double, 3>& a) { return a[0] * eye[0] + a[1] * eye[1] + a[2] * eye[2]; };
+  return {x[0], x[1], x[2], -dot(x), y[0], y[1], y[2], -dot(y), z[0], z[1], z[2], -dot(z), 0, 0, 0, 1};
 }
 
 FieldOfView symmetric_fov(double vertical_half_deg, int width, int height) {

@@ -46,6 +46,10 @@ std::array<double, 3> eye_position(const Matrix4& eye_from_world);
 // at the distance where the bounding sphere of `box` fits the narrower half
 // of `fov`.
 Matrix4 front_view(const mesh::Bounds& box, const FieldOfView& fov);
+// The same camera turned about the box's centre: `yaw` about +z (positive
+// toward the patient's left), `pitch` down from above (positive looks down),
+// pitch within +-85 degrees.
+Matrix4 orbit_view(const mesh::Bounds& box, const FieldOfView& fov, double yaw_rad, double pitch_rad);
 
 // A symmetric field of view with `vertical_half_deg` up and down and the
 // horizontal half angle that keeps square pixels at width x height.

@@ -23,7 +23,8 @@ nlohmann::json FrameStats::to_json() const {
   return {{"frames_rendered", frames_},
           {"render_ms", percentiles(render_ms_)},
           {"sample_ms", percentiles(sample_ms_)},
-          {"depicts_to_submit_ms", percentiles(depicts_to_submit_ms_)}};
+          {"depicts_to_submit_ms", percentiles(depicts_to_submit_ms_)},
+          {"topology_changes", topology_changes_}};
 }
 
 }  // namespace lungstream::viewer

@@ -1,15 +1,18 @@
 #include "local_lung.h"
 
-#include <cmath>
 
 namespace lungstream::viewer {
 
-Result<LocalLung> LocalLung::open(const std::string& source, const pv::Patient* breathing, unsigned threads) {
+Result<std::unique_ptr<LocalLung>> LocalLung::open(const std::string& source, const pv::Patient* breathing,
+                                                   unsigned threads, double start_s, double every_s) {
   mesh::LoadOptions options;
   options.require_closed = breathing != nullptr;
   auto loaded = mesh::open_source(source, options);
   if (!loaded) return loaded.error();
-  LocalLung lung;
+  std::unique_ptr<LocalLung> owner(new LocalLung());
+  LocalLung& lung = *owner;
+  lung.start_s_ = start_s;
+  lung.every_s_ = every_s;
   lung.rest_ = std::move(loaded->mesh);
   lung.positions_ = lung.rest_.positions;
   lung.normals_.resize(lung.positions_.size());
@@ -24,13 +27,21 @@ Result<LocalLung> LocalLung::open(const std::string& source, const pv::Patient* 
     if (!deformer) return deformer.error();
     lung.deformer_ = std::move(deformer).value();
   }
-  return lung;
+  return owner;
+}
+
+Result<DepictedBreath> LocalLung::sample(int seq, MeshBuffers& buffers) {
+  const bool created = buffers.set_topology(rest_.vertex_count(), rest_.indices);
+  auto depicted = fill(start_s_ + seq * every_s_, buffers.vertices());
+  if (depicted) depicted->topology_changed = created && seq > 0;
+  return depicted;
 }
 
 double LocalLung::period_s() const { return timeline_ ? timeline_->patient().pattern.period_s() : 0.0; }
 
 Result<DepictedBreath> LocalLung::fill(double time_s, std::span<Vertex> out) {
-  DepictedBreath depicted{time_s, 0.0, -1};
+  DepictedBreath depicted;
+  depicted.time_s = time_s;
   if (deformer_) {
     const pv::BreathingSample sample = timeline_->sample(time_s);
     const double frc = timeline_->patient().pv.frc_ml;
@@ -44,17 +55,7 @@ Result<DepictedBreath> LocalLung::fill(double time_s, std::span<Vertex> out) {
     deform::vertex_normals(positions_, rest_.indices, normals_);
     depicted.volume_ml = mesh::volume_ml(rest_);
   }
-  const std::vector<float>& rest = rest_.positions;
-  for (std::size_t v = 0; v < out.size(); ++v) {
-    double moved = 0;
-    for (std::size_t i = 0; i < 3; ++i) {
-      out[v].position[i] = positions_[3 * v + i];
-      out[v].normal[i] = normals_[3 * v + i];
-      const double d = double(positions_[3 * v + i]) - double(rest[3 * v + i]);
-      moved += d * d;
-    }
-    out[v].scalar = float(std::sqrt(moved));
-  }
+  write_vertices(positions_, normals_, rest_.positions, out);
   return depicted;
 }
 

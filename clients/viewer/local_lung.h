@@ -12,23 +12,17 @@
 #include "lungstream/mesh/mesh.h"
 #include "lungstream/pv/pv.h"
 #include "lungstream/result.h"
-#include "mesh_buffers.h"
+#include "lung_source.h"
 
 namespace lungstream::viewer {
 
-// What one filled frame depicts.
-struct DepictedBreath {
-  double time_s = 0;
-  double volume_ml = 0;  // the mesh's target volume (its rest volume at rest)
-  int phase = -1;        // 0 inhalation, 1 exhalation, -1 at rest
-};
-
-class LocalLung {
+class LocalLung : public LungSource {
  public:
   // Opens `source` (as lungstream-mesh: builtin[:N] or a file, coordinates
   // kept as the file has them). With a patient it breathes: the mesh must be
   // closed. Errors: the mesh's (one line naming the source) and the model's.
-  static Result<LocalLung> open(const std::string& source, const pv::Patient* breathing, unsigned threads);
+  static Result<std::unique_ptr<LocalLung>> open(const std::string& source, const pv::Patient* breathing,
+                                                 unsigned threads, double start_s, double every_s);
 
   const mesh::Mesh& rest() const { return rest_; }
   bool breathes() const { return deformer_ != nullptr; }
@@ -38,8 +32,14 @@ class LocalLung {
   // at `time_s`; `out` holds rest().vertex_count() vertices.
   Result<DepictedBreath> fill(double time_s, std::span<Vertex> out);
 
+  // LungSource: frame seq depicts start_s + seq * every_s on the model's clock.
+  mesh::Bounds bounds() const override { return mesh::bounds(rest_.positions); }
+  Result<DepictedBreath> sample(int seq, MeshBuffers& buffers) override;
+  std::optional<std::int64_t> now_on_stream_clock() const override { return std::nullopt; }
+
  private:
   LocalLung() = default;
+  double start_s_ = 0, every_s_ = 0;
   mesh::Mesh rest_;
   std::unique_ptr<pv::BreathingTimeline> timeline_;
   std::shared_ptr<const deform::DeformationModel> model_;

@@ -1,9 +1,24 @@
 #include "mesh_buffers.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 namespace lungstream::viewer {
+
+void write_vertices(std::span<const float> positions, std::span<const float> normals, std::span<const float> rest,
+                    std::span<Vertex> out) {
+  for (std::size_t v = 0; v < out.size(); ++v) {
+    double moved = 0;
+    for (std::size_t i = 0; i < 3; ++i) {
+      out[v].position[i] = positions[3 * v + i];
+      out[v].normal[i] = normals[3 * v + i];
+      const double d = double(positions[3 * v + i]) - double(rest[3 * v + i]);
+      moved += d * d;
+    }
+    out[v].scalar = float(std::sqrt(moved));
+  }
+}
 
 bool MeshBuffers::set_topology(std::size_t vertex_count, std::span<const std::uint32_t> indices) {
   const bool same = vertex_count == vertex_count_ && indices.size() == index_count_ &&

@@ -16,6 +16,11 @@ struct Vertex {
   float scalar;       // displacement from rest, mm; negative marks a fiducial
 };
 
+// Interleaves positions and normals (3 floats a vertex each) into `out`, with
+// each vertex's distance from `rest` as its scalar; all hold out.size() vertices.
+void write_vertices(std::span<const float> positions, std::span<const float> normals, std::span<const float> rest,
+                    std::span<Vertex> out);
+
 class MeshBuffers {
  public:
   explicit MeshBuffers(const VulkanContext& context) : context_(&context) {}

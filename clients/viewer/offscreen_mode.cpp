@@ -9,7 +9,7 @@
 #include <fstream>
 
 #include "frame_stats.h"
-#include "local_lung.h"
+#include "frame_view.h"
 #include "lungstream/program/program.h"
 #include "modes.h"
 #include "png_writer.h"
@@ -19,23 +19,6 @@ namespace lungstream::viewer {
 namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
-
-double ms_since(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
-
-ViewConstants view_constants(const Matrix4& eye_from_world, const ViewSetup& setup, const ViewOptions& options,
-                             int phase) {
-  const Matrix4 clip = multiply(projection(setup.fov, options.near_mm, options.far_mm), eye_from_world);
-  ViewConstants c{};
-  for (std::size_t r = 0; r < 4; ++r)
-    for (std::size_t col = 0; col < 4; ++col) c.clip_from_world[col * 4 + r] = float(clip[r * 4 + col]);
-  const auto eye = eye_position(eye_from_world);
-  c.eye_world = {float(eye[0]), float(eye[1]), float(eye[2]), 1.0f};
-  c.params = {float(int(setup.colour)), float(phase == 1 ? 1 : 0), float(options.displacement_max_mm),
-              float(options.alpha)};
-  return c;
-}
 
 Status write_eye(const OffscreenTarget& target, const ViewOptions& options, const ViewSetup& setup,
                  const std::string& stem) {
@@ -53,14 +36,9 @@ Status write_eye(const OffscreenTarget& target, const ViewOptions& options, cons
 }  // namespace
 
 int run_offscreen(const ViewOptions& options, const ViewSetup& setup) {
-  std::optional<pv::Patient> patient;
-  if (options.breathe) {
-    auto built = options.patient.build();
-    if (!built) return program::report(built.error());
-    patient = *built;
-  }
-  auto lung = LocalLung::open(options.mesh, patient ? &*patient : nullptr, options.threads);
-  if (!lung) return program::report(lung.error());
+  auto opened = open_lung_source(options);
+  if (!opened) return program::report(opened.error());
+  LungSource& lung = **opened;
   std::error_code ec;
   fs::create_directories(options.out, ec);
   if (ec || !fs::is_directory(options.out)) return program::report(io_error(options.out + ": cannot create the folder"));
@@ -74,35 +52,33 @@ int run_offscreen(const ViewOptions& options, const ViewSetup& setup) {
   Renderer renderer(*context, options.alpha < 1);
   OffscreenTarget target(*context, renderer.render_pass(), {std::uint32_t(options.width), std::uint32_t(options.height)});
   MeshBuffers buffers(*context);
-  buffers.set_topology(lung->rest().vertex_count(), lung->rest().indices);
-  const Matrix4 head = setup.head_from_world.value_or(front_view(mesh::bounds(lung->rest().positions), setup.fov));
+  const Matrix4 head = setup.head_from_world.value_or(front_view(lung.bounds(), setup.fov));
 
   FrameStats stats;
-  for (int seq = 0; seq < options.frames; ++seq) {
-    const auto sample_start = Clock::now();
-    auto depicted = lung->fill(options.start_s + seq * options.every_s, buffers.vertices());
+  for (int seq = 0; seq < std::max(options.frames, 1); ++seq) {
+    auto depicted = sample_frame(lung, seq, buffers, stats);
     if (!depicted) return program::report(depicted.error());
-    stats.add_sample_ms(ms_since(sample_start));
     for (Eye eye : setup.eyes) {
       const auto render_start = Clock::now();
-      renderer.render(target, buffers, view_constants(multiply(eye_from_head(eye, options.ipd_mm), head), setup, options,
-                                                      depicted->phase),
-                      [] {});
+      renderer.render(target, buffers,
+                      view_constants(multiply(eye_from_head(eye, options.ipd_mm), head), setup.fov, setup.colour, options,
+                                     depicted->phase),
+                      [&] { count_submission(lung, *depicted, stats); });
       stats.add_render_ms(ms_since(render_start));
       const std::string stem = fmt::format("frame-{:04d}-{}", seq, eye_name(eye));
       if (auto s = write_eye(target, options, setup, stem); !s) return program::report(s.error());
     }
     stats.add_frame();
-    csv << fmt::format("{},{:.6f},{:.6f},{}\n", seq, depicted->time_s, depicted->volume_ml, depicted->phase);
+    csv << fmt::format("{},{:.6f},{:.6f},{}\n", seq, depicted->time_s, depicted->volume_ml, depicted->phase)
+        << std::flush;
   }
   csv.flush();
   if (!csv) return program::report(io_error(options.out + "/frames.csv: write failed"));
   spdlog::info("wrote {} frames ({} eye{} each) to {}", stats.frames(), setup.eyes.size(),
                setup.eyes.size() == 1 ? "" : "s", options.out);
   if (!options.stats_json.empty()) {
-    std::ofstream out(options.stats_json);
-    out << stats.to_json().dump() << "\n";
-    if (!out) return program::report(io_error(options.stats_json + ": cannot write"));
+    if (auto written = write_stats(options.stats_json, stats, context->device_name()); !written)
+      return program::report(written.error());
   }
   return program::kExitOk;
 }

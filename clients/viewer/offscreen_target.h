@@ -38,6 +38,8 @@ class OffscreenTarget {
 
   VkExtent2D extent() const { return extent_; }
   VkFramebuffer framebuffer() const { return framebuffer_; }
+  // The colour image, in TRANSFER_SRC_OPTIMAL after a frame (a window copies from it).
+  VkImage colour_image() const { return colour_.get(); }
   // Records the copies of colour and depth into the host buffers; the render
   // pass left both images in TRANSFER_SRC_OPTIMAL.
   void record_readback(VkCommandBuffer commands) const;

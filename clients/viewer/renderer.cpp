@@ -31,7 +31,7 @@ void Renderer::record(const OffscreenTarget& target, const MeshBuffers& mesh, co
   begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
   vk_check(vkBeginCommandBuffer(commands_, &begin), "vkBeginCommandBuffer");
   std::array<VkClearValue, 2> clear{};
-  clear[0].color = {{0.0f, 0.0f, 0.0f, 0.0f}};  // black: transparent on an optical see-through headset
+  clear[0].color = {{0.0f, 0.0f, 0.0f, 1.0f}};  // black: what an optical see-through headset shows as clear
   clear[1].depthStencil = {1.0f, 0};
   VkRenderPassBeginInfo pass{};
   pass.sType = VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO;

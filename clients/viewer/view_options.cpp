@@ -3,13 +3,21 @@
 namespace lungstream::viewer {
 
 void ViewOptions::add_to(CLI::App& app) {
-  app.add_option("--mesh", mesh, "builtin, builtin:VERTICES or a mesh file, as lungstream-mesh reads it")->required();
+  app.add_option("--mesh", mesh, "builtin, builtin:VERTICES or a mesh file, as lungstream-mesh reads it "
+                                 "(without it: a live stream through the client SDK)");
+  app.add_option("--stream-id", stream_id, "Live stream to follow (default: the first that appears)");
+  app.add_option("--domain", domain, "DDS domain of the stream (0-232)")->capture_default_str();
+  app.add_option("--dds-config", dds_config, "Cyclone DDS configuration: XML text or file://PATH");
+  app.add_option("--wait-s", wait_s, "Live stream: how long to wait for a frame before giving up, s")
+      ->capture_default_str();
   app.add_flag("--breathe", breathe, "Breathe through the local model (PV timeline and CPU deformer); else at rest");
   app.add_option("--threads", threads, "CPU deformer threads (0: all cores)")->capture_default_str();
   app.add_flag("--offscreen", offscreen, "Render to PNG files in --out");
+  app.add_flag("--window", window, "Show the lung in a desktop window (GLFW): drag to orbit, C colour, E eye, Q quit");
+  app.add_option("--screenshot", screenshot, "Window: write the last presented image as PNG (read back from the swapchain)");
   app.add_flag("--xr", xr, "Render to an OpenXR headset (needs an OpenXR runtime)");
   app.add_option("--out", out, "Folder for frame-SEQ-EYE.png (created if missing)");
-  app.add_option("--frames", frames, "Frames to render (offscreen)")->capture_default_str();
+  app.add_option("--frames", frames, "Frames to show (default: 1 offscreen; a window runs until closed)");
   app.add_option("--every-s", every_s, "Model time between frames, s")->capture_default_str();
   app.add_option("--start-s", start_s, "Model time of the first frame, s")->capture_default_str();
   app.add_flag("--mask", mask, "Also write frame-SEQ-EYE-mask.png: white where the lung covers the pixel");
@@ -34,9 +42,16 @@ void ViewOptions::add_to(CLI::App& app) {
 
 Result<ViewSetup> check(const ViewOptions& o) {
   ViewSetup setup;
-  if (o.offscreen == o.xr) return invalid_argument("choose one of --offscreen and --xr");
+  if (o.domain > 232) return invalid_argument("--domain must be 0 to 232");
+  if (!(o.wait_s > 0 && o.wait_s <= 3600)) return invalid_argument("--wait-s must be in (0, 3600]");
+  if (!o.mesh.empty() && !(o.stream_id.empty() && o.dds_config.empty()))
+    return invalid_argument("--mesh shows a mesh file with no server: --stream-id and --dds-config are for a live stream");
+  if (o.mesh.empty() && o.breathe) return invalid_argument("--breathe needs --mesh (a live stream breathes by itself)");
+  if (int(o.offscreen) + int(o.window) + int(o.xr) != 1)
+    return invalid_argument("choose one of --offscreen, --window and --xr");
+  if (!o.screenshot.empty() && !o.window) return invalid_argument("--screenshot is for --window");
   if (o.offscreen && o.out.empty()) return invalid_argument("--offscreen needs --out DIR");
-  if (o.frames < 1 || o.frames > 1000000) return invalid_argument("--frames must be 1 to 1000000");
+  if (o.frames < 0 || o.frames > 1000000) return invalid_argument("--frames must be 1 to 1000000");
   if (!(o.every_s >= 0) || !(o.start_s >= 0)) return invalid_argument("--every-s and --start-s must be 0 or more");
   if (o.width < 16 || o.width > 8192 || o.height < 16 || o.height > 8192)
     return invalid_argument("--width and --height must be 16 to 8192 pixels");

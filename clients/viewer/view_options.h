@@ -14,17 +14,20 @@
 namespace lungstream::viewer {
 
 struct ViewOptions {
-  std::string mesh;
+  std::string mesh;  // empty: a live stream
+  std::string stream_id, dds_config;
+  std::uint32_t domain = 0;
+  double wait_s = 10;
   bool breathe = false;
   pv::cli::PatientOptions patient;
   unsigned threads = 0;
 
-  bool offscreen = false, xr = false;
+  bool offscreen = false, window = false, xr = false;
   std::string out;
-  int frames = 1;
+  int frames = 0;  // 0: one offscreen, until closed in a window
   double every_s = 0.5, start_s = 0.0;
   bool mask = false;
-  std::string stats_json;
+  std::string stats_json, screenshot;
 
   std::string view_matrix, fov_deg, eye = "mono", colour = "solid";
   double near_mm = 10, far_mm = 10000, ipd_mm = 63, displacement_max_mm = 10, alpha = 1;

@@ -40,17 +40,31 @@ Result<VulkanContext> VulkanContext::create(const std::vector<std::string>& inst
   vkEnumeratePhysicalDevices(c.instance_, &count, nullptr);
   std::vector<VkPhysicalDevice> devices(count);
   vkEnumeratePhysicalDevices(c.instance_, &count, devices.data());
+  // A real GPU before a CPU implementation (lavapipe) when a machine has both.
+  const auto rank = [](VkPhysicalDeviceType type) {
+    switch (type) {
+      case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return 0;
+      case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return 1;
+      case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return 2;
+      case VK_PHYSICAL_DEVICE_TYPE_CPU: return 3;
+      default: return 4;
+    }
+  };
+  int best = 5;
   for (VkPhysicalDevice device : devices) {
+    VkPhysicalDeviceProperties props;
+    vkGetPhysicalDeviceProperties(device, &props);
     std::uint32_t families = 0;
     vkGetPhysicalDeviceQueueFamilyProperties(device, &families, nullptr);
-    std::vector<VkQueueFamilyProperties> props(families);
-    vkGetPhysicalDeviceQueueFamilyProperties(device, &families, props.data());
-    for (std::uint32_t f = 0; f < families && c.physical_ == VK_NULL_HANDLE; ++f)
-      if (props[f].queueFlags & VK_QUEUE_GRAPHICS_BIT) {
+    std::vector<VkQueueFamilyProperties> queues(families);
+    vkGetPhysicalDeviceQueueFamilyProperties(device, &families, queues.data());
+    for (std::uint32_t f = 0; f < families; ++f)
+      if ((queues[f].queueFlags & VK_QUEUE_GRAPHICS_BIT) && rank(props.deviceType) < best) {
+        best = rank(props.deviceType);
         c.physical_ = device;
         c.family_ = f;
+        break;
       }
-    if (c.physical_ != VK_NULL_HANDLE) break;
   }
   if (c.physical_ == VK_NULL_HANDLE) return Error{Error::Code::unsupported, "Vulkan: no device with a graphics queue"};
   VkPhysicalDeviceProperties properties;

@@ -1,5 +1,6 @@
 // The viewer's Vulkan device: an instance (optionally with the extensions a
-// window or OpenXR asks for), the first device with a graphics queue, one
+// window or OpenXR asks for), a device with a graphics queue (a GPU before
+// lavapipe), one
 // queue and a command pool. Move-only; destroyed in reverse creation order.
 #pragma once
 

@@ -16,7 +16,14 @@ target_link_libraries(lungstream_viewer_render_tests PRIVATE lungstream_viewer_t
                       lungstream::warnings)
 lungstream_discover_tests(lungstream_viewer_render_tests LABELS viewer vulkan)
 
+# The window under Xvfb (xvfb-run), and without a display.
+add_executable(lungstream_viewer_window_tests window_test.cpp)
+target_link_libraries(lungstream_viewer_window_tests PRIVATE lungstream_viewer_test_support GTest::gtest_main
+                      lungstream::warnings)
+lungstream_discover_tests(lungstream_viewer_window_tests LABELS viewer vulkan)
+
 add_executable(lungstream_viewer_cli_tests cli_test.cpp)
 target_link_libraries(lungstream_viewer_cli_tests PRIVATE lungstream_viewer_test_support GTest::gtest_main
                       lungstream::warnings)
 lungstream_discover_tests(lungstream_viewer_cli_tests LABELS viewer untrusted)
+

@@ -11,10 +11,10 @@
 
 namespace lungstream::viewer::testing {
 
-ProgramRun run_viewer(const std::filesystem::path& dir, const std::string& args) {
+ProgramRun run_viewer(const std::filesystem::path& dir, const std::string& args, const std::string& prefix) {
   const std::string err_path = (dir / "stderr").string();
   const std::string command =
-      std::string("'") + LUNGSTREAM_VIEW_PROGRAM + "' " + args + " > /dev/null 2> '" + err_path + "'";
+      prefix + "'" + LUNGSTREAM_VIEW_PROGRAM + "' " + args + " > /dev/null 2> '" + err_path + "'";
   const int status = std::system(command.c_str());
   ProgramRun r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

@@ -18,8 +18,9 @@ struct ProgramRun {
   std::string err;
 };
 
-// Runs the viewer with `args` in a shell; stderr is kept, stdout dropped.
-ProgramRun run_viewer(const std::filesystem::path& dir, const std::string& args);
+// Runs the viewer with `args` in a shell, after `prefix` (a wrapper such as
+// xvfb-run, or env); stderr is kept, stdout dropped.
+ProgramRun run_viewer(const std::filesystem::path& dir, const std::string& args, const std::string& prefix = "");
 
 struct Image {
   int width = 0, height = 0, channels = 0;  // channels 1 (grey) or 4 (RGBA)

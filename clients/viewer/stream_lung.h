@@ -1,0 +1,50 @@
+// The lung from a live stream through the client SDK's public API: each
+// frame is Client::sample() at the frame's display time, written into the
+// viewer's buffers; a new stream generation with another topology (a server
+// restarted with another mesh) re-creates them.
+#pragma once
+
+#include <chrono>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "lung_source.h"
+#include "lungstream/sdk/client.h"
+
+namespace lungstream::viewer {
+
+struct StreamSourceOptions {
+  std::string stream_id;  // empty: the first stream that appears
+  std::uint32_t domain = sdk::kDefaultDomain;
+  std::string dds_config;
+  double wait_s = 10;   // for the first frame, and for frames after a stream goes quiet
+  double every_s = 0;   // wall-clock time between displayed frames
+};
+
+class StreamLung : public LungSource {
+ public:
+  // Joins the domain and waits for the first verified frame. Errors: the
+  // SDK's (io when DDS cannot start), or no frame within wait_s (io).
+  static Result<std::unique_ptr<StreamLung>> open(const StreamSourceOptions& options);
+
+  mesh::Bounds bounds() const override { return first_bounds_; }
+  // Waits until frame seq's display time (start + seq * every_s), then samples
+  // the stream there. The displacement is measured from the lowest-volume
+  // shape seen in the generation (end-expiration: the lung at rest).
+  Result<DepictedBreath> sample(int seq, MeshBuffers& buffers) override;
+  std::optional<std::int64_t> now_on_stream_clock() const override;
+  std::uint64_t topology_changes() const { return topology_changes_; }
+
+ private:
+  StreamLung() = default;
+  StreamSourceOptions options_;
+  std::unique_ptr<sdk::Client> client_;
+  std::chrono::steady_clock::time_point start_;
+  mesh::Bounds first_bounds_;
+  std::uint64_t generation_ = 0, topology_changes_ = 0;
+  std::vector<float> positions_, normals_, rest_;
+  double rest_volume_ml_ = 0;
+};
+
+}  // namespace lungstream::viewer
