@@ -4,3 +4,4 @@ target_link_libraries(lungstream-client
   PRIVATE lungstream::sdk lungstream::cli nlohmann_json::nlohmann_json spdlog::spdlog
           lungstream::warnings)
 target_sources(lungstream-client PRIVATE world_registration.cpp)  # --register-fiducials
+target_sources(lungstream-client PRIVATE display_loop.cpp)  # --present-hz

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "display_loop.h"
 #include "latency.h"
 #include "lungstream/program/program.h"
 #include "lungstream/sdk/client.h"
@@ -37,6 +38,8 @@ struct Options {
   std::string client_id;
   std::string security_dir;
   std::string trace_csv;
+  DisplayOptions display;  // --present-hz, --display-latency-ms, --present-trace
+  double target_delay_ms = 0;  // 0: adaptive
 };
 
 // What the frame callback gathers on the SDK's worker thread.
@@ -113,6 +116,14 @@ nlohmann::ordered_json summary(const sdk::Stats& s, Observed& seen, double secon
   return j;
 }
 
+// What sample() did for the display loop (--present-hz).
+nlohmann::ordered_json presentation_summary(const sdk::PresentationStats& p) {
+  return {{"delay_ms", p.delay_ms},         {"samples", p.samples},
+          {"interpolated", p.interpolated}, {"extrapolated", p.extrapolated},
+          {"held", p.held},                 {"late_frames", p.late_frames},
+          {"extrapolated_ms", static_cast<double>(p.extrapolated_ns) / 1e6}};
+}
+
 // In world coordinates when `world` has a registration, else the model's.
 Status record(const sdk::Frame& frame, const std::string& dir, const WorldRegistration* world) {
   char name[64];
@@ -133,6 +144,10 @@ Status record(const sdk::Frame& frame, const std::string& dir, const WorldRegist
 int run(const Options& o) {
   if (o.duration_s < 0 || o.record_every_s <= 0)
     return program::report(invalid_argument("--duration-s must be >= 0 and --record-every-s > 0"));
+  if (!(o.target_delay_ms >= 0 && o.target_delay_ms <= 10'000))
+    return program::report(invalid_argument("--target-delay-ms must be in [0, 10000] (0: adaptive)"));
+  if (o.display.hz > 0 || !o.display.trace_csv.empty())
+    if (Status s = check(o.display); !s) return program::report(s.error());
   if (!o.record_dir.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(o.record_dir, ec);
@@ -159,6 +174,7 @@ int run(const Options& o) {
   co.dds_config = o.dds_config;
   co.client_id = o.client_id;
   co.security_dir = o.security_dir;
+  co.presentation.target_delay_ms = o.target_delay_ms;
   const auto start = Clock::now();
   Observed seen;  // before the client: its callback writes here until the client is gone
   if (!o.trace_csv.empty()) {
@@ -197,6 +213,19 @@ int run(const Options& o) {
                  sdk::to_string(e.state), e.generation, e.reason);
   });
 
+  // The display loop samples on the client's clock, the one the SDK maps.
+  const sdk::ClientClock display_clock = co.clock ? co.clock : [] {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(
+               std::chrono::system_clock::now().time_since_epoch())
+        .count();
+  };
+  Status display_status = Ok{};
+  std::jthread display;  // stopped and joined before the client goes, on every return
+  if (o.display.hz > 0)
+    display = std::jthread([&](std::stop_token stop) {
+      display_status = run_display_loop(**client, display_clock, o.display, stop);
+      if (!display_status) g_stop = true;
+    });
   auto next_line = start + std::chrono::seconds(1);
   auto next_record = start;
   std::uint64_t recorded_seq = 0, last_verified = 0;
@@ -241,8 +270,12 @@ int run(const Options& o) {
       last_verified = s.frames_verified;
     }
   }
+  display.request_stop();
+  if (display.joinable()) display.join();
+  if (!display_status) return program::report(display_status.error());
   const double seconds = ms_between(start, Clock::now()) / 1000;
   const sdk::Stats s = (*client)->stats();
+  const sdk::PresentationStats shown = (*client)->presentation();
   client->reset();  // stop receiving before summarizing
   const nlohmann::ordered_json j = summary(s, seen, seconds);
   if (seen.trace)
@@ -255,6 +288,7 @@ int run(const Options& o) {
     std::ofstream out(o.stats_json);
     nlohmann::ordered_json stats = j;
     if (world) stats["registration"] = world->summary();
+    if (o.display.hz > 0) stats["presentation"] = presentation_summary(shown);
     out << stats.dump(2) << '\n';
     if (!out) return program::report(io_error("cannot write " + o.stats_json));
   }
@@ -293,6 +327,21 @@ int main(int argc, char** argv) {
                        "Write one row per verified frame: seq,depicts_time_s (server clock),"
                        "volume_ml,phase (0 inhalation, 1 exhalation),mesh_volume_ml (of the "
                        "decoded mesh)");
+        app.add_option("--present-hz", options->display.hz,
+                       "Run a display loop at this rate, sampling the mesh at each tick's display "
+                       "time (0: none)");
+        app.add_option("--display-latency-ms", options->display.display_latency_ms,
+                       "The display time is this long after the tick (a headset's predicted display "
+                       "time)")
+            ->capture_default_str();
+        app.add_option("--present-trace", options->display.trace_csv,
+                       "With --present-hz, write one row per displayed frame: display_time_ns (client "
+                       "clock),depicts_time_ns (server clock: the stream time shown),volume_ml,mode "
+                       "(interpolated|extrapolated|held),frames_behind");
+        app.add_option("--target-delay-ms", options->target_delay_ms,
+                       "Fixed playout delay: the stream time shown is the display time on the "
+                       "server's clock minus this (default 0: adaptive, from the frames' arrival)")
+            ->capture_default_str();
         return std::vector<program::Command>{{&app, [options] { return client::run(*options); }}};
       });
 }

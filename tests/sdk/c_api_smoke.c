@@ -31,6 +31,19 @@ int main(void) {
     fprintf(stderr, "NULL client accepted\n");
     return 1;
   }
+  {
+    lungstream_sample_target target;
+    lungstream_sample_result result;
+    size_t written = 0;
+    lungstream_sample_target_init(&target);
+    result.struct_size = sizeof result;
+    if (lungstream_client_sample(NULL, 0, &target, &result) != LUNGSTREAM_ERROR_INVALID_ARGUMENT ||
+        lungstream_stream_triangle_indices(NULL, LUNGSTREAM_CONVENTION_UNITY, NULL, 0, &written) !=
+            LUNGSTREAM_ERROR_INVALID_ARGUMENT) {
+      fprintf(stderr, "presentation calls accepted a NULL handle\n");
+      return 1;
+    }
+  }
   lungstream_client_destroy(NULL);
   lungstream_frame_release(NULL);
   lungstream_stream_release(NULL);

@@ -179,14 +179,24 @@ TEST(PlayoutDelay, AdaptiveCoversTheLateFramesAndTheNextFrameInSteps) {
   // A burst of late frames raises it at once.
   for (int k = 0; k < 3; ++k) d.observe(40 * kMs, kInterval);
   EXPECT_EQ(d.delay_ns(), 60 * kMs);
-  // Quiet again: it falls one step only after kFallAfter frames asked less.
-  for (std::size_t k = 0; k < PlayoutDelay::kWindow; ++k) d.observe(3 * kMs, kInterval);
-  EXPECT_EQ(d.delay_ns(), 60 * kMs);
-  for (std::size_t k = 0; k < PlayoutDelay::kFallAfter; ++k) d.observe(3 * kMs, kInterval);
-  EXPECT_EQ(d.delay_ns(), 55 * kMs);
+  // Never beyond what the frame history spans.
+  for (int k = 0; k < 3; ++k) d.observe(900 * kMs, kInterval);
+  EXPECT_EQ(d.delay_ns(), PlayoutDelay::kMaxNs);
   // An old frame (a late joiner's first keyframe) is not jitter.
   d.observe(30'000 * kMs, kInterval);
-  EXPECT_EQ(d.delay_ns(), 55 * kMs);
+  EXPECT_EQ(d.delay_ns(), PlayoutDelay::kMaxNs);
+}
+
+TEST(PlayoutDelay, FallsOnlyAfterManyFramesAskedLess) {
+  PlayoutDelay d(0);
+  for (std::size_t k = 0; k < PlayoutDelay::kWindow; ++k) d.observe(40 * kMs, kInterval);
+  EXPECT_EQ(d.delay_ns(), 60 * kMs);  // 40 + 16 + 2, rounded up
+  // The late frames leave the window; the delay holds meanwhile.
+  for (std::size_t k = 0; k < PlayoutDelay::kWindow; ++k) d.observe(3 * kMs, kInterval);
+  EXPECT_EQ(d.delay_ns(), 60 * kMs);
+  // kFallAfter frames in a row asking less: down to what they asked.
+  for (std::size_t k = 0; k < PlayoutDelay::kFallAfter; ++k) d.observe(3 * kMs, kInterval);
+  EXPECT_EQ(d.delay_ns(), 25 * kMs);  // 3 + 16 + 2, rounded up
 }
 
 TEST(PlayoutDelay, TwoHeadsetsWithTheSameArrivalsAgree) {

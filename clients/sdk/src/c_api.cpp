@@ -12,8 +12,13 @@
 using lungstream::sdk::Client;
 using lungstream::sdk::ConnectionState;
 using lungstream::sdk::Frame;
+using lungstream::sdk::PresentationStats;
+using lungstream::sdk::Result;
+using lungstream::sdk::SampleResult;
+using lungstream::sdk::SampleTarget;
 using lungstream::sdk::StreamDescription;
 using lungstream::sdk::StreamSummary;
+using lungstream::sdk::VertexConvention;
 
 struct lungstream_client {
   std::unique_ptr<Client> client;
@@ -43,6 +48,7 @@ lungstream_result fail(const lungstream::sdk::Error& e) noexcept {
   using lungstream::sdk::ErrorCode;
   const lungstream_result code = e.code == ErrorCode::io                 ? LUNGSTREAM_ERROR_IO
                                  : e.code == ErrorCode::invalid_argument ? LUNGSTREAM_ERROR_INVALID_ARGUMENT
+                                 : e.code == ErrorCode::no_data          ? LUNGSTREAM_ERROR_NO_DATA
                                                                          : LUNGSTREAM_ERROR_INTERNAL;
   return fail(code, e.message.c_str());
 }
@@ -281,6 +287,9 @@ lungstream_result lungstream_client_create(const lungstream_client_options* opti
     if (c.max_triangles != 0) o.max_triangles = c.max_triangles;
     if (c.max_stream_ids != 0) o.max_stream_ids = c.max_stream_ids;
     if (c.clock != nullptr) o.clock = [clock = c.clock, user = c.clock_user] { return clock(user); };
+    if (c.target_delay_ms < 0 || !(c.target_delay_ms <= 10'000))
+      return fail(LUNGSTREAM_ERROR_INVALID_ARGUMENT, "target_delay_ms must be in [0, 10000] (0: adaptive)");
+    o.presentation.target_delay_ms = c.target_delay_ms;
     auto client = Client::create(o);
     if (!client) return fail(client.error());
     auto handle = std::make_unique<lungstream_client>();
@@ -496,6 +505,80 @@ lungstream_result lungstream_client_set_state_callback(lungstream_client* client
       callback(&event, user);
     });
     return LUNGSTREAM_OK;
+  });
+}
+
+void lungstream_sample_target_init(lungstream_sample_target* target) {
+  if (target == nullptr) return;
+  *target = {};
+  target->struct_size = sizeof *target;
+}
+
+lungstream_result lungstream_client_sample(lungstream_client* client, int64_t display_time_ns,
+                                           const lungstream_sample_target* target,
+                                           lungstream_sample_result* result) {
+  return guarded([&] {
+    if (client == nullptr) return null_argument("client");
+    if (result == nullptr) return null_argument("result");
+    lungstream_sample_target t;
+    lungstream_sample_target_init(&t);
+    if (const lungstream_result r = read_options(target, &t, "lungstream_sample_target"); r != LUNGSTREAM_OK)
+      return r;
+    if (t.convention > LUNGSTREAM_CONVENTION_UNITY)
+      return fail(LUNGSTREAM_ERROR_INVALID_ARGUMENT, "unknown vertex convention");
+    const SampleTarget cpp{t.positions, t.position_capacity, t.normals, t.normal_capacity,
+                           static_cast<VertexConvention>(t.convention)};
+    const Result<SampleResult> shown = client->client->sample(display_time_ns, cpp);
+    if (!shown) return fail(shown.error());
+    lungstream_sample_result c{};
+    c.struct_size = sizeof c;
+    c.mode = static_cast<uint32_t>(shown->mode);
+    c.fraction = shown->fraction;
+    c.extrapolated_ns = shown->extrapolated_ns;
+    c.stream_time_ns = shown->stream_time_ns;
+    c.delay_ns = shown->delay_ns;
+    c.seq_before = shown->seq_before;
+    c.seq_after = shown->seq_after;
+    c.generation = shown->stream ? shown->stream->generation : 0;
+    c.vertex_count = shown->vertex_count;
+    c.volume_ml = shown->volume_ml;
+    c.frames_behind = shown->frames_behind;
+    return give(c, result, "lungstream_sample_result");
+  });
+}
+
+lungstream_result lungstream_stream_triangle_indices(const lungstream_stream* stream, uint32_t convention,
+                                                     uint32_t* out, size_t capacity, size_t* written) {
+  return guarded([&] {
+    if (stream == nullptr) return null_argument("stream");
+    if (written == nullptr) return null_argument("written");
+    if (convention > LUNGSTREAM_CONVENTION_UNITY)
+      return fail(LUNGSTREAM_ERROR_INVALID_ARGUMENT, "unknown vertex convention");
+    const Result<std::size_t> n =
+        lungstream::sdk::triangle_indices(*stream->stream, static_cast<VertexConvention>(convention), out, capacity);
+    if (!n) return fail(n.error());
+    *written = *n;
+    return LUNGSTREAM_OK;
+  });
+}
+
+lungstream_result lungstream_client_presentation(lungstream_client* client,
+                                                 lungstream_presentation_stats* stats) {
+  return guarded([&] {
+    if (client == nullptr) return null_argument("client");
+    if (stats == nullptr) return null_argument("stats");
+    const PresentationStats p = client->client->presentation();
+    lungstream_presentation_stats c{};
+    c.struct_size = sizeof c;
+    c.delay_ms = p.delay_ms;
+    c.samples = p.samples;
+    c.interpolated = p.interpolated;
+    c.extrapolated = p.extrapolated;
+    c.held = p.held;
+    c.late_frames = p.late_frames;
+    c.extrapolated_ns = p.extrapolated_ns;
+    c.refused_samples = p.refused_samples;
+    return give(c, stats, "lungstream_presentation_stats");
   });
 }
 

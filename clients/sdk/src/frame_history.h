@@ -15,7 +15,8 @@ namespace lungstream::sdk {
 
 class FrameHistory {
  public:
-  static constexpr std::size_t kDefaultCapacity = 6;
+  // 200 ms at 60 Hz: more than the adaptive delay's ceiling plus an interval.
+  static constexpr std::size_t kDefaultCapacity = 12;
 
   explicit FrameHistory(std::size_t capacity = kDefaultCapacity);
 

@@ -24,10 +24,13 @@ void PlayoutDelay::observe(std::int64_t lateness_ns, std::int64_t interval_ns) {
     seen_ = true;
     delay_ns_ = wanted;
     asked_less_ = 0;
-  } else if (wanted < delay_ns_ && ++asked_less_ >= kFallAfter) {
-    delay_ns_ -= kStepNs;
-    asked_less_ = 0;
-  } else if (wanted == delay_ns_) {
+  } else if (wanted < delay_ns_) {
+    most_asked_ns_ = asked_less_ == 0 ? wanted : std::max(most_asked_ns_, wanted);
+    if (++asked_less_ >= kFallAfter) {
+      delay_ns_ = most_asked_ns_;
+      asked_less_ = 0;
+    }
+  } else {
     asked_less_ = 0;
   }
 }
@@ -37,7 +40,7 @@ std::int64_t PlayoutDelay::wanted_ns() const {
   const std::size_t k = (sorted.size() * 99) / 100;
   std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(k), sorted.end());
   const std::int64_t raw = std::max<std::int64_t>(sorted[k], 0) + interval_ns_ + kMarginNs;
-  return (raw + kStepNs - 1) / kStepNs * kStepNs;
+  return std::min((raw + kStepNs - 1) / kStepNs * kStepNs, kMaxNs);
 }
 
 }  // namespace lungstream::sdk

@@ -4,8 +4,9 @@
 // arrive (arrival on the server's clock, after decoding, minus the instant
 // they depict) over the last kWindow frames, plus one frame interval (the
 // next frame must be there, not only the current one) and kMarginNs,
-// rounded up to kStepNs. It rises at once and falls one step only after
-// kFallAfter frames in a row asked for less, so it does not wobble.
+// rounded up to kStepNs, at most kMaxNs (what the frame history spans). It
+// rises at once and falls only after kFallAfter frames in a row asked for
+// less, to the most any of them asked, so it does not wobble.
 #pragma once
 
 #include <cstddef>
@@ -19,7 +20,8 @@ class PlayoutDelay {
   static constexpr std::size_t kWindow = 128;
   static constexpr std::int64_t kMarginNs = 2'000'000;
   static constexpr std::int64_t kStepNs = 5'000'000;
-  static constexpr std::size_t kFallAfter = 300;
+  static constexpr std::size_t kFallAfter = 120;
+  static constexpr std::int64_t kMaxNs = 150'000'000;
   static constexpr std::int64_t kInitialNs = 50'000'000;  // adaptive, before any frame
   // A frame later than this is an old one (the keyframe a late joiner gets
   // at once), not jitter: not counted.
@@ -43,6 +45,7 @@ class PlayoutDelay {
   std::size_t next_ = 0;
   std::int64_t interval_ns_ = 0;
   std::size_t asked_less_ = 0;
+  std::int64_t most_asked_ns_ = 0;  // over the frames that asked less in a row
   bool seen_ = false;
 };
 

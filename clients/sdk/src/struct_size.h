@@ -31,6 +31,9 @@ LUNGSTREAM_FIRST_SIZE(lungstream_stream_info, generation);
 LUNGSTREAM_FIRST_SIZE(lungstream_fiducial, position_mm);
 LUNGSTREAM_FIRST_SIZE(lungstream_stats, stale_periods);
 LUNGSTREAM_FIRST_SIZE(lungstream_clock_estimate, replies_refused);
+LUNGSTREAM_FIRST_SIZE(lungstream_sample_target, normal_capacity);
+LUNGSTREAM_FIRST_SIZE(lungstream_sample_result, reserved);
+LUNGSTREAM_FIRST_SIZE(lungstream_presentation_stats, refused_samples);
 #undef LUNGSTREAM_FIRST_SIZE
 
 // No tail padding: a field added later can never hide in it, so each
@@ -39,7 +42,7 @@ LUNGSTREAM_FIRST_SIZE(lungstream_clock_estimate, replies_refused);
 // field.
 #define LUNGSTREAM_ENDS_AT(T, last) \
   static_assert(sizeof(T) == offsetof(T, last) + sizeof(T::last), #T " has tail padding")
-LUNGSTREAM_ENDS_AT(lungstream_client_options, clock_user);
+LUNGSTREAM_ENDS_AT(lungstream_client_options, target_delay_ms);
 LUNGSTREAM_ENDS_AT(lungstream_discovery_options, security_dir);
 LUNGSTREAM_ENDS_AT(lungstream_frame_info, reserved);
 LUNGSTREAM_ENDS_AT(lungstream_stream_info, generation);
@@ -47,6 +50,9 @@ LUNGSTREAM_ENDS_AT(lungstream_fiducial, position_mm);
 LUNGSTREAM_ENDS_AT(lungstream_state_event, reserved);
 LUNGSTREAM_ENDS_AT(lungstream_stats, keys_refused);
 LUNGSTREAM_ENDS_AT(lungstream_clock_estimate, replies_refused);
+LUNGSTREAM_ENDS_AT(lungstream_sample_target, normal_capacity);
+LUNGSTREAM_ENDS_AT(lungstream_sample_result, reserved);
+LUNGSTREAM_ENDS_AT(lungstream_presentation_stats, refused_samples);
 #undef LUNGSTREAM_ENDS_AT
 
 // Reads the caller's struct into *out (which holds the defaults). False when

@@ -194,6 +194,9 @@ typedef struct lungstream_client_options {
    * ns (the server clock's epoch). clock_user is passed to it. */
   lungstream_clock_callback clock;
   void* clock_user;
+  /* Added in 0.4: the playout delay of lungstream_client_sample, ms; 0:
+   * adaptive (docs/client-sdk.md, "Presentation"). */
+  double target_delay_ms;
 } lungstream_client_options;
 
 LUNGSTREAM_SDK_API void lungstream_client_options_init(lungstream_client_options* options);
@@ -304,6 +307,80 @@ LUNGSTREAM_SDK_API lungstream_result lungstream_client_to_server_time(lungstream
 LUNGSTREAM_SDK_API lungstream_result lungstream_client_to_client_time(lungstream_client* client,
                                                                       int64_t server_ns,
                                                                       int64_t* client_ns);
+
+/* ---- Presentation -----------------------------------------------------
+ * Added in 0.4, as lungstream::sdk::Client::sample (presentation.h): the
+ * mesh as it depicts a display time (the client's clock), into buffers the
+ * caller owns: interpolated between the frames around the display time on
+ * the server's clock minus the playout delay, extrapolated by at most one
+ * frame interval, or held; never two stream generations. */
+typedef enum lungstream_vertex_convention {
+  LUNGSTREAM_CONVENTION_STREAM_LPS_MM = 0, /* mm, DICOM LPS: +x left, +y posterior, +z superior */
+  LUNGSTREAM_CONVENTION_OPENXR = 1,        /* m, right-handed, +Y up: (x, z, -y), anterior +Z */
+  LUNGSTREAM_CONVENTION_UNITY = 2          /* m, left-handed, +Y up: (x, z, y); winding reversed */
+} lungstream_vertex_convention;
+
+typedef enum lungstream_sample_mode {
+  LUNGSTREAM_SAMPLE_INTERPOLATED = 0,
+  LUNGSTREAM_SAMPLE_EXTRAPOLATED = 1,
+  LUNGSTREAM_SAMPLE_HELD = 2
+} lungstream_sample_mode;
+
+typedef struct lungstream_sample_target {
+  uint32_t struct_size;
+  uint32_t convention;      /* a lungstream_vertex_convention */
+  float* positions;         /* 3 floats a vertex */
+  size_t position_capacity; /* in floats */
+  float* normals;           /* NULL: none; else unit area-weighted vertex normals */
+  size_t normal_capacity;   /* in floats */
+} lungstream_sample_target;
+
+LUNGSTREAM_SDK_API void lungstream_sample_target_init(lungstream_sample_target* target);
+
+typedef struct lungstream_sample_result {
+  uint32_t struct_size;
+  uint32_t mode;            /* a lungstream_sample_mode */
+  double fraction;          /* 0..1 from seq_before to seq_after; > 1 extrapolated */
+  int64_t extrapolated_ns;  /* past the newest frame (extrapolated only) */
+  int64_t stream_time_ns;   /* server clock: the instant shown */
+  int64_t delay_ns;         /* the playout delay used */
+  uint64_t seq_before;      /* the frames used (equal when held) */
+  uint64_t seq_after;
+  uint64_t generation;      /* of the stream the vertices belong to */
+  uint64_t vertex_count;    /* written */
+  double volume_ml;         /* the stream's breathing volume, blended the same way */
+  uint32_t frames_behind;   /* frames kept that depict a later instant */
+  uint32_t reserved;
+} lungstream_sample_result;
+
+/* LUNGSTREAM_ERROR_NO_DATA before the first frame; INVALID_ARGUMENT for a
+ * NULL or too small buffer or an unknown convention (nothing written). */
+LUNGSTREAM_SDK_API lungstream_result lungstream_client_sample(lungstream_client* client,
+                                                              int64_t display_time_ns,
+                                                              const lungstream_sample_target* target,
+                                                              lungstream_sample_result* result);
+/* The stream's triangle list wound for the convention (reversed for Unity);
+ * *written gets the index count. INVALID_ARGUMENT if out is too small. */
+LUNGSTREAM_SDK_API lungstream_result lungstream_stream_triangle_indices(const lungstream_stream* stream,
+                                                                        uint32_t convention,
+                                                                        uint32_t* out, size_t capacity,
+                                                                        size_t* written);
+
+typedef struct lungstream_presentation_stats {
+  uint32_t struct_size;
+  uint32_t reserved;
+  double delay_ms; /* the playout delay in use */
+  uint64_t samples;
+  uint64_t interpolated;
+  uint64_t extrapolated;
+  uint64_t held;
+  uint64_t late_frames;     /* arrived after a display time that needed them */
+  int64_t extrapolated_ns;  /* summed over extrapolated samples */
+  uint64_t refused_samples; /* calls that returned an error */
+} lungstream_presentation_stats;
+
+LUNGSTREAM_SDK_API lungstream_result lungstream_client_presentation(lungstream_client* client,
+                                                                    lungstream_presentation_stats* stats);
 
 /* ---- Callbacks (on the client's worker thread) ------------------------- */
 /* For each verified frame, in seq order; info and its positions are valid
