@@ -6,13 +6,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstring>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <random>
 
 #include "commands.h"
+#include "memory_floor.h"
 #include "lungstream/codec/codec.h"
 #include "lungstream/vulkan/vulkan.h"
 
@@ -33,11 +34,6 @@ double ms_since(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
-double median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
-
 // The cost of a frame does not depend on the lung's shape, only on its size:
 // a lung-sized cloud and a random int16 field, as build_model stores it.
 std::shared_ptr<deform::DeformationModel> synthetic_model(std::size_t vertices) {
@@ -53,22 +49,11 @@ std::shared_ptr<deform::DeformationModel> synthetic_model(std::size_t vertices) 
   return model;
 }
 
-// The host's floor: one memcpy of `bytes` reads and writes them once each.
-double memcpy_floor_ms(std::size_t bytes) {
-  std::vector<char> from(bytes, 1), to(bytes, 0);
-  std::vector<double> times;
-  for (int run = 0; run < 8; ++run) {
-    const auto start = Clock::now();
-    std::memcpy(to.data(), from.data(), bytes);
-    if (run > 0) times.push_back(ms_since(start));
-  }
-  return median(times);
-}
-
 struct Measurement {
   std::string device;
   std::vector<double> frame_ms;
   double pipelined_ms = 0.0, floor_ms = 0.0, max_rel_error = 0.0;
+  std::optional<double> cpu_ratio_to_floor;  // CPU time against the floor's, on the CPU path
   std::uint64_t bytes_per_frame = 0;
 };
 
@@ -89,18 +74,24 @@ Result<Measurement> measure_cpu(std::shared_ptr<deform::DeformationModel> model,
   Measurement m;
   m.device = "cpu, " + std::to_string((*deformer)->threads()) + " threads";
   // The CPU works in wait(), so the pipelined form costs what one frame does.
+  std::vector<double> frame_cpu_ms;
   for (int frame = 0; frame <= options.frames; ++frame) {
     const double s = 100.0 + 400.0 * std::sin(frame * 0.1);
     const auto start = Clock::now();
+    const double cpu_start = process_cpu_ms();
     auto ticket = (*deformer)->submit(s);
     if (!ticket) return ticket.error();
     if (auto out = (*deformer)->wait(*ticket); !out) return out.error();
-    if (frame > 0) m.frame_ms.push_back(ms_since(start));  // frame 0 warms up
+    if (frame == 0) continue;  // warms up
+    m.frame_ms.push_back(ms_since(start));
+    frame_cpu_ms.push_back(process_cpu_ms() - cpu_start);
   }
   m.pipelined_ms = median(m.frame_ms);
   // Reads base (12 B) and field (6 B), writes positions and quantized (24 B).
   m.bytes_per_frame = 42ull * n;
-  m.floor_ms = memcpy_floor_ms(21 * n);
+  const Cost floor = memcpy_floor(21 * n);
+  m.floor_ms = floor.wall_ms;
+  m.cpu_ratio_to_floor = median(frame_cpu_ms) / floor.cpu_ms;
   return m;
 }
 
@@ -189,6 +180,7 @@ int run_deform(const DeformOptions& options) {
                            {"pipelined_frame_ms", m->pipelined_ms},
                            {"floor_ms", m->floor_ms},
                            {"ratio_to_floor", ratio},
+                           {"cpu_ratio_to_floor", m->cpu_ratio_to_floor ? nlohmann::json(*m->cpu_ratio_to_floor) : nlohmann::json()},
                            {"bytes_per_frame", m->bytes_per_frame},
                            {"max_rel_error_vs_cpu", m->max_rel_error}};
     std::cout << j.dump() << '\n';

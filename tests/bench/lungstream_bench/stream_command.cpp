@@ -18,6 +18,7 @@
 
 #include "commands.h"
 #include "loopback_capture.h"
+#include "memory_floor.h"
 #include "lungstream/sdk/client.h"
 #include "process.h"
 #include "stream_watch.h"
@@ -148,6 +149,13 @@ Json run_one(const StreamOptions& options, std::uint32_t vertices, int clients,
   // CPU time per frame: what a frame costs the server, contention aside.
   row["server_cpu_ms_mean"] = s["cpu_ms"]["mean"];
   row["server_cpu_ms_p99"] = s["cpu_ms"]["p99"];
+  // The bytes a frame must touch: the CPU deformer reads the model (18 B a
+  // vertex) and writes positions and integers (24 B), the encoder reads the
+  // frame and its reference (24 B). A memcpy of half of them moves them all;
+  // its CPU time is the floor of the server's CPU time.
+  const double floor_ms = memcpy_floor(std::size_t{33} * vertices).cpu_ms;
+  row["floor_ms"] = floor_ms;
+  row["server_cpu_to_floor"] = s["cpu_ms"]["mean"].get<double>() / floor_ms;
   for (const char* stage : {"deform_ms", "quantize_ms", "encode_ms", "publish_ms"})
     row[std::string(stage) + "_mean"] = s[stage]["mean"];
   row["publish_ms_p99"] = s["publish_ms"]["p99"];
@@ -201,18 +209,19 @@ int run_stream(const StreamOptions& o) {
     std::puts(rows.dump(2).c_str());
     return kExitOk;
   }
-  std::printf("%9s %7s %8s %8s | %11s %11s %9s %9s %9s %9s %9s %11s | %9s %9s %9s %10s %8s\n",
-              "vertices", "clients", "deformer", "security", "frame p50", "frame p99", "cpu",
-              "deform", "quantize", "encode", "publish", "wire B/frame", "lat p50", "lat p99",
+  std::printf("%9s %7s %8s %8s | %11s %11s %9s %9s %9s %9s %9s %9s %9s %11s | %9s %9s %9s %10s %8s\n",
+              "vertices", "clients", "deformer", "security", "frame p50", "frame p99", "cpu", "floor",
+              "cpu/floor", "deform", "quantize", "encode", "publish", "wire B/frame", "lat p50", "lat p99",
               "lat max", "steady p99", "verified");
   for (const Json& r : rows)
     std::printf(
-        "%9u %7d %8s %8s | %8.2f ms %8.2f ms %6.2f ms %6.2f ms %6.2f ms %6.2f ms %6.2f ms "
+        "%9u %7d %8s %8s | %8.2f ms %8.2f ms %6.2f ms %6.2f ms %9.2f %6.2f ms %6.2f ms %6.2f ms %6.2f ms "
         "%11.0f | %6.2f ms %6.2f ms %6.2f ms %7.2f ms %7.1f%%\n",
         r["vertices"].get<unsigned>(), r["clients"].get<int>(),
         r["deformer"].get<std::string>().c_str(), r["security"].get<bool>() ? "on" : "off",
         r["server_frame_ms_p50"].get<double>(), r["server_frame_ms_p99"].get<double>(),
-        r["server_cpu_ms_mean"].get<double>(), r["deform_ms_mean"].get<double>(),
+        r["server_cpu_ms_mean"].get<double>(), r["floor_ms"].get<double>(),
+        r["server_cpu_to_floor"].get<double>(), r["deform_ms_mean"].get<double>(),
         r["quantize_ms_mean"].get<double>(), r["encode_ms_mean"].get<double>(),
         r["publish_ms_mean"].get<double>(), r["wire_bytes_per_frame"].get<double>(),
         r["latency_ms_p50"].get<double>(), r["latency_ms_p99"].get<double>(),
