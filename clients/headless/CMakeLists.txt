@@ -5,3 +5,4 @@ target_link_libraries(lungstream-client
           lungstream::warnings)
 target_sources(lungstream-client PRIVATE world_registration.cpp)  # --register-fiducials
 target_sources(lungstream-client PRIVATE display_loop.cpp)  # --present-hz
+target_sources(lungstream-client PRIVATE clock_report.cpp)  # --clock-offset-ms, the clock estimate

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "clock_report.h"
 #include "display_loop.h"
 #include "latency.h"
 #include "lungstream/program/program.h"
@@ -38,6 +39,7 @@ struct Options {
   std::string client_id;
   std::string security_dir;
   std::string trace_csv;
+  double clock_offset_ms = 0;  // the client's clock runs this far ahead of the system clock
   DisplayOptions display;  // --present-hz, --display-latency-ms, --present-trace
   double target_delay_ms = 0;  // 0: adaptive
 };
@@ -174,6 +176,13 @@ int run(const Options& o) {
   co.dds_config = o.dds_config;
   co.client_id = o.client_id;
   co.security_dir = o.security_dir;
+  if (o.clock_offset_ms != 0)
+    co.clock = [shift = static_cast<std::int64_t>(o.clock_offset_ms * 1e6)] {
+      return std::chrono::duration_cast<std::chrono::nanoseconds>(
+                 std::chrono::system_clock::now().time_since_epoch())
+                 .count() +
+             shift;
+    };
   co.presentation.target_delay_ms = o.target_delay_ms;
   const auto start = Clock::now();
   Observed seen;  // before the client: its callback writes here until the client is gone
@@ -263,10 +272,11 @@ int run(const Options& o) {
       }
       spdlog::info(
           "{:5.1f} s: {} fps verified, {} received, {} verified, {} gaps, {} checksum failures, "
-          "{} keyframe requests, latency p50 {:.2f} ms{}",
+          "{} keyframe requests, latency p50 {:.2f} ms{}{}",
           ms_between(start, now) / 1000, s.frames_verified - last_verified, s.frames_received,
           s.frames_verified, s.gaps, s.checksum_failures, s.keyframe_requests, p50,
-          f ? fmt::format(", seq {} volume {:.0f} ml", f->seq, f->volume_ml) : std::string());
+          f ? fmt::format(", seq {} volume {:.0f} ml", f->seq, f->volume_ml) : std::string(),
+          clock_line((*client)->clock()));
       last_verified = s.frames_verified;
     }
   }
@@ -275,6 +285,7 @@ int run(const Options& o) {
   if (!display_status) return program::report(display_status.error());
   const double seconds = ms_between(start, Clock::now()) / 1000;
   const sdk::Stats s = (*client)->stats();
+  const sdk::ClockEstimate clock = (*client)->clock();
   const sdk::PresentationStats shown = (*client)->presentation();
   client->reset();  // stop receiving before summarizing
   const nlohmann::ordered_json j = summary(s, seen, seconds);
@@ -288,6 +299,7 @@ int run(const Options& o) {
     std::ofstream out(o.stats_json);
     nlohmann::ordered_json stats = j;
     if (world) stats["registration"] = world->summary();
+    stats["clock"] = clock_summary(clock);
     if (o.display.hz > 0) stats["presentation"] = presentation_summary(shown);
     out << stats.dump(2) << '\n';
     if (!out) return program::report(io_error("cannot write " + o.stats_json));
@@ -327,6 +339,12 @@ int main(int argc, char** argv) {
                        "Write one row per verified frame: seq,depicts_time_s (server clock),"
                        "volume_ml,phase (0 inhalation, 1 exhalation),mesh_volume_ml (of the "
                        "decoded mesh)");
+        app.add_option("--clock-offset-ms", options->clock_offset_ms,
+                       "Run the client's clock this far ahead of the system clock (negative: "
+                       "behind), as a headset whose clock is not the server's; display times and "
+                       "--present-trace are on it, and the SDK's clock estimate must find it")
+            ->check(CLI::Range(-86'400'000.0, 86'400'000.0))
+            ->capture_default_str();
         app.add_option("--present-hz", options->display.hz,
                        "Run a display loop at this rate, sampling the mesh at each tick's display "
                        "time (0: none)");
