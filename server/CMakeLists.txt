@@ -9,6 +9,7 @@ add_library(lungstream_server_core STATIC
   src/latency_histogram.cpp
   src/metrics_registry.cpp
   src/http_endpoint.cpp
+  src/readiness.cpp
   src/control.cpp
   src/status_board.cpp
   src/time_answers.cpp

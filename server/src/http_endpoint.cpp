@@ -73,7 +73,8 @@ std::string HttpResponse::serialize() const {
 }
 
 HttpResponse respond(std::string_view request_head,
-                     const std::function<std::string()>& metrics_body) {
+                     const std::function<std::string()>& metrics_body,
+                     const ReadinessCheck& not_ready) {
   // Request line: METHOD SP TARGET SP HTTP/1.x, single spaces (RFC 9112).
   const std::string_view line = first_line(request_head);
   const std::size_t a = line.find(' ');
@@ -88,9 +89,21 @@ HttpResponse respond(std::string_view request_head,
   if (method != "GET" && method != "HEAD")
     return plain(405, "Method Not Allowed", "only GET and HEAD are served");
   target = target.substr(0, target.find('?'));
-  if (target != "/metrics") return plain(404, "Not Found", "only /metrics is served");
-  HttpResponse ok{200, "OK", std::string(kPrometheusContentType), metrics_body(), method == "HEAD"};
-  return ok;
+  const bool head_only = method == "HEAD";
+  HttpResponse response;
+  if (target == "/metrics") {
+    response = {200, "OK", std::string(kPrometheusContentType), metrics_body(), head_only};
+  } else if (target == "/healthz") {
+    response = plain(200, "OK", "ok");
+  } else if (target == "/readyz") {
+    const std::string reason = not_ready ? not_ready() : std::string();
+    response = reason.empty() ? plain(200, "OK", "ready")
+                              : plain(503, "Service Unavailable", "not ready: " + reason);
+  } else {
+    return plain(404, "Not Found", "only /metrics, /healthz and /readyz are served");
+  }
+  response.head_only = head_only;
+  return response;
 }
 
 bool is_loopback_address(std::string_view address) {
@@ -126,6 +139,7 @@ constexpr std::chrono::milliseconds kPollErrorBackoff{50};
 struct MetricsEndpoint::Impl {
   Options options;
   std::function<std::string()> body;
+  ReadinessCheck not_ready;
   Fd listener;
   std::atomic<bool> stopping{false};
   std::atomic<std::uint64_t> responses{0}, refused{0}, timeouts{0}, oversized{0};
@@ -237,7 +251,7 @@ struct MetricsEndpoint::Impl {
       c.data.append(chunk);
       const std::size_t end = head_end(c.data);
       if (end != std::string::npos && end <= options.max_request_bytes) {
-        respond_with(c, respond(std::string_view(c.data).substr(0, end), body), now);
+        respond_with(c, respond(std::string_view(c.data).substr(0, end), body, not_ready), now);
         return false;
       }
       if (c.data.size() > options.max_request_bytes) {
@@ -287,7 +301,7 @@ struct MetricsEndpoint::Impl {
 };
 
 Result<std::unique_ptr<MetricsEndpoint>> MetricsEndpoint::start(
-    const Options& options, std::function<std::string()> metrics_body) {
+    const Options& options, std::function<std::string()> metrics_body, ReadinessCheck not_ready) {
   sockaddr_in address{};
   address.sin_family = AF_INET;
   address.sin_port = htons(options.port);
@@ -310,6 +324,7 @@ Result<std::unique_ptr<MetricsEndpoint>> MetricsEndpoint::start(
   auto impl = std::make_unique<Impl>();
   impl->options = options;
   impl->body = std::move(metrics_body);
+  impl->not_ready = std::move(not_ready);
   impl->listener = std::move(listener);
   Impl* raw = impl.get();
   impl->thread = std::thread([raw] { raw->run(); });

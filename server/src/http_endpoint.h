@@ -1,5 +1,5 @@
 // The metrics endpoint: a deliberately small HTTP/1.1 responder that serves
-// GET (and HEAD) /metrics on its own thread, up to max_connections at once
+// GET (and HEAD) /metrics, /healthz and /readyz on its own thread, up to max_connections at once
 // (one poll loop, non-blocking sockets), and closes each connection after one
 // response. It binds loopback unless told otherwise.
 //
@@ -14,7 +14,10 @@
 // 400. Every refusal is counted (counters()). The thread polls with at most
 // poll_interval, so the destructor returns within about that long. The
 // handler is called on the endpoint's thread and must be thread-safe; it is
-// called only for GET/HEAD /metrics. Nothing here touches the frame loop.
+// called only for GET/HEAD /metrics. /healthz is 200 while the thread runs
+// (the process is up); /readyz is 200 when the readiness check returns an
+// empty reason and 503 with the reason otherwise (no check: always 200).
+// Nothing here touches the frame loop.
 #pragma once
 
 #include <chrono>
@@ -42,10 +45,14 @@ struct HttpResponse {
 inline constexpr std::string_view kPrometheusContentType =
     "text/plain; version=0.0.4; charset=utf-8";
 
+// What /readyz asks: empty when ready, else why not (one line).
+using ReadinessCheck = std::function<std::string()>;
+
 // The response to one request head (the bytes up to and including the blank
-// line). metrics_body makes the 200's body. Pure: no I/O.
+// line). metrics_body makes /metrics' body. Pure: no I/O.
 HttpResponse respond(std::string_view request_head,
-                     const std::function<std::string()>& metrics_body);
+                     const std::function<std::string()>& metrics_body,
+                     const ReadinessCheck& not_ready = {});
 
 // Whether an IPv4 address in dotted form is on the loopback net (127/8).
 bool is_loopback_address(std::string_view address);
@@ -73,7 +80,8 @@ class MetricsEndpoint {
   // Binds, listens and starts the thread. Errors: invalid_argument for an
   // address that is not IPv4; io when the socket cannot be bound (port in use).
   static Result<std::unique_ptr<MetricsEndpoint>> start(const Options& options,
-                                                        std::function<std::string()> metrics_body);
+                                                        std::function<std::string()> metrics_body,
+                                                        ReadinessCheck not_ready = {});
   ~MetricsEndpoint();
   MetricsEndpoint(const MetricsEndpoint&) = delete;
   MetricsEndpoint& operator=(const MetricsEndpoint&) = delete;

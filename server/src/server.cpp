@@ -17,6 +17,7 @@
 #include "http_endpoint.h"
 #include "keyframe_policy.h"
 #include "live_source.h"
+#include "readiness.h"
 #include "lungstream/program/program.h"
 #include "run_stats.h"
 #include "scheduler.h"
@@ -69,6 +70,7 @@ class Server {
   std::unique_ptr<FramePipeline> pipeline_;
   std::optional<StreamPublisher> publisher_;
   std::optional<ServerStats> stats_;
+  Readiness readiness_;
   std::unique_ptr<MetricsEndpoint> endpoint_;
   std::unique_ptr<ControlHandler> control_;
   std::unique_ptr<StatusBoard> status_;
@@ -170,7 +172,8 @@ int Server::setup() {
       }
       return cached;
     };
-    auto endpoint = MetricsEndpoint::start(http, std::move(body));
+    auto not_ready = [this] { return readiness_.not_ready_reason(Clock::now()); };
+    auto endpoint = MetricsEndpoint::start(http, std::move(body), std::move(not_ready));
     if (!endpoint) return report(endpoint.error());
     endpoint_ = std::move(endpoint).value();
     spdlog::info("metrics at http://{}:{}/metrics", config_.metrics_address, endpoint_->port());
@@ -275,6 +278,7 @@ void Server::produce_frame(std::uint64_t slot, Clock::time_point frame_start) {
   published.total_ms = ms_between(frame_start, publish_end);
   published.cpu_ms = process_cpu_ms() - cpu_start;
   stats_->frame_published(published);
+  readiness_.frame_published(publish_end);
   if (sample_arrived) stats_->sample_published(ms_between(*sample_arrived, publish_end));
   if (live_ && live_->take_new_breath()) publish_breathing_estimates();
 }

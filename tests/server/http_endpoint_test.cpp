@@ -251,5 +251,24 @@ TEST(Respond, DecidesWithoutSockets) {
   EXPECT_EQ(respond("", body).status, 400);
 }
 
+TEST(Respond, HealthIsAlwaysUpAndReadinessFollowsItsCheck) {
+  const auto body = [] { return std::string(); };
+  std::string reason = "no frame published yet";
+  const ReadinessCheck check = [&] { return reason; };
+  const HttpResponse health = respond("GET /healthz HTTP/1.1\r\n\r\n", body, check);
+  EXPECT_EQ(health.status, 200);
+  EXPECT_EQ(health.body, "ok\n");
+  const HttpResponse waiting = respond("GET /readyz HTTP/1.1\r\n\r\n", body, check);
+  EXPECT_EQ(waiting.status, 503);
+  EXPECT_EQ(waiting.body, "not ready: no frame published yet\n");
+  reason.clear();
+  EXPECT_EQ(respond("GET /readyz?verbose HTTP/1.1\r\n\r\n", body, check).status, 200);
+  const HttpResponse head = respond("HEAD /readyz HTTP/1.1\r\n\r\n", body, check);
+  EXPECT_TRUE(head.head_only);
+  EXPECT_EQ(head.serialize().find("ready\n"), std::string::npos);
+  EXPECT_EQ(respond("POST /healthz HTTP/1.1\r\n\r\n", body, check).status, 405);
+  EXPECT_EQ(respond("GET /readyz HTTP/1.1\r\n\r\n", body).status, 200);  // no check
+}
+
 }  // namespace
 }  // namespace lungstream::server

@@ -827,7 +827,28 @@ std::string listening_address(std::uint16_t port) {
   return {};
 }
 
-TEST(ServerProcess, TheMetricsEndpointBindsLoopbackByDefault) {
+// The status code of GET path on 127.0.0.1:port; 0 when nothing answers.
+int http_status(std::uint16_t port, const std::string& path) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(port);
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  const timeval timeout{10, 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
+  int status = 0;
+  const std::string request = "GET " + path + " HTTP/1.1\r\nHost: x\r\n\r\n";
+  char reply[64] = {};
+  if (::connect(fd, reinterpret_cast<const sockaddr*>(&address), sizeof address) == 0 &&
+      ::send(fd, request.data(), request.size(), MSG_NOSIGNAL) ==
+          static_cast<ssize_t>(request.size()) &&
+      ::recv(fd, reply, sizeof reply - 1, MSG_WAITALL) > 12)
+    status = std::atoi(reply + 9);  // "HTTP/1.1 200 OK"
+  ::close(fd);
+  return status;
+}
+
+TEST(ServerProcess, TheMetricsEndpointBindsLoopbackByDefaultAndServesHealth) {
   constexpr std::uint32_t kDomain = 123;
   const auto dir = scratch_dir();
   // A port free a moment ago (bound and released here).
@@ -845,6 +866,9 @@ TEST(ServerProcess, TheMetricsEndpointBindsLoopbackByDefault) {
                        dir / "server.log");
   ASSERT_TRUE(sub.poll_until([&] { return !listening_address(port).empty(); })) << server.log();
   EXPECT_EQ(listening_address(port), "0100007F");  // 127.0.0.1, little-endian hex
+  EXPECT_EQ(http_status(port, "/healthz"), 200);
+  // Ready once frames flow (503 before the first one).
+  ASSERT_TRUE(sub.poll_until([&] { return http_status(port, "/readyz") == 200; })) << server.log();
   server.signal(SIGTERM);
   ASSERT_EQ(server.wait_exit(), 0) << server.log();
 }
