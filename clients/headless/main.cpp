@@ -148,7 +148,7 @@ int run(const Options& o) {
     return program::report(invalid_argument("--duration-s must be >= 0 and --record-every-s > 0"));
   if (!(o.target_delay_ms >= 0 && o.target_delay_ms <= 10'000))
     return program::report(invalid_argument("--target-delay-ms must be in [0, 10000] (0: adaptive)"));
-  if (o.display.hz > 0 || !o.display.trace_csv.empty())
+  if (o.display.hz != 0 || !o.display.trace_csv.empty())
     if (Status s = check(o.display); !s) return program::report(s.error());
   if (!o.record_dir.empty()) {
     std::error_code ec;

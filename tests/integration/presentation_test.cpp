@@ -110,6 +110,20 @@ struct Headset {
   int clock_offset_ms;
 };
 
+TEST(Presentation, BadDisplayOptionsAreOneLineErrors) {
+  const auto dir = out_dir("PresentationBadOptions");
+  const std::string log = (dir / "out.log").string();
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"--present-hz", "-1"}, {"--present-hz", "90", "--display-latency-ms", "-3"},
+        {"--present-trace", (dir / "t.csv").string()}, {"--target-delay-ms", "-5"}}) {
+    std::vector<std::string> argv = {LUNGSTREAM_CLIENT_BIN, "--duration-s", "1"};
+    argv.insert(argv.end(), args.begin(), args.end());
+    Process p = Process::spawn(argv, log);
+    EXPECT_EQ(p.wait(30s), std::optional<int>(2)) << args.front();
+    EXPECT_NE(testing::read_file(log).find("lungstream-client: error: --"), std::string::npos) << args.front();
+  }
+}
+
 TEST(Presentation, HeadsetsWithOffClocksShowTheSameStreamTime) {
   setenv("CYCLONEDDS_URI", (std::string("file://") + LUNGSTREAM_LOOPBACK_PROFILE).c_str(), 1);
   const auto dir = out_dir("PresentationAgreement");
