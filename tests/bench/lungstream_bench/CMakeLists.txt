@@ -18,3 +18,7 @@ target_compile_definitions(lungstream-bench PRIVATE
   LUNGSTREAM_MAKE_PKI="${PROJECT_SOURCE_DIR}/deploy/security/make-pki.sh"
   LUNGSTREAM_TCPDUMP="${LUNGSTREAM_BENCH_TCPDUMP}")
 add_dependencies(lungstream-bench lungstream-server lungstream-client)
+# present: sample() on the SDK's presenter, past the public API.
+target_sources(lungstream-bench PRIVATE present_command.cpp)
+target_include_directories(lungstream-bench PRIVATE ${PROJECT_SOURCE_DIR}/clients/sdk/src)
+target_link_libraries(lungstream-bench PRIVATE lungstream_sdk_internal)

@@ -21,5 +21,6 @@ using program::report;
 Command add_codec_command(CLI::App& program);
 Command add_deform_command(CLI::App& program);
 Command add_stream_command(CLI::App& program);
+Command add_present_command(CLI::App& program);
 
 }  // namespace lungstream::bench

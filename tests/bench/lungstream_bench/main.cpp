@@ -8,6 +8,7 @@ int main(int argc, char** argv) {
       "lungstream-bench: measurements of lungstream's modules (tables, or --json).", argc, argv,
       [](CLI::App& app) {
         return std::vector<Command>{add_codec_command(app), add_deform_command(app),
-                                    add_stream_command(app)};
+                                    add_stream_command(app),
+                                    add_present_command(app)};
       });
 }
