@@ -29,5 +29,7 @@ stop_engine() {
   kill -TERM "$engine_pid" 2>/dev/null || true
   wait "$engine_pid" 2>/dev/null || true
   engine_pid=""
-  rm -rf "$engine_run"
+  # dockerd leaves its network namespace mounted in the exec folder.
+  umount -l "$engine_run"/exec/netns/* 2>/dev/null || true
+  rm -rf "$engine_run" || true
 }
