@@ -29,6 +29,7 @@ Result<std::unique_ptr<LungSource>> open_lung_source(const ViewOptions& options)
 }
 
 Result<DepictedBreath> sample_frame(LungSource& lung, int seq, MeshBuffers& buffers, FrameStats& stats) {
+  lung.wait_until_due(seq);
   const auto start = std::chrono::steady_clock::now();
   auto depicted = lung.sample(seq, buffers);
   if (!depicted) return depicted;

@@ -28,6 +28,9 @@ class LungSource {
   virtual ~LungSource() = default;
   // The box the default camera frames.
   virtual mesh::Bounds bounds() const = 0;
+  // Blocks until frame `seq` is due (a live stream paces frames in wall-clock
+  // time; the local model's are due at once).
+  virtual void wait_until_due(int /*seq*/) {}
   // Frame `seq` into `buffers`. Errors: the model's, or a stream gone silent.
   virtual Result<DepictedBreath> sample(int seq, MeshBuffers& buffers) = 0;
   // Now on the clock stream_time_ns is on (the server's); none for the local model.

@@ -45,9 +45,12 @@ std::optional<std::int64_t> StreamLung::now_on_stream_clock() const {
   return client_->to_server_time(realtime_ns());
 }
 
-Result<DepictedBreath> StreamLung::sample(int seq, MeshBuffers& buffers) {
+void StreamLung::wait_until_due(int seq) {
   std::this_thread::sleep_until(start_ + std::chrono::duration_cast<Clock::duration>(
                                              std::chrono::duration<double>(seq * options_.every_s)));
+}
+
+Result<DepictedBreath> StreamLung::sample(int, MeshBuffers& buffers) {
   const auto deadline = Clock::now() + std::chrono::duration<double>(options_.wait_s);
   sdk::Result<sdk::SampleResult> sampled = sdk::Error{sdk::ErrorCode::no_data, "no frame yet"};
   for (;;) {

@@ -29,9 +29,10 @@ class StreamLung : public LungSource {
   static Result<std::unique_ptr<StreamLung>> open(const StreamSourceOptions& options);
 
   mesh::Bounds bounds() const override { return first_bounds_; }
-  // Waits until frame seq's display time (start + seq * every_s), then samples
-  // the stream there. The displacement is measured from the lowest-volume
+  // Frame seq is due at start + seq * every_s; sample() shows the stream at
+  // the moment it is called. The displacement is measured from the lowest-volume
   // shape seen in the generation (end-expiration: the lung at rest).
+  void wait_until_due(int seq) override;
   Result<DepictedBreath> sample(int seq, MeshBuffers& buffers) override;
   std::optional<std::int64_t> now_on_stream_clock() const override;
   std::uint64_t topology_changes() const { return topology_changes_; }
