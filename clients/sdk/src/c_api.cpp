@@ -153,6 +153,18 @@ lungstream_result give(const Out& full, Out* out, const char* name) {
   return fail(LUNGSTREAM_ERROR_STRUCT_SIZE, message);
 }
 
+// One of the client's mappings between its clock and the server's.
+template <class Convert>
+lungstream_result convert_time(lungstream_client* client, int64_t in, int64_t* out,
+                               const char* out_name, Convert convert) {
+  return guarded([&] {
+    if (client == nullptr) return null_argument("client");
+    if (out == nullptr) return null_argument(out_name);
+    *out = convert(*client->client, in);
+    return LUNGSTREAM_OK;
+  });
+}
+
 }  // namespace
 
 extern "C" {
@@ -440,22 +452,14 @@ lungstream_result lungstream_client_clock(lungstream_client* client,
 
 lungstream_result lungstream_client_to_server_time(lungstream_client* client, int64_t client_ns,
                                                    int64_t* server_ns) {
-  return guarded([&] {
-    if (client == nullptr) return null_argument("client");
-    if (server_ns == nullptr) return null_argument("server_ns");
-    *server_ns = client->client->to_server_time(client_ns);
-    return LUNGSTREAM_OK;
-  });
+  return convert_time(client, client_ns, server_ns, "server_ns",
+                      [](const Client& c, int64_t t) { return c.to_server_time(t); });
 }
 
 lungstream_result lungstream_client_to_client_time(lungstream_client* client, int64_t server_ns,
                                                    int64_t* client_ns) {
-  return guarded([&] {
-    if (client == nullptr) return null_argument("client");
-    if (client_ns == nullptr) return null_argument("client_ns");
-    *client_ns = client->client->to_client_time(server_ns);
-    return LUNGSTREAM_OK;
-  });
+  return convert_time(client, server_ns, client_ns, "client_ns",
+                      [](const Client& c, int64_t t) { return c.to_client_time(t); });
 }
 
 lungstream_result lungstream_client_state(lungstream_client* client,
