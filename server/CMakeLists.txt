@@ -30,6 +30,7 @@ add_library(lungstream_server_core STATIC
   src/replay_feed.cpp
   src/model_continuation.cpp
   src/live_breathing.cpp
+  src/patient_refit.cpp
   src/live_source.cpp
   src/breathing_stats.cpp
   src/server.cpp)

@@ -32,6 +32,11 @@ nlohmann::ordered_json BreathingStats::to_json() const {
   j["sensor_clock_offset_s"] = sensor_clock_offset_s;
   j["sample_to_publish_ms"] = percentiles(sample_to_publish_ms);
   j["prediction_error_ml"] = percentiles(prediction_error_ml);
+  j["pv_fit"] = {{"fits", fits},
+                 {"failed", fits_failed},
+                 {"weights", fit_weights},
+                 {"steps", fit_steps},
+                 {"rms_ml", fit_rms_ml}};
   return j;
 }
 

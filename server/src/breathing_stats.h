@@ -7,12 +7,14 @@
 // messages_rejected, queue_dropped, other_streams, breaths_detected,
 // tidal_ml_last, rate_bpm_last, ie_ratio_last, dropouts, resumed,
 // volume_clamped, sensor_clock_offset_s (server clock minus the sensor's),
-// sample_to_publish_ms {p50, p99, max}, prediction_error_ml {p50, p99, max}.
+// sample_to_publish_ms {p50, p99, max}, prediction_error_ml {p50, p99, max},
+// pv_fit {fits, failed, weights, steps, rms_ml} (PatientRefit's newest).
 #pragma once
 
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "breath_sample_check.h"
 #include "latency_histogram.h"
@@ -34,6 +36,10 @@ struct BreathingStats {
   // From a sample's arrival to the publication of the first frame depicting it.
   LatencyHistogram sample_to_publish_ms;
   LatencyHistogram prediction_error_ml;
+  std::uint64_t fits = 0, fits_failed = 0;
+  std::vector<double> fit_weights;  // empty before the first fit
+  int fit_steps = 0;
+  double fit_rms_ml = 0.0;
 
   std::uint64_t samples_rejected() const {
     return rejected.total() + over_message_limit + tracker_rejected;

@@ -41,7 +41,8 @@ LiveBreathing::LiveBreathing(const LiveBreathingOptions& options, std::int64_t o
     : options_(options),
       origin_ns_(origin_ns),
       tracker_(tracker_options(options)),
-      model_(first_model(options.patient)) {}
+      model_(first_model(options.patient)),
+      refit_(std::make_unique<PatientRefit>(options.patient)) {}
 
 void LiveBreathing::add(const TimedSample& timed) {
   pv::BreathSample sample = timed.sample;
@@ -64,6 +65,7 @@ void LiveBreathing::add(const TimedSample& timed) {
     phase_start_s_ = sample.time_s;
   }
   check_predictions(timed.time_ns, options_.patient.pv.frc_ml + state.volume_ml);
+  feed_refit(sample.time_s);
   previous_volume_ml_ = state.volume_ml;
   previous_sample_ns_ = timed.time_ns;
   newest_ = timed;
@@ -86,6 +88,15 @@ void LiveBreathing::check_predictions(std::int64_t sample_ns, double volume_ml) 
   }
 }
 
+void LiveBreathing::feed_refit(double time_s) {
+  const pv::BreathState& state = tracker_.state();
+  if (state.following) refit_->add(time_s, options_.patient.pv.frc_ml + state.volume_ml);
+  if (tracker_.counters().breaths == breaths_refitted_) return;
+  breaths_refitted_ = tracker_.counters().breaths;
+  if (const std::optional<pv::Breath> b = tracker_.last_breath())
+    refit_->breath_completed(b->start_s, b->start_s + b->duration_s());
+}
+
 bool LiveBreathing::signal_fresh(std::int64_t now_ns) const {
   return newest_ && tracker_.state().following &&
          static_cast<double>(now_ns - newest_->time_ns) <= options_.dropout_s * 1e9;
@@ -103,7 +114,17 @@ pv::BreathingSample LiveBreathing::measured(double extrapolate_s) const {
                                                                                  : e.exhale_s;
   s.phase_fraction =
       phase_s > 0 ? std::clamp((s.time_s - phase_start_s_) / phase_s, 0.0, 1.0) : 0.0;
-  if (newest_ && newest_->sample.pressure_cmh2o) s.pressure_cmh2o = *newest_->sample.pressure_cmh2o;
+  if (newest_ && newest_->sample.pressure_cmh2o) {
+    s.pressure_cmh2o = *newest_->sample.pressure_cmh2o;
+  } else {
+    // The PV loop's branch of the measured phase: the single-compartment
+    // pressure with the flow's sign held to the phase, so noise near a
+    // turning point cannot cross to the other branch.
+    const double flow = state.phase == pv::Phase::inhale ? std::max(0.0, flow_ml_s_)
+                                                         : std::min(0.0, flow_ml_s_);
+    s.pressure_cmh2o = pv::pressure_cmh2o(options_.patient.mechanics, options_.patient.pv.frc_ml,
+                                          s.volume_ml, flow);
+  }
   return s;
 }
 
@@ -139,6 +160,12 @@ void LiveBreathing::clamp(pv::BreathingSample& s) {
 }
 
 DepictedBreath LiveBreathing::depict(std::int64_t now_ns) {
+  if (std::optional<PatientShape> shape = refit_->take()) {
+    options_.patient.pv.weights = shape->weights;
+    options_.patient.pv.levels = shape->levels;
+    options_.patient.pv.steps = shape->steps;
+    fitted_shape_ = std::move(shape);
+  }
   DepictedBreath out;
   const double now_s = seconds(now_ns);
   if (signal_fresh(now_ns)) {

@@ -3,14 +3,16 @@
 // expiration, phase, the online estimates); each frame then depicts the
 // newest sample's instant (plus --predict-ms, extrapolated with the recent
 // flow), its volume FRC plus the measured volume above end-expiration, on the
-// measured phase. Before the first followed sample, and when the source has
+// measured phase, its pressure the sensor's or else that of the PV loop's
+// branch of the measured phase at that volume. Before the first followed sample, and when the source has
 // been silent longer than --dropout-s, the model carries the lung
 // (ModelContinuation: the last estimated breathing, without a jump); when
 // samples come back, the difference between the model and the signal fades
 // out over a second or more (at most 200 ml/s). Volumes are kept within what the mesh's model reaches.
 //
 // Past predictions are compared with the measured volume once their instant
-// arrives (the absolute difference, in ml).
+// arrives (the absolute difference, in ml). The followed volume also feeds
+// PatientRefit: its newest PV shape is the model's for the next dropout.
 //
 // Contract: not thread-safe: the frame loop owns it. Allocates at
 // construction and when the model takes over (a PV timeline).
@@ -19,6 +21,7 @@
 #include <chrono>
 #include <cstdint>
 #include <deque>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -27,6 +30,7 @@
 #include "lungstream/pv/breath_tracker.h"
 #include "lungstream/pv/pv.h"
 #include "model_continuation.h"
+#include "patient_refit.h"
 
 namespace lungstream::server {
 
@@ -67,6 +71,11 @@ class LiveBreathing {
   bool following_signal() const { return live_; }
   const pv::BreathTracker& tracker() const { return tracker_; }
   const LatencyHistogram& prediction_error_ml() const { return prediction_error_ml_; }
+  // The PV shape refitted from the followed breaths (empty before the first fit).
+  const std::optional<PatientShape>& fitted_shape() const { return fitted_shape_; }
+  RefitCounts refit_counts() const { return refit_->counts(); }
+  // The configured patient with the newest fitted shape.
+  const pv::Patient& patient() const { return options_.patient; }
 
  private:
   double seconds(std::int64_t ns) const { return static_cast<double>(ns - origin_ns_) / 1e9; }
@@ -76,6 +85,7 @@ class LiveBreathing {
   void hand_back_to_signal(std::int64_t now_ns, const pv::BreathingSample& live);
   void check_predictions(std::int64_t sample_ns, double volume_ml);
   void clamp(pv::BreathingSample& sample);
+  void feed_refit(double time_s);
 
   LiveBreathingOptions options_;
   std::int64_t origin_ns_;
@@ -102,6 +112,9 @@ class LiveBreathing {
   std::deque<Prediction> predictions_;
   LatencyHistogram prediction_error_ml_;
   LiveBreathingCounts counts_;
+  std::unique_ptr<PatientRefit> refit_;
+  std::uint64_t breaths_refitted_ = 0;  // the tracker's breaths handed to refit_
+  std::optional<PatientShape> fitted_shape_;
 };
 
 }  // namespace lungstream::server

@@ -102,6 +102,14 @@ BreathingStats LiveSource::stats() const {
     out.ie_ratio_last = last->inhale_s > 0 ? last->exhale_s / last->inhale_s : 0.0;
   }
   out.prediction_error_ml = live_->prediction_error_ml();
+  const RefitCounts refits = live_->refit_counts();
+  out.fits = refits.fitted;
+  out.fits_failed = refits.failed;
+  if (const std::optional<PatientShape>& shape = live_->fitted_shape()) {
+    out.fit_weights = shape->weights;
+    out.fit_steps = shape->steps;
+    out.fit_rms_ml = shape->rms_ml;
+  }
   return out;
 }
 

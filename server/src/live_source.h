@@ -37,6 +37,9 @@ class LiveSource {
   // Whether a breath completed since the last call (its estimates are new).
   bool take_new_breath();
   pv::BreathEstimates estimates() const { return live_->tracker().estimates(); }
+  // The configured patient with the newest PV shape fitted to the breaths.
+  const pv::Patient& patient() const { return live_->patient(); }
+  const std::optional<PatientShape>& fitted_shape() const { return live_->fitted_shape(); }
   // Everything counted so far; sample_to_publish_ms is the caller's to fill.
   BreathingStats stats() const;
 

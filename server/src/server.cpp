@@ -291,7 +291,9 @@ void Server::publish_breathing_estimates() {
   const pv::BreathEstimates e = live_->estimates();
   if (e.breaths == 0) return;
   estimates_published_ = now;
-  set_breathing(info_, Breathing{estimated_patient(config_.patient, e), ""});
+  set_breathing(info_, Breathing{estimated_patient(live_->patient(), e), ""});
+  if (const std::optional<PatientShape>& shape = live_->fitted_shape())
+    info_.mutable_breathing()->set_pv_fit_rms_ml(shape->rms_ml);
   if (auto status = publisher_->publish_stream_info(info_); !status)
     spdlog::warn("StreamInfo with the estimated breathing not published: {}",
                  status.error().message);

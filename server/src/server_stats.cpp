@@ -82,7 +82,10 @@ void declare_metrics(MetricsRegistry& m) {
   m.declare("lungstream_server_breathing_live", T::gauge,
             "1 while the lung follows the live source, 0 while the model carries it");
   m.declare("lungstream_server_breathing_estimate", T::gauge,
-            "The last breath's estimates: tidal_ml, rate_bpm, ie_ratio");
+            "The last breath's estimates: tidal_ml, rate_bpm, ie_ratio; and the PV shape "
+            "fitted to the last breaths: pv_weight1.., pv_steps, pv_fit_rms_ml");
+  m.declare("lungstream_server_breathing_fits_total", T::counter,
+            "PV shape fits to the followed breaths, by outcome (fitted, failed)");
   m.declare("lungstream_server_breath_sample_to_publish_ms", T::gauge,
             "From a breath sample's arrival to the publication of its frame: p50, p99, max");
   m.declare("lungstream_server_breath_prediction_error_ml", T::gauge,
@@ -258,6 +261,15 @@ void ServerStats::breathing_observed(const BreathingStats& b) {
   m.set("lungstream_server_breathing_estimate", b.tidal_ml_last, {{"value", "tidal_ml"}});
   m.set("lungstream_server_breathing_estimate", b.rate_bpm_last, {{"value", "rate_bpm"}});
   m.set("lungstream_server_breathing_estimate", b.ie_ratio_last, {{"value", "ie_ratio"}});
+  for (std::size_t i = 0; i < b.fit_weights.size(); ++i)
+    m.set("lungstream_server_breathing_estimate", b.fit_weights[i],
+          {{"value", "pv_weight" + std::to_string(i + 1)}});
+  if (!b.fit_weights.empty()) {
+    m.set("lungstream_server_breathing_estimate", static_cast<double>(b.fit_steps), {{"value", "pv_steps"}});
+    m.set("lungstream_server_breathing_estimate", b.fit_rms_ml, {{"value", "pv_fit_rms_ml"}});
+  }
+  m.set("lungstream_server_breathing_fits_total", as_double(b.fits), {{"outcome", "fitted"}});
+  m.set("lungstream_server_breathing_fits_total", as_double(b.fits_failed), {{"outcome", "failed"}});
   const LatencyHistogram& p = b.prediction_error_ml;
   m.set("lungstream_server_breath_prediction_error_ml", p.percentile(0.5), {{"quantile", "0.5"}});
   m.set("lungstream_server_breath_prediction_error_ml", p.percentile(0.99), {{"quantile", "0.99"}});

@@ -109,6 +109,12 @@ void set_breathing(v1::StreamInfo& info, const Breathing& breathing) {
   b.set_functional_residual_capacity_ml(p.pv.frc_ml);
   b.set_tidal_volume_ml(p.pv.tidal_ml);
   b.set_preset(breathing.preset);
+  b.clear_pv_weights();
+  for (double w : p.pv.weights) b.add_pv_weights(w);
+  b.clear_pv_levels();
+  for (double d : p.pv.levels) b.add_pv_levels(d);
+  b.set_pv_steps(static_cast<std::uint32_t>(p.pv.steps));
+  b.set_pv_fit_rms_ml(0.0);
 }
 
 Result<v1::StreamInfo> describe_stream(const StreamModel& model, const StreamDescription& d) {

@@ -88,7 +88,8 @@ class Breathing : public ::testing::Test {
         {{"AReplayedVolumeTraceIsWhatTheMeshEncloses", 141},
          {"AReplayedFlowTraceIsIntegratedToTheVolume", 142},
          {"TheGatewayDrivesTheServerOverDds", 143},
-         {"HostileSamplesAreCountedAndADropoutHandsOverSmoothly", 144}});
+         {"HostileSamplesAreCountedAndADropoutHandsOverSmoothly", 144},
+         {"ALoopedReplayIsPredictedRefittedAndRepublished", 145}});
     ASSERT_TRUE(test);
     out_ = test->out;
     domain_ = test->domain;
@@ -104,12 +105,14 @@ class Breathing : public ::testing::Test {
     return file;
   }
 
-  Process server(const std::string& breathing, double seconds) {
-    return Process::spawn({LUNGSTREAM_SERVER_BIN, "--domain", std::to_string(domain_),
-                           "--stream-id", "lung", "--mesh", "builtin:20000", "--breathing",
-                           breathing, "--duration-s", std::to_string(seconds), "--stats-json",
-                           path("server.json")},
-                          path("server.log"));
+  Process server(const std::string& breathing, double seconds,
+                 std::vector<std::string> extra = {}) {
+    std::vector<std::string> args = {LUNGSTREAM_SERVER_BIN, "--domain", std::to_string(domain_),
+                                     "--stream-id", "lung", "--mesh", "builtin:20000",
+                                     "--breathing", breathing, "--duration-s",
+                                     std::to_string(seconds), "--stats-json", path("server.json")};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return Process::spawn(args, path("server.log"));
   }
 
   Process client(double seconds) {
@@ -174,6 +177,34 @@ TEST_F(Breathing, AReplayedVolumeTraceIsWhatTheMeshEncloses) {
 // Integrating 100 Hz samples of the flow, with the tracker's leak term.
 TEST_F(Breathing, AReplayedFlowTraceIsIntegratedToTheVolume) {
   replay("flow_ml_s", flow_ml_s, 10.0);
+}
+
+// Three breaths looped for 26 s with the lung shown 40 ms ahead: the tracker
+// sees more breaths than the file holds, the predictions are checked against
+// the samples that arrive, the PV shape is refitted from the breaths, and the
+// clients get the estimates in a republished StreamInfo.
+TEST_F(Breathing, ALoopedReplayIsPredictedRefittedAndRepublished) {
+  const std::string trace = write_trace("volume_ml", volume_ml, 12);
+  Process s = server("replay:" + trace, 26, {"--replay-loop", "--predict-ms", "40"});
+  Process c = client(24);
+  expect_exit_ok(c);
+  expect_exit_ok(s);
+  const Json b = json("server")["breathing"];
+  expect_breathing_stats(b, "replay");
+  EXPECT_GE(b["breaths_detected"].get<int>(), 4) << "more than the file's three: " << b.dump();
+  EXPECT_GT(b["samples_received"].get<int>(), 2000) << b.dump();
+  // Linear extrapolation of a 500 ml, 4 s sine 40 ms ahead: about a ml, more
+  // across the baseline resets at end-expiration.
+  EXPECT_GT(b["prediction_error_ml"]["p50"].get<double>(), 0.0) << b.dump();
+  EXPECT_LT(b["prediction_error_ml"]["p50"].get<double>(), 5.0) << b.dump();
+  EXPECT_LT(b["prediction_error_ml"]["p99"].get<double>(), 30.0) << b.dump();
+  EXPECT_GE(b["pv_fit"]["fits"].get<int>(), 1) << b.dump();
+  EXPECT_EQ(b["pv_fit"]["weights"].size(), 1u) << b.dump();
+  // A sine exhales unlike a passive lung: the PV model fits it to about 10% of TV.
+  EXPECT_LT(b["pv_fit"]["rms_ml"].get<double>(), 100.0) << b.dump();
+  EXPECT_NE(testing::read_file(path("client.log")).find("republished its description"),
+            std::string::npos);
+  expect_follows_trace(read_trace(path("trace.csv")), 3.0);
 }
 
 TEST_F(Breathing, TheGatewayDrivesTheServerOverDds) {

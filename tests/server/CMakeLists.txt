@@ -8,7 +8,7 @@
 add_executable(lungstream_server_tests
   scheduler_test.cpp config_test.cpp pv_fit_test.cpp latency_histogram_test.cpp
   stop_signal_test.cpp frame_pipeline_test.cpp keyframe_policy_test.cpp server_stats_test.cpp
-  participant_ledger_test.cpp readiness_test.cpp)
+  participant_ledger_test.cpp readiness_test.cpp patient_refit_test.cpp)
 target_link_libraries(lungstream_server_tests
   PRIVATE lungstream_server_core GTest::gtest_main lungstream::warnings)
 target_compile_definitions(lungstream_server_tests

@@ -179,6 +179,29 @@ TEST_F(Live, PredictionsAreComparedWithTheVolumeThatArrives) {
   EXPECT_TRUE(last.live);
 }
 
+// Without a pressure from the sensor, a frame's pressure is on the PV loop's
+// branch of its measured phase: above the exhalation's at the same volume.
+TEST_F(Live, APressureOnTheBranchOfTheMeasuredPhaseDrawsTheLoop) {
+  LiveBreathing live(options(), kOrigin);
+  const auto frames = run(live, 0, 12, [](double) { return true; });
+  const pv::MechanicsParameters& m = LiveBreathingOptions{}.patient.mechanics;
+  int inhale = 0, exhale = 0;
+  for (const DepictedBreath& f : frames) {
+    const double t = static_cast<double>(f.depicts_time_ns - kOrigin) / 1e9;
+    if (!f.live || t < 8.5 || t > 11.5) continue;  // one whole breath, 8 to 12 s
+    const double elastic = (f.sample.volume_ml - 2400.0) / m.compliance_ml_per_cmh2o + m.peep_cmh2o;
+    if (f.sample.phase == pv::Phase::inhale) {
+      EXPECT_GE(f.sample.pressure_cmh2o, elastic - 1e-9) << "t " << t;
+      inhale += f.sample.pressure_cmh2o > elastic + 0.1;
+    } else {
+      EXPECT_LE(f.sample.pressure_cmh2o, elastic + 1e-9) << "t " << t;
+      exhale += f.sample.pressure_cmh2o < elastic - 0.1;
+    }
+  }
+  EXPECT_GT(inhale, 30);
+  EXPECT_GT(exhale, 30);
+}
+
 TEST_F(Live, VolumesBeyondTheMeshModelAreClampedAndCounted) {
   LiveBreathingOptions o = options();
   o.max_volume_ml = 2600;
