@@ -115,11 +115,18 @@ def stream(out_dir, trace_csv, server_json, frc_ml):
         if b is None or b[0] < 12.0:
             continue
         per_breath.setdefault(b[0], []).append(float(r["volume_ml"]) - frc_ml - v)
-    rms = [math.sqrt(sum(d * d for d in ds) / len(ds)) for ds in per_breath.values() if len(ds) > 30]
-    rel = [100 * math.sqrt(sum(d * d for d in ds) / len(ds)) / b[3]
-           for b in bs for k, ds in per_breath.items() if k == b[0] and len(ds) > 30]
-    print(json.dumps({"breaths": len(rms), "rms_ml_per_breath": stats(rms),
-                      "rms_percent_tv_per_breath": stats(rel)}, indent=2))
+    rows = []
+    for b in bs:
+        ds = per_breath.get(b[0], [])
+        if len(ds) > 30:
+            rms = math.sqrt(sum(d * d for d in ds) / len(ds))
+            rows.append({"start_s": round(b[0], 2), "tidal_ml": round(b[3], 1),
+                         "frames": len(ds), "rms_ml": round(rms, 2)})
+    print(json.dumps({"breaths": len(rows),
+                      "rms_ml_per_breath": stats([r["rms_ml"] for r in rows]),
+                      "rms_percent_tv_per_breath":
+                          stats([100 * r["rms_ml"] / r["tidal_ml"] for r in rows]),
+                      "per_breath": rows}, indent=2))
 
 
 if __name__ == "__main__":
