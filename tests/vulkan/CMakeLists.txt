@@ -12,7 +12,7 @@ foreach(deformer cpu vulkan)
     COMMAND $<TARGET_FILE:lungstream-bench> deform --vertices 5000 --frames 3 --json -q
             --deformer ${deformer})
   set_tests_properties(bench_deform_${deformer} PROPERTIES LABELS vulkan
-    PASS_REGULAR_EXPRESSION "\"bytes_per_frame\":[0-9]+,\"deformer\":\"${deformer}\",\"device\":\"[^\"]+\",\"floor_ms\":[0-9.e+-]+,\"frame_ms_median\":[0-9.e+-]+,\"max_rel_error_vs_cpu\":0\\.0,\"pipelined_frame_ms\":[0-9.e+-]+,\"ratio_to_floor\":[0-9.e+-]+,\"vertices\":5000")
+    PASS_REGULAR_EXPRESSION "\"bytes_per_frame\":[0-9]+,\"cpu_ratio_to_floor\":([0-9.e+-]+|null),\"deformer\":\"${deformer}\",\"device\":\"[^\"]+\",\"floor_ms\":[0-9.e+-]+,\"frame_ms_median\":[0-9.e+-]+,\"max_rel_error_vs_cpu\":0\\.0,\"pipelined_frame_ms\":[0-9.e+-]+,\"ratio_to_floor\":[0-9.e+-]+,\"vertices\":5000")
 endforeach()
 
 # The packed benchmark a GPU machine without our libraries runs
