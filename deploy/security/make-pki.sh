@@ -33,9 +33,10 @@ Options:
   --permissions-not-after TIME     the permissions' end alone
 
 Roles (topics lungstream/v1/...):
-  server    publishes stream, keyframe, frame; subscribes control, status,
-            breath, breathing_control
-  headset   subscribes stream, keyframe, frame; publishes control, status
+  server    publishes stream, keyframe, frame, time_reply; subscribes
+            control, status, breath, breathing_control, time_request
+  headset   subscribes stream, keyframe, frame, time_reply; publishes
+            control, status, time_request (the clock exchange)
   gateway   publishes breath
   operator  publishes breathing_control; subscribes stream, keyframe, frame
 
@@ -171,8 +172,8 @@ EOF
 
 role_topics() {  # ROLE -> "PUBLISH SUBSCRIBE" (comma lists)
   case "$1" in
-    server) echo "stream,keyframe,frame control,status,breath,breathing_control" ;;
-    headset) echo "control,status stream,keyframe,frame" ;;
+    server) echo "stream,keyframe,frame,time_reply control,status,breath,breathing_control,time_request" ;;
+    headset) echo "control,status,time_request stream,keyframe,frame,time_reply" ;;
     gateway) echo "breath none" ;;
     operator) echo "breathing_control stream,keyframe,frame" ;;
     *) die "--role: '$1' is not server, headset, gateway or operator" ;;
