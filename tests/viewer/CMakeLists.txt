@@ -27,3 +27,15 @@ target_link_libraries(lungstream_viewer_cli_tests PRIVATE lungstream_viewer_test
                       lungstream::warnings)
 lungstream_discover_tests(lungstream_viewer_cli_tests LABELS viewer untrusted)
 
+# A live stream: lungstream-server and the viewer as processes over loopback
+# DDS (domains 190-191), one test at a time (each starts a server).
+add_executable(lungstream_viewer_stream_tests stream_test.cpp)
+target_link_libraries(lungstream_viewer_stream_tests PRIVATE lungstream_viewer_test_support lungstream_test_support
+                      nlohmann_json::nlohmann_json GTest::gtest_main lungstream::warnings)
+target_compile_definitions(lungstream_viewer_stream_tests PRIVATE
+  LUNGSTREAM_VIEW_PROGRAM="$<TARGET_FILE:lungstream-view>"
+  LUNGSTREAM_SERVER_BIN="$<TARGET_FILE:lungstream-server>"
+  LUNGSTREAM_LOOPBACK_PROFILE="${PROJECT_SOURCE_DIR}/deploy/dds/loopback.xml"
+  LUNGSTREAM_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/out")
+add_dependencies(lungstream_viewer_stream_tests lungstream-view lungstream-server)
+lungstream_discover_tests(lungstream_viewer_stream_tests LABELS viewer dds)
