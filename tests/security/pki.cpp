@@ -60,6 +60,9 @@ void remake_test_pki() {
            " --add headset-permissions-ended --role headset --not-before '1 hour ago' "
            "--permissions-not-after '1 minute ago'");
   make_pki(dir + " --add viewer --role headset --publish none");
+  // Permissions made before the clock exchange existed: no time topics.
+  make_pki(dir + " --add headset-without-clock --role headset --publish control,status "
+                 "--subscribe stream,keyframe,frame");
   make_pki(dir + " --add headset-outliving --role headset --not-after 'now + 30 days' 2>/dev/null");
   make_pki(pki.foreign + " --headsets 1 --days 1");
   // A server identity of the deployment's CA whose permissions (and

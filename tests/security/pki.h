@@ -1,7 +1,8 @@
 // The test PKI of tests/security: deploy/security/make-pki.sh (a day's
 // validity), plus the participants the tests need
 // beyond a deployment's own: expired, not yet valid, ended permissions, a
-// viewer that may not publish control, one asked to outlive its CA, a
+// viewer that may not publish control, a headset whose permissions lack the
+// clock's time topics, one asked to outlive its CA, a
 // server whose permissions a foreign permissions CA signed, a
 // whole foreign PKI, and folders
 // broken one way each (a foreign identity, a wrong key, one byte changed).

@@ -154,6 +154,23 @@ TEST_F(SecuredStream, APermittedHeadsetVerifiesTheSecuredStream) {
   EXPECT_GE(security["participants_authenticated"].get<double>(), 2) << security.dump();
 }
 
+TEST_F(SecuredStream, AHeadsetNotPermittedTheClockFollowsTheStreamWithoutIt) {
+  domain_ = 76;
+  Process s = server(test_pki().folder("server"), domain_);
+  watch(test_pki().folder("headset-1")).reset();
+  Process headset = client("no-clock", test_pki().folder("headset-without-clock"), 3);
+  expect_exit(headset, 0);
+  s.signal(SIGTERM);
+  expect_exit(s, 0);
+  const Json c = json("no-clock");
+  EXPECT_GE(c["frames_verified"].get<double>(), 30) << c.dump();
+  EXPECT_EQ(c["clock"]["valid"], false) << c.dump();
+  EXPECT_EQ(c["clock"]["exchanges"], 0) << c.dump();
+  EXPECT_NE(testing::read_file(path("no-clock.log")).find("no clock estimate: the time topics cannot be created"),
+            std::string::npos)
+      << testing::read_file(path("no-clock.log"));
+}
+
 TEST_F(SecuredStream, ParticipantsWithoutAPermittedIdentityGetNoFrames) {
   domain_ = 71;
   Process s = server(test_pki().folder("server"), domain_);

@@ -116,18 +116,17 @@ Result<Endpoints> open_endpoints(const ClientOptions& o) {
   if (!control) return io_failure(control.error(), capture);
   lungstream::Result<dds::Writer> status = dds::Writer::create(*participant, proto::kStatusTopic);
   if (!status) return io_failure(status.error(), capture);
-  lungstream::Result<ClockSync> clock_sync = ClockSync::create(*participant, o.client_id);
-  if (!clock_sync) return io_failure(clock_sync.error(), capture);
+  ClockSync clock_sync = ClockSync::create(*participant, o.client_id);
   lungstream::Result<dds::WaitSet> waitset = dds::WaitSet::create(*participant);
   if (!waitset) return io_failure(waitset.error(), capture);
   Endpoints e{std::move(participant).value(), std::move(readers->stream),
               std::move(readers->keyframe),   std::move(readers->frame),
               std::move(control).value(),     std::move(status).value(),
-              std::move(clock_sync).value(),  std::move(waitset).value()};
+              std::move(clock_sync),          std::move(waitset).value()};
   e.waitset.attach(e.stream);
   e.waitset.attach(e.keyframe);
   e.waitset.attach(e.frame);
-  e.waitset.attach(e.clock_sync.replies());
+  if (const dds::Reader* replies = e.clock_sync.replies()) e.waitset.attach(*replies);
   return e;
 }
 

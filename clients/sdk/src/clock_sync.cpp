@@ -17,23 +17,32 @@ std::span<const std::uint8_t> bytes_of(const std::string& s) {
 
 }  // namespace
 
-lungstream::Result<ClockSync> ClockSync::create(const dds::Participant& participant,
-                                                std::string client_id) {
+ClockSync ClockSync::create(const dds::Participant& participant, std::string client_id) {
+  const auto without_clock = [&](const lungstream::Error& why) {
+    log::warn("no clock estimate: the time topics cannot be created ({}); display times are "
+              "taken as the server's (offset 0)",
+              why.message);
+    return ClockSync(std::nullopt, std::nullopt, std::move(client_id));
+  };
   lungstream::Result<dds::Writer> requests =
       dds::Writer::create(participant, proto::kTimeRequestTopic);
-  if (!requests) return requests.error();
+  if (!requests) return without_clock(requests.error());
   dds::ReaderOptions mine;
   mine.only_stream_id = client_id.size() <= kMaxReplyKeyBytes ? client_id : std::string("\x01");
   mine.max_keys = 1;
   lungstream::Result<dds::Reader> replies =
       dds::Reader::create(participant, proto::kTimeReplyTopic, mine);
-  if (!replies) return replies.error();
+  if (!replies) return without_clock(replies.error());
   return ClockSync(std::move(requests).value(), std::move(replies).value(), std::move(client_id));
 }
 
-ClockSync::ClockSync(dds::Writer requests, dds::Reader replies, std::string client_id)
-    : requests_(std::move(requests)), replies_(std::move(replies)), client_id_(std::move(client_id)) {
-  if (client_id_.size() > kMaxReplyKeyBytes) {
+ClockSync::ClockSync(std::optional<dds::Writer> requests, std::optional<dds::Reader> replies,
+                     std::string client_id)
+    : requests_(std::move(requests)),
+      replies_(std::move(replies)),
+      client_id_(std::move(client_id)),
+      enabled_(requests_ && replies_) {
+  if (enabled_ && client_id_.size() > kMaxReplyKeyBytes) {
     enabled_ = false;
     log::warn("client id of {} bytes is longer than a time reply's key ({} bytes): no clock estimate",
               client_id_.size(), kMaxReplyKeyBytes);
@@ -60,7 +69,7 @@ void ClockSync::maybe_request(const std::string& stream_id, const std::string& s
   const std::int64_t t1 = clock.client_now_ns();
   request.set_client_send_ns(t1);
   const std::string bytes = request.SerializeAsString();
-  if (lungstream::Status s = requests_.write(stream_id, seq_, bytes_of(bytes)); !s)
+  if (lungstream::Status s = requests_->write(stream_id, seq_, bytes_of(bytes)); !s)
     return log::debug("time request: {}", s.error().message);
   outstanding_.push_back({seq_, t1});
   if (outstanding_.size() > kMaxOutstanding) outstanding_.pop_front();
@@ -88,7 +97,8 @@ std::string ClockSync::check(const v1::TimeReply& reply, std::int64_t t4,
 }
 
 void ClockSync::take_replies(const std::string& stream_id, ServerClock& clock) {
-  replies_.take([&](const dds::EnvelopeView& e) {
+  if (!replies_) return;
+  replies_->take([&](const dds::EnvelopeView& e) {
     const std::int64_t t4 = clock.client_now_ns();
     if (!enabled_ || server_id_.empty()) return refuse("a time reply before any request", clock);
     if (e.protocol_version != proto::kProtocolVersion)
@@ -97,7 +107,7 @@ void ClockSync::take_replies(const std::string& stream_id, ServerClock& clock) {
                     clock);
     lungstream::Result<v1::TimeReply> reply = proto::parse_time_reply(e.payload, stream_id);
     if (!reply) return refuse(reply.error().message, clock);
-    if (std::string why = check(*reply, t4, replies_.writer_participant(e.publication_handle));
+    if (std::string why = check(*reply, t4, replies_->writer_participant(e.publication_handle));
         !why.empty())
       return refuse(why, clock);
     std::erase_if(outstanding_, [&](const Outstanding& o) { return o.seq <= reply->request_seq(); });

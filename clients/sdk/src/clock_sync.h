@@ -5,14 +5,17 @@
 // a request still outstanding from the pinned server, feeds the ClockFilter
 // and publishes its estimate on the ServerClock.
 //
-// Contract: the worker thread only. create() returns an io Error when
-// Cyclone refuses the endpoints. Every reply is untrusted: a refused one is
+// Contract: the worker thread only. When Cyclone refuses the time topics (a
+// permissions file without them), create() logs why and returns a ClockSync
+// that never asks: the estimate stays invalid and the offset 0, and the
+// stream is followed as before. Every reply is untrusted: a refused one is
 // counted (ClockEstimate::replies_refused) and changes nothing else.
 #pragma once
 
 #include <chrono>
 #include <cstdint>
 #include <deque>
+#include <optional>
 #include <string>
 
 #include "clock_filter.h"
@@ -31,11 +34,11 @@ class ClockSync {
   static constexpr std::int64_t kMaxRoundTripNs = 1'000'000'000;
   static constexpr std::size_t kMaxOutstanding = 16;
 
-  static lungstream::Result<ClockSync> create(const dds::Participant& participant,
-                                              std::string client_id);
+  static ClockSync create(const dds::Participant& participant, std::string client_id);
 
-  // The reply reader, for the worker's waitset (a reply taken late spoils t4).
-  const dds::Reader& replies() const { return replies_; }
+  // The reply reader, for the worker's waitset (a reply taken late spoils
+  // t4); null when the time topics were refused.
+  const dds::Reader* replies() const { return replies_ ? &*replies_ : nullptr; }
   // Sends a request to stream_id's server when one is due. A server other
   // than the last one (a restart, another host) starts the estimate anew.
   void maybe_request(const std::string& stream_id, const std::string& server_id,
@@ -48,16 +51,19 @@ class ClockSync {
     std::uint64_t seq;
     std::int64_t t1;
   };
-  ClockSync(dds::Writer requests, dds::Reader replies, std::string client_id);
+  ClockSync(std::optional<dds::Writer> requests, std::optional<dds::Reader> replies,
+            std::string client_id);
   // The one-line reason a reply is refused, or empty when it is accepted.
   std::string check(const v1::TimeReply& reply, std::int64_t t4, const std::string& writer);
   void refuse(const std::string& why, ServerClock& clock);
   void publish(ServerClock& clock);
 
-  dds::Writer requests_;
-  dds::Reader replies_;
+  std::optional<dds::Writer> requests_;
+  std::optional<dds::Reader> replies_;
   std::string client_id_;
-  bool enabled_ = true;  // a client id too long for the reply's key cannot be answered
+  // False without the time topics, or with a client id too long for the
+  // reply's key (it cannot be answered).
+  bool enabled_ = true;
   std::string server_id_;  // the server the estimate is of
   ClockFilter filter_;
   std::deque<Outstanding> outstanding_;
