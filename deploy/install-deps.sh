@@ -17,6 +17,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   tcpdump  # tests/security captures the loopback traffic of a secured run
   iproute2 iptables docker.io mmdebstrap python3-yaml  # tests/net (hosts, faults), tests/container, tests/deploy
+  libnetfilter-queue-dev  # tests/net: the delay relay on the router (NFQUEUE; this kernel has no netem)
   # Vulkan on the CPU (lavapipe), and its tools
   mesa-vulkan-drivers vulkan-tools
   # plots

@@ -1,8 +1,11 @@
 // One server and three clients on hosts of their own (network namespaces
 // behind a router namespace), discovering each other by unicast with
-// deploy/dds/unicast.xml, while the router drops packets, partitions a client
-// or the server is killed. Needs root. Each test its own domain (180-189) and
-// its own subnets, so tests may run in parallel.
+// deploy/dds/unicast.xml, while the router drops packets, partitions a
+// client, delays and reorders packets, or the server is killed. Needs root.
+// Each test its own domain (180-189) and its own subnets, so tests may run in
+// parallel. LUNGSTREAM_NET_DDS_CONFIG, when set, is a Cyclone XML fragment
+// every process adds to the profile (how docs/deployment.md compares the
+// heartbeat period under loss).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -10,6 +13,7 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -30,6 +34,8 @@ const std::vector<std::string> kClients{"c1", "c2", "c3"};
 constexpr auto kEventTimeout = 20s;
 constexpr double kKeyframeIntervalS = 1.0;
 constexpr int kRateHz = 30;
+constexpr int kDelayQueue = 7;  // the router's NFQUEUE number
+constexpr double kDelayMs = 20, kJitterMs = 5;
 
 std::size_t occurrences(const std::string& text, const std::string& needle) {
   std::size_t count = 0;
@@ -69,7 +75,9 @@ class NetworkFaults : public ::testing::Test {
   }
 
   std::vector<std::string> dds_env(const std::string& peer) const {
-    return {"CYCLONEDDS_URI=file://" LUNGSTREAM_UNICAST_PROFILE, "LUNGSTREAM_DDS_PEER=" + peer};
+    std::string uri = "CYCLONEDDS_URI=file://" LUNGSTREAM_UNICAST_PROFILE;
+    if (const char* extra = std::getenv("LUNGSTREAM_NET_DDS_CONFIG")) uri += std::string(",") + extra;
+    return {uri, "LUNGSTREAM_DDS_PEER=" + peer};
   }
 
   void start_server() {
@@ -81,15 +89,34 @@ class NetworkFaults : public ::testing::Test {
     server_ = Process::spawn(lab_->in_host("server", dds_env("127.0.0.1"), command), log);
   }
 
-  void start_clients() {
+  // run: a prefix of the clients' files, for a test that starts them twice.
+  void start_clients(const std::string& run = "") {
+    clients_.clear();
+    run_ = run;
     for (const std::string& c : kClients) {
       const std::vector<std::string> command{LUNGSTREAM_CLIENT_BIN, "--domain", std::to_string(domain_),
                                              "--stream-id", "ward", "--stats-json",
-                                             out_ + "/" + c + ".json", "--trace-csv",
-                                             out_ + "/" + c + ".csv"};
+                                             client_file(c, ".json"), "--trace-csv",
+                                             client_file(c, ".csv")};
       clients_.push_back(Process::spawn(
-          lab_->in_host(c, dds_env(lab_->address("server")), command), out_ + "/" + c + ".log"));
+          lab_->in_host(c, dds_env(lab_->address("server")), command), client_file(c, ".log")));
     }
+  }
+
+  std::string client_file(const std::string& client, const std::string& suffix) const {
+    return out_ + "/" + run_ + client + suffix;
+  }
+
+  // The router holds every forwarded packet kDelayMs +- kJitterMs.
+  void start_delay() {
+    const std::vector<std::string> command{
+        LUNGSTREAM_DELAY_RELAY_BIN, "--queue", std::to_string(kDelayQueue), "--delay-ms",
+        std::to_string(kDelayMs), "--jitter-ms", std::to_string(kJitterMs)};
+    relay_ = Process::spawn(lab_->in_router(command), out_ + "/relay.log");
+    ASSERT_TRUE(wait_for_log(relay_->log_path(), "ready on queue")) << read_file(relay_->log_path());
+    ASSERT_TRUE(lab_->forward_through_queue(kDelayQueue));
+    std::printf("delay: lungstream_delay_relay on the router's NFQUEUE %d (this kernel has no "
+                "netem), %.0f +- %.0f ms uniform\n", kDelayQueue, kDelayMs, kJitterMs);
   }
 
   void wait_until_every_client_follows() {
@@ -103,25 +130,45 @@ class NetworkFaults : public ::testing::Test {
     for (Process& c : clients_) c.signal(SIGTERM);
     for (std::size_t i = 0; i < clients_.size(); ++i) {
       EXPECT_EQ(clients_[i].wait(20s), 0) << read_file(clients_[i].log_path());
-      std::ifstream in(out_ + "/" + kClients[i] + ".json");
+      std::ifstream in(client_file(kClients[i], ".json"));
       stats.push_back(nlohmann::json::parse(in, nullptr, false));
     }
     return stats;
   }
 
-  // Verified frames over the frames of the client's seq range, from one
-  // second after its first verified frame (joining is not what is measured).
-  double verified_share(std::size_t client) const {
-    std::ifstream in(out_ + "/" + kClients[client] + ".csv");
+  // The seqs of the client's verified frames, in order (its --trace-csv).
+  std::vector<std::uint64_t> verified_seqs(std::size_t client) const {
+    std::ifstream in(client_file(kClients[client], ".csv"));
     std::string line;
     std::vector<std::uint64_t> seqs;
     std::getline(in, line);  // the header
     while (std::getline(in, line)) seqs.push_back(std::stoull(line));
+    std::sort(seqs.begin(), seqs.end());
+    return seqs;
+  }
+
+  // Verified frames over the frames of the client's seq range, from one
+  // second after its first verified frame (joining is not what is measured).
+  double verified_share(std::size_t client) const {
+    const std::vector<std::uint64_t> seqs = verified_seqs(client);
     if (seqs.empty()) return 0;
     const std::uint64_t from = seqs.front() + kRateHz, last = seqs.back();
     if (last < from) return 0;
     const auto counted = std::count_if(seqs.begin(), seqs.end(), [&](auto q) { return q >= from; });
     return static_cast<double>(counted) / static_cast<double>(last - from + 1);
+  }
+
+  // The breaks in the client's prediction chain from one second after its
+  // first verified frame (before, the gap between the stored keyframe and
+  // the live frames is the join): for each run of frames it never verified,
+  // how many (over kRateHz, the stream time it showed nothing new).
+  std::vector<std::uint64_t> breaks(std::size_t client) const {
+    const std::vector<std::uint64_t> seqs = verified_seqs(client);
+    std::vector<std::uint64_t> missing;
+    for (std::size_t i = 1; i < seqs.size(); ++i)
+      if (seqs[i - 1] >= seqs.front() + kRateHz && seqs[i] > seqs[i - 1] + 1)
+        missing.push_back(seqs[i] - seqs[i - 1] - 1);
+    return missing;
   }
 
   void report(const nlohmann::json& s, std::size_t client) const {
@@ -130,6 +177,11 @@ class NetworkFaults : public ::testing::Test {
                 kClients[client].c_str(), 100 * verified_share(client), s["frames_verified"].get<int>(),
                 s["first_seq"].get<int>(), s["last_seq"].get<int>(), s["gaps"].get<int>(),
                 s["keyframe_requests"].get<int>(), s["steady_latency_ms"]["p99"].get<double>());
+    const std::vector<std::uint64_t> missing = breaks(client);
+    if (!missing.empty())
+      std::printf("%s: the longest break %llu frames (%.2f s of stream time)\n", kClients[client].c_str(),
+                  static_cast<unsigned long long>(*std::max_element(missing.begin(), missing.end())),
+                  static_cast<double>(*std::max_element(missing.begin(), missing.end())) / kRateHz);
   }
 
   std::uint32_t domain_ = 0;
@@ -137,6 +189,8 @@ class NetworkFaults : public ::testing::Test {
   std::optional<NetworkLab> lab_;
   std::optional<Process> server_;
   std::vector<Process> clients_;  // declared after lab_: they go before the network
+  std::optional<Process> relay_;
+  std::string run_;
   int server_runs_ = 0;
 };
 
@@ -154,6 +208,46 @@ TEST_F(NetworkFaults, FivePercentLossEveryClientVerifiesNinetyFivePercent) {
     report(stats[i], i);
     EXPECT_GE(verified_share(i), 0.95) << kClients[i];
     EXPECT_EQ(stats[i]["checksum_failures"], 0) << kClients[i];
+    // Each break is repaired within one keyframe interval: the next keyframe
+    // (or a retransmission) ends it.
+    for (const std::uint64_t missing : breaks(i))
+      EXPECT_LE(static_cast<double>(missing), kKeyframeIntervalS * kRateHz) << kClients[i];
+  }
+}
+
+TEST_F(NetworkFaults, TwentyMsDelayWithReorderingRaisesLatencyAndEveryClientKeepsVerifying) {
+  start_lab(40, 184);
+  if (IsSkipped() || HasFatalFailure()) return;
+  start_server();
+  start_clients("direct-");
+  wait_until_every_client_follows();
+  std::this_thread::sleep_for(3s);  // the latency without the delay
+  const auto direct = stop_clients();
+  start_delay();
+  if (HasFatalFailure()) return;
+  start_clients("delayed-");
+  wait_until_every_client_follows();
+  std::this_thread::sleep_for(5s);  // the run under delay
+  const auto delayed = stop_clients();
+  relay_->signal(SIGTERM);
+  EXPECT_EQ(relay_->wait(10s), 0) << read_file(relay_->log_path());
+  const std::string relay_log = read_file(relay_->log_path());
+  std::printf("%s", relay_log.c_str());
+  const std::size_t reordered_at = relay_log.find(" reordered");
+  ASSERT_NE(reordered_at, std::string::npos) << relay_log;
+  const std::size_t number_at = relay_log.rfind(' ', reordered_at - 1) + 1;
+  EXPECT_GT(std::stoull(relay_log.substr(number_at, reordered_at - number_at)), 0u)
+      << "packets closer than 2 x jitter leave out of order";
+  for (std::size_t i = 0; i < kClients.size(); ++i) {
+    ASSERT_TRUE(direct[i].is_object() && delayed[i].is_object()) << read_file(clients_[i].log_path());
+    report(delayed[i], i);
+    const double before = direct[i]["steady_latency_ms"]["p50"].get<double>();
+    const double after = delayed[i]["steady_latency_ms"]["p50"].get<double>();
+    std::printf("%s: steady latency p50 %.1f ms direct, %.1f ms delayed (p99 %.1f)\n",
+                kClients[i].c_str(), before, after, delayed[i]["steady_latency_ms"]["p99"].get<double>());
+    EXPECT_GE(verified_share(i), 0.95) << kClients[i];
+    EXPECT_EQ(delayed[i]["checksum_failures"], 0) << kClients[i];
+    EXPECT_GE(after, before + 15) << kClients[i] << ": the delay shows in the latency";
   }
 }
 

@@ -72,32 +72,46 @@ std::string NetworkLab::address(const std::string& host) const {
   return "10.213." + std::to_string(subnet_base_ + static_cast<int>(index_of(host))) + ".2";
 }
 
-std::vector<std::string> NetworkLab::in_host(const std::string& host,
-                                             const std::vector<std::string>& env,
-                                             const std::vector<std::string>& command) const {
-  std::vector<std::string> argv{"/usr/sbin/ip", "netns", "exec", namespace_of(host), "/usr/bin/env"};
-  argv.insert(argv.end(), env.begin(), env.end());
+std::vector<std::string> NetworkLab::exec_in(const std::string& ns,
+                                             const std::vector<std::string>& command) {
+  std::vector<std::string> argv{"/usr/sbin/ip", "netns", "exec", ns};
   argv.insert(argv.end(), command.begin(), command.end());
   return argv;
 }
 
-bool NetworkLab::in_router(const std::string& command) const {
+std::vector<std::string> NetworkLab::in_host(const std::string& host,
+                                             const std::vector<std::string>& env,
+                                             const std::vector<std::string>& command) const {
+  std::vector<std::string> with_env{"/usr/bin/env"};
+  with_env.insert(with_env.end(), env.begin(), env.end());
+  with_env.insert(with_env.end(), command.begin(), command.end());
+  return exec_in(namespace_of(host), with_env);
+}
+
+std::vector<std::string> NetworkLab::in_router(const std::vector<std::string>& command) const {
+  return exec_in(router(), command);
+}
+
+bool NetworkLab::run_in_router(const std::string& command) const {
   return run_command("ip netns exec " + router() + " " + command);
 }
 
 bool NetworkLab::drop_randomly(double probability) {
-  return in_router("iptables -A FORWARD -m statistic --mode random --probability " +
+  return run_in_router("iptables -A FORWARD -m statistic --mode random --probability " +
                    std::to_string(probability) + " -j DROP");
 }
 
 bool NetworkLab::partition_rules(const std::string& action, const std::string& host) {
   const std::string link = router_link(index_of(host));
-  return in_router("iptables " + action + " FORWARD -i " + link + " -j DROP") &&
-         in_router("iptables " + action + " FORWARD -o " + link + " -j DROP");
+  return run_in_router("iptables " + action + " FORWARD -i " + link + " -j DROP") &&
+         run_in_router("iptables " + action + " FORWARD -o " + link + " -j DROP");
 }
 
 bool NetworkLab::partition(const std::string& host) { return partition_rules("-A", host); }
 bool NetworkLab::heal(const std::string& host) { return partition_rules("-D", host); }
-bool NetworkLab::clear_faults() { return in_router("iptables -F FORWARD"); }
+bool NetworkLab::forward_through_queue(int queue) {
+  return run_in_router("iptables -A FORWARD -j NFQUEUE --queue-num " + std::to_string(queue));
+}
+bool NetworkLab::clear_faults() { return run_in_router("iptables -F FORWARD"); }
 
 }  // namespace lungstream::testing
