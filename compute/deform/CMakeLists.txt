@@ -9,6 +9,7 @@ add_library(lungstream_deform
   src/thread_pool.cpp
   src/deform_span.cpp
   src/fused_kernel.cpp
+  src/fused_kernel_avx512.cpp
   src/cpu_kernel_choice.cpp
   src/cpu_deformer.cpp)
 add_library(lungstream::deform ALIAS lungstream_deform)

@@ -398,6 +398,7 @@ std::vector<const char*> runnable_kernels() {
   std::vector<const char*> kernels{"portable"};
 #if defined(__x86_64__)
   if (__builtin_cpu_supports("avx2")) kernels.push_back("avx2");
+  if (__builtin_cpu_supports("avx512f")) kernels.push_back("avx512");
 #endif
   return kernels;
 }
@@ -441,6 +442,17 @@ TEST(CpuDeformer, EveryFusedKernelGivesTheReferencePipelinesBits) {
   }
 }
 
+// A grid so fine that grid coordinates pass 2^26 (up to 3e8 here, within
+// int32), where no kernel may take its fast path: each gives the reference's
+// integers.
+TEST(CpuDeformer, EveryFusedKernelGivesTheReferenceBitsOnAGridTooFineForItsFastPath) {
+  const auto model = random_model(8192, 29);
+  for (const char* kernel : runnable_kernels()) {
+    ForcedKernel forced(kernel);
+    expect_reference_bits(model, {{0.5, -0.25, 1.0}, 1e-5}, 431.5, std::string(kernel) + ", step 1e-5 mm");
+  }
+}
+
 // Positions exactly half a step between grid points (one value in 256 here):
 // the fast rounding must hand them to the exact one, which rounds away from zero.
 TEST(CpuDeformer, EveryFusedKernelRoundsExactHalfStepsAwayFromZero) {
@@ -462,16 +474,23 @@ TEST(CpuDeformer, AnUnknownForcedKernelIsRefused) {
   EXPECT_NE(deformer.error().message.find("LUNGSTREAM_CPU_KERNEL"), std::string::npos);
 }
 
+// Grid coordinates near -1e10, and near 1e16 (whole numbers in double, so no
+// rounding check sends them to the exact path) on 8192 vertices (no tail left
+// to a kernel's scalar code).
 TEST(CpuDeformer, APositionOffTheInt32GridIsAnErrorNotAWrongInteger) {
+  const std::pair<std::shared_ptr<const DeformationModel>, codec::Grid> cases[] = {
+      {lung_model(), {{1e4, 1e4, 1e4}, 1e-6}}, {random_model(8192, 29), {{1e10, 1e10, 1e10}, 1e-6}}};
   for (const char* kernel : runnable_kernels()) {
     ForcedKernel forced(kernel);
-    auto deformer = make_cpu_deformer(lung_model(), 2, {{1e4, 1e4, 1e4}, 1e-6});
-    ASSERT_TRUE(deformer.ok());
-    auto ticket = (*deformer)->submit(0.0);
-    ASSERT_TRUE(ticket.ok());
-    auto frame = (*deformer)->wait(*ticket);
-    ASSERT_FALSE(frame.ok()) << kernel;
-    EXPECT_EQ(frame.error().code, Error::Code::invalid_argument) << kernel;
+    for (const auto& [model, grid] : cases) {
+      auto deformer = make_cpu_deformer(model, 2, grid);
+      ASSERT_TRUE(deformer.ok());
+      auto ticket = (*deformer)->submit(431.5);
+      ASSERT_TRUE(ticket.ok());
+      auto frame = (*deformer)->wait(*ticket);
+      ASSERT_FALSE(frame.ok()) << kernel << ", origin " << grid.origin_mm[0];
+      EXPECT_EQ(frame.error().code, Error::Code::invalid_argument) << kernel;
+    }
   }
 }
 

@@ -1,8 +1,10 @@
 // The CPU reference deformer and vertex normals (deform.h).
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <numeric>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -21,6 +23,21 @@ namespace {
 // fit in it anyway, and skipping the read-for-ownership of each output line
 // saves a third of the memory traffic.
 constexpr std::size_t kStreamingBytes = std::size_t{8} << 20;
+
+// Vertices a member takes at a time in the fused pass: members take chunks in
+// turn instead of fixed shares, so one slowed by another program's thread
+// leaves its work to the others; large enough that taking one costs nothing.
+constexpr std::size_t kChunkVertices = 8192;
+
+// The largest magnitude of the model's coordinates; infinity when one is not finite.
+double largest_magnitude(std::span<const float> values) {
+  double largest = 0.0;
+  for (float v : values) {
+    if (!std::isfinite(v)) return std::numeric_limits<double>::infinity();
+    largest = std::max(largest, double(std::abs(v)));
+  }
+  return largest;
+}
 
 void check_size(std::size_t got, std::size_t want, const char* what) {
   if (got != want)
@@ -64,7 +81,12 @@ class CpuDeformer final : public Deformer {
  public:
   CpuDeformer(std::shared_ptr<const DeformationModel> model, unsigned threads, const codec::Grid& grid,
               CpuKernels kernels)
-      : model_(std::move(model)), grid_(grid), kernels_(kernels), failures_(threads), pool_(threads) {
+      : model_(std::move(model)),
+        grid_(grid),
+        largest_base_(largest_magnitude(model_->base)),
+        kernels_(kernels),
+        failures_(threads),
+        pool_(threads) {
     vertex_triangles(model_->indices, model_->vertex_count(), offsets_, triangles_);
   }
 
@@ -127,19 +149,43 @@ class CpuDeformer final : public Deformer {
 
   float factor_of(double s) const { return float(s * double(model_->field_scale)); }
 
-  // Each member deforms and quantizes its share of whole vertices in one pass.
+  // FrameShare::bounded for the frame of `factor`: a position is at most the
+  // largest base coordinate plus |factor| * 32768 (the largest int16 step),
+  // and the margin covers the float and double roundings on the way.
+  bool grid_coordinates_bounded(float factor) const {
+    const double largest_position = (largest_base_ + std::abs(double(factor)) * 32768.0) * (1.0 + 1e-6);
+    double largest_origin = 0.0;
+    for (double o : grid_.origin_mm) largest_origin = std::max(largest_origin, std::abs(o));
+    return (largest_position + largest_origin) / grid_.step_mm * (1.0 + 1e-6) < 67108864.0;  // 2^26
+  }
+
+  // Each member deforms and quantizes chunks of whole vertices in one pass.
   Status deform_and_quantize(Slot& slot) {
     const std::size_t vertices = model_->vertex_count();
     slot.positions.resize(3 * vertices);
     slot.quantized.resize(3 * vertices);
-    const FrameShare frame{model_->base.data(), model_->field.data(), factor_of(slot.s), slot.positions.data(),
-                           slot.quantized.data(), 0, 0, slot.positions.size() * sizeof(float) >= kStreamingBytes};
+    const float factor = factor_of(slot.s);
+    const FrameShare frame{model_->base.data(),
+                           model_->field.data(),
+                           factor,
+                           slot.positions.data(),
+                           slot.quantized.data(),
+                           0,
+                           0,
+                           slot.positions.size() * sizeof(float) >= kStreamingBytes,
+                           grid_coordinates_bounded(factor)};
+    const std::size_t chunks = (vertices + kChunkVertices - 1) / kChunkVertices;
+    std::atomic<std::size_t> next_chunk{0};
     pool_.run([&](unsigned member) {
-      const auto [first, last] = share_of(vertices, pool_.size(), member, 16);
-      FrameShare share = frame;
-      share.begin = 3 * first;
-      share.end = 3 * last;
-      if (Status status = kernels_.deform_and_quantize(grid_, share); !status) failures_[member] = status.error();
+      for (std::size_t chunk; (chunk = next_chunk.fetch_add(1, std::memory_order_relaxed)) < chunks;) {
+        FrameShare share = frame;
+        share.begin = 3 * chunk * kChunkVertices;
+        share.end = 3 * std::min((chunk + 1) * kChunkVertices, vertices);
+        if (Status status = kernels_.deform_and_quantize(grid_, share); !status) {
+          failures_[member] = status.error();
+          return;
+        }
+      }
     });
     for (std::optional<Error>& failure : failures_)
       if (failure) return *std::exchange(failure, std::nullopt);
@@ -148,6 +194,7 @@ class CpuDeformer final : public Deformer {
 
   std::shared_ptr<const DeformationModel> model_;
   codec::Grid grid_;
+  double largest_base_;  // largest_magnitude(model_->base)
   std::vector<std::uint32_t> offsets_, triangles_;
   std::array<Slot, 2> slots_;
   std::uint64_t next_ticket_ = 1;

@@ -30,7 +30,10 @@ void deform_span_avx2(const float* base, const std::int16_t* field, float factor
 #endif
 
 // One share of a frame for the fused kernels: values [begin, end), whole
-// vertices (both multiples of 3).
+// vertices (both multiples of 3). `bounded`: every position of the frame is
+// finite, and it and the grid's origin are below 2^26 steps from zero (the
+// deformer proves it from the model's largest coordinate and the factor), so
+// a kernel may leave out codec::quantize's range checks.
 struct FrameShare {
   const float* base;
   const std::int16_t* field;
@@ -39,6 +42,7 @@ struct FrameShare {
   std::int32_t* quantized;
   std::size_t begin, end;
   bool streaming;
+  bool bounded;
 };
 
 // Deforms the share and quantizes it to `grid` (codec::quantize's integers)
@@ -49,18 +53,20 @@ using FusedKernel = Status (*)(const codec::Grid& grid, const FrameShare& share)
 Status deform_and_quantize_portable(const codec::Grid& grid, const FrameShare& share);
 #if defined(LUNGSTREAM_DEFORM_AVX2)
 Status deform_and_quantize_avx2(const codec::Grid& grid, const FrameShare& share);
+// Runs the AVX2 kernel on a share that is not bounded.
+Status deform_and_quantize_avx512(const codec::Grid& grid, const FrameShare& share);
 #endif
 
 struct CpuKernels {
-  std::string_view instruction_set;  // "avx2" or "portable"
+  std::string_view instruction_set;  // "avx512", "avx2" or "portable"
   DeformKernel deform;
   FusedKernel deform_and_quantize;
 };
 
 // The widest kernels this CPU runs, or those the environment variable
-// LUNGSTREAM_CPU_KERNEL names (`portable` or `avx2`: how tests run each one
-// on one machine). Returns invalid_argument for another name, or `avx2` on a
-// CPU without it.
+// LUNGSTREAM_CPU_KERNEL names (`portable`, `avx2` or `avx512`: how tests run
+// each one on one machine). Returns invalid_argument for another name, or for
+// one this CPU cannot run.
 Result<CpuKernels> choose_cpu_kernels();
 
 }  // namespace lungstream::deform

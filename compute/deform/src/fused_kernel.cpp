@@ -10,6 +10,9 @@
 #endif
 
 #include "cpu_kernels.h"
+#if defined(LUNGSTREAM_DEFORM_AVX2)
+#include "vector_steps.h"
+#endif
 
 namespace lungstream::deform {
 namespace {
@@ -96,15 +99,10 @@ __attribute__((target("avx2"))) Status deform_and_quantize_avx2(const codec::Gri
         _mm_storeu_si128(to, q);
     }
     if (_mm256_movemask_pd(redo) != 0) {
-      alignas(32) float exact[24];
-      for (std::size_t r = 0; r < 3; ++r) _mm256_store_ps(exact + 8 * r, p[r]);
-      if (Status s = codec::quantize(grid, exact, std::span(quantized + j, 24)); !s) return s;
+      if (Status s = quantize_step_exactly(grid, p, quantized + j); !s) return s;
     }
   }
-  if (streaming) _mm_sfence();
-  FrameShare rest = share;
-  rest.begin = j;
-  return deform_and_quantize_portable(grid, rest);
+  return finish_share(grid, share, j, streaming);
 }
 
 #endif

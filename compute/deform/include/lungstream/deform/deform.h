@@ -192,10 +192,11 @@ class Deformer {
 
 // The CPU reference backend (the factory, lungstream::vulkan::make_deformer,
 // calls it for `cpu`). `threads` as in DeformerOptions. The pipelined form
-// deforms and quantizes in one pass over blocks of vertices with the widest
-// kernel the CPU runs (AVX2, else portable code; the environment variable
-// LUNGSTREAM_CPU_KERNEL=portable|avx2 forces one), every kernel giving the
-// same bits as deform() followed by codec::quantize. Errors
+// deforms and quantizes in one pass over chunks of vertices, which the
+// threads take in turn, with the widest kernel the CPU runs (AVX-512, else
+// AVX2, else portable code; the environment variable
+// LUNGSTREAM_CPU_KERNEL=portable|avx2|avx512 forces one), every kernel giving
+// the same bits as deform() followed by codec::quantize. Errors
 // (invalid_argument): no model, more than 1024 threads, an invalid grid, a
 // LUNGSTREAM_CPU_KERNEL this CPU cannot run.
 // Allocates the deformer, its worker threads and a vertex-to-triangle table
