@@ -11,12 +11,14 @@
 # Runtime libraries only; Mesa's lavapipe lets --deformer auto run on a node
 # without a GPU (with the NVIDIA container runtime its driver is used). Mesa's
 # AMD and Intel drivers go (28 MB), and so does the Python it depends on only
-# for its scripts (25 MB): nothing here runs them.
+# for its scripts (25 MB): nothing here runs them. apt-get clean: the
+# downloaded packages (138 MB) must not stay in the layer (Debian's own image
+# has an apt hook for that, the base make-base.sh makes has not).
 FROM debian:bookworm-slim AS runtime-base
 RUN apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
       libddsc0debian libprotobuf32 libspdlog1.10 libfmt9 libzstd1 libssl3 libassimp5 libdraco7 \
       libmeshoptimizer2d libvulkan1 mesa-vulkan-drivers \
-    && rm -rf /var/lib/apt/lists/* /usr/share/doc /usr/share/man \
+    && apt-get clean && rm -rf /var/lib/apt/lists/* /usr/share/doc /usr/share/man \
     && rm -f /usr/lib/x86_64-linux-gnu/libvulkan_radeon.so /usr/lib/x86_64-linux-gnu/libvulkan_intel*.so \
              /usr/share/vulkan/icd.d/radeon_icd.* /usr/share/vulkan/icd.d/intel*_icd.* \
     && dpkg --purge --force-depends python3 python3-minimal python3.11 python3.11-minimal \

@@ -15,10 +15,13 @@ if [[ "${1:-}" != "--force" ]] && "$docker" image inspect "$tag" >/dev/null 2>&1
   echo "make-base: $tag is already there (--force makes it again)"
   exit 0
 fi
-# Documentation and locales are what -slim leaves out too.
+# Documentation and locales are what -slim leaves out too. The merged-usr
+# hook makes the merged /usr itself: without it mmdebstrap installs the
+# usrmerge package, which brings Perl (46 MB) into the image.
 mmdebstrap --variant=minbase --quiet \
+  --hook-dir=/usr/share/mmdebstrap/hooks/merged-usr \
   --dpkgopt='path-exclude=/usr/share/doc/*' --dpkgopt='path-exclude=/usr/share/man/*' \
-  --dpkgopt='path-exclude=/usr/share/locale/*' \
+  --dpkgopt='path-exclude=/usr/share/locale/*' --dpkgopt='path-exclude=/usr/share/info/*' \
   bookworm - "${MIRROR:-http://deb.debian.org/debian}" |
   "$docker" import --change 'CMD ["bash"]' - "$tag"
 echo "make-base: $tag made ($("$docker" image inspect --format '{{.Size}}' "$tag") bytes)"
