@@ -11,7 +11,8 @@
 # in-tree programs that reach past the public API.
 include(GNUInstallDirs)
 
-# The version is set in lungstream_sdk.h alone.
+# The version is set in lungstream_sdk.h alone (a change there configures again).
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS include/lungstream/sdk/lungstream_sdk.h)
 file(STRINGS include/lungstream/sdk/lungstream_sdk.h _version_lines
   REGEX "^#define LUNGSTREAM_SDK_VERSION_(MAJOR|MINOR|PATCH) ")
 foreach(_part MAJOR MINOR PATCH)
@@ -43,6 +44,7 @@ add_library(lungstream_sdk_objects OBJECT
   src/frame_history.cpp
   src/playout_delay.cpp
   src/vertex_convention.cpp
+  src/vertex_transform.cpp
   src/normals.cpp
   src/presenter.cpp)
 target_include_directories(lungstream_sdk_objects

@@ -4,6 +4,8 @@
 
 #include <atomic>
 #include <cstring>
+#include <map>
+#include <mutex>
 #include <thread>
 
 #include "lungstream/sdk/lungstream_sdk.h"
@@ -17,11 +19,12 @@ class CApi : public ::testing::Test {
   void SetUp() override { setenv("CYCLONEDDS_URI", loopback_config().c_str(), 1); }
 };
 
-lungstream_client* create_client(std::uint32_t domain) {
+lungstream_client* create_client(std::uint32_t domain, double target_delay_ms = 0) {
   lungstream_client_options o;
   lungstream_client_options_init(&o);
   o.stream_id = "lung";
   o.domain = domain;
+  o.target_delay_ms = target_delay_ms;
   o.client_id = "c-api-test";
   lungstream_client* client = nullptr;
   EXPECT_EQ(lungstream_client_create(&o, &client), LUNGSTREAM_OK) << lungstream_last_error();
@@ -110,6 +113,94 @@ TEST_F(CApi, HandsOutFramesThatOutliveNewerOnes) {
   EXPECT_GE(stats.frames_verified, 15u);
   lungstream_connection_state state = LUNGSTREAM_STATE_WAITING;
   EXPECT_EQ(lungstream_client_state(client, &state), LUNGSTREAM_OK);
+  lungstream_client_destroy(client);
+}
+
+// Every frame's positions as the frame callback saw them, by seq.
+struct SeenFrames {
+  std::mutex mutex;
+  std::map<std::uint64_t, std::pair<std::int64_t, std::vector<float>>> by_seq;  // depicts, positions
+  static void add(const lungstream_frame_info* info, void* user) {
+    auto* seen = static_cast<SeenFrames*>(user);
+    const std::lock_guard lock(seen->mutex);
+    seen->by_seq[info->seq] = {info->depicts_time_ns,
+                               std::vector<float>(info->positions_mm, info->positions_mm + 3 * info->vertex_count)};
+  }
+};
+
+// lungstream_client_sample over DDS: halfway between two received frames at
+// a fixed 40 ms delay it writes their mean, in the stream's frame and, with
+// a registration, in the world in OpenXR's metres; the result says what it
+// did; a bad target is refused with nothing written.
+TEST_F(CApi, SamplesTheStreamAtADisplayTimeIntoTheCallersBuffer) {
+  Publisher p(220, "lung");
+  lungstream_client* client = create_client(220, 40);
+  ASSERT_NE(client, nullptr);
+  SeenFrames seen;
+  ASSERT_EQ(lungstream_client_set_frame_callback(client, &SeenFrames::add, &seen), LUNGSTREAM_OK);
+  run_frames(p, 12);
+  ASSERT_TRUE(eventually([&] {
+    const std::lock_guard lock(seen.mutex);
+    return seen.by_seq.size() >= 10;
+  }));
+  ASSERT_EQ(lungstream_client_set_frame_callback(client, nullptr, nullptr), LUNGSTREAM_OK);
+  // Two frames well inside the history; no time responder, so the clock
+  // offset is 0 and a display time maps to itself.
+  const auto& [depicts_a, a] = seen.by_seq.at(seen.by_seq.rbegin()->first - 3);
+  const auto& [depicts_b, b] = seen.by_seq.at(seen.by_seq.rbegin()->first - 2);
+  const std::int64_t display_ns = (depicts_a + depicts_b) / 2 + 40'000'000;
+
+  std::vector<float> out(a.size(), -1.0f);
+  lungstream_sample_target target;
+  lungstream_sample_target_init(&target);
+  target.positions = out.data();
+  target.position_capacity = out.size();
+  lungstream_sample_result r{};
+  r.struct_size = sizeof r;
+  ASSERT_EQ(lungstream_client_sample(client, display_ns, &target, &r), LUNGSTREAM_OK) << lungstream_last_error();
+  EXPECT_EQ(r.mode, LUNGSTREAM_SAMPLE_INTERPOLATED);
+  EXPECT_NEAR(r.fraction, 0.5, 1e-6);
+  EXPECT_EQ(r.delay_ns, 40'000'000);
+  EXPECT_EQ(r.vertex_count, Publisher::kVertices);
+  EXPECT_EQ(r.seq_after, r.seq_before + 1);
+  for (std::size_t k = 0; k < out.size(); ++k) ASSERT_NEAR(out[k], 0.5f * (a[k] + b[k]), 1e-3f) << k;
+
+  // Registered: turned 90 degrees about superior and moved 100 mm along x,
+  // the world is (100 - y, x, z) mm; OpenXR writes it in metres (the
+  // registration's world is right-handed already: only the unit changes).
+  const lungstream_rigid_transform turn{{0, -1, 0, 1, 0, 0, 0, 0, 1}, {100, 0, 0}, 1};
+  target.model_to_world = &turn;
+  target.convention = LUNGSTREAM_CONVENTION_OPENXR;
+  ASSERT_EQ(lungstream_client_sample(client, display_ns, &target, &r), LUNGSTREAM_OK) << lungstream_last_error();
+  for (std::size_t v = 0; v < Publisher::kVertices; ++v) {
+    const float x = 0.5f * (a[3 * v] + b[3 * v]), y = 0.5f * (a[3 * v + 1] + b[3 * v + 1]),
+                z = 0.5f * (a[3 * v + 2] + b[3 * v + 2]);
+    ASSERT_NEAR(out[3 * v + 0], (100 - y) / 1000, 1e-6f) << v;
+    ASSERT_NEAR(out[3 * v + 1], x / 1000, 1e-6f) << v;
+    ASSERT_NEAR(out[3 * v + 2], z / 1000, 1e-6f) << v;
+  }
+
+  // Refused, nothing written: a mirror, a buffer too small, an unknown convention.
+  const std::vector<float> before = out;
+  const lungstream_rigid_transform mirror{{1, 0, 0, 0, 1, 0, 0, 0, -1}, {0, 0, 0}, 1};
+  target.model_to_world = &mirror;
+  EXPECT_EQ(lungstream_client_sample(client, display_ns, &target, &r), LUNGSTREAM_ERROR_INVALID_ARGUMENT);
+  EXPECT_NE(std::strstr(lungstream_last_error(), "not proper"), nullptr) << lungstream_last_error();
+  target.model_to_world = nullptr;
+  target.position_capacity = out.size() - 1;
+  EXPECT_EQ(lungstream_client_sample(client, display_ns, &target, &r), LUNGSTREAM_ERROR_INVALID_ARGUMENT);
+  target.position_capacity = out.size();
+  target.convention = 7;
+  EXPECT_EQ(lungstream_client_sample(client, display_ns, &target, &r), LUNGSTREAM_ERROR_INVALID_ARGUMENT);
+  EXPECT_EQ(out, before);
+
+  lungstream_presentation_stats stats{};
+  stats.struct_size = sizeof stats;
+  ASSERT_EQ(lungstream_client_presentation(client, &stats), LUNGSTREAM_OK);
+  EXPECT_EQ(stats.samples, 2u);
+  EXPECT_EQ(stats.interpolated, 2u);
+  EXPECT_EQ(stats.refused_samples, 2u);  // the unknown convention never reaches the presenter
+  EXPECT_DOUBLE_EQ(stats.delay_ms, 40.0);
   lungstream_client_destroy(client);
 }
 

@@ -6,11 +6,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "normals.h"
 #include "playout_delay.h"
 #include "presenter.h"
 #include "vertex_convention.h"
+#include "vertex_transform.h"
 
 namespace lungstream::sdk {
 namespace {
@@ -30,6 +32,11 @@ std::shared_ptr<const Frame> frame_at(std::uint64_t seq, std::int64_t depicts_ns
   const float x = static_cast<float>(depicts_ns / kMs);
   f->positions_mm = {x, 2 * x, 0, -x, 0, 1};
   return f;
+}
+
+// The stream's vertices in a convention, without a registration.
+void convert(const float* lps, std::size_t vertices, VertexConvention c, float* out) {
+  blend_transform(lps, nullptr, 0, vertices, output_transform(c, nullptr), out);
 }
 
 struct Sampled {
@@ -159,8 +166,22 @@ TEST(Presenter, RefusesNullAndSmallBuffersAndWritesNothing) {
   EXPECT_FALSE(p.sample(1000 * kMs, target).ok());
   target.positions = nullptr;
   EXPECT_FALSE(p.sample(1000 * kMs, target).ok());
+  // A registration that is a mirror, or has no scale, places nothing.
+  target.positions = out.data();
+  target.normals = nullptr;
+  RigidTransform mirror;
+  mirror.rotation[2][2] = -1;
+  target.model_to_world = &mirror;
+  Result<SampleResult> mirrored = p.sample(1000 * kMs, target);
+  ASSERT_FALSE(mirrored.ok());
+  EXPECT_NE(mirrored.error().message.find("model_to_world has a rotation that is not proper"), std::string::npos)
+      << mirrored.error().message;
+  RigidTransform flat;
+  flat.scale = 0;
+  target.model_to_world = &flat;
+  EXPECT_FALSE(p.sample(1000 * kMs, target).ok());
   for (float v : out) EXPECT_EQ(v, -7.0f);
-  EXPECT_EQ(p.stats().refused_samples, 4u);
+  EXPECT_EQ(p.stats().refused_samples, 6u);
 }
 
 TEST(PlayoutDelay, FixedIsFixed) {
@@ -213,20 +234,92 @@ TEST(PlayoutDelay, TwoHeadsetsWithTheSameArrivalsAgree) {
 TEST(VertexConvention, MapsLpsToOpenXrAndUnity) {
   const float lps[3] = {10, 20, 30};
   float out[3];
-  write_vertices(lps, nullptr, 0, 1, VertexConvention::stream_lps_mm, out);
+  convert(lps, 1, VertexConvention::stream_lps_mm, out);
   EXPECT_EQ(out[0], 10.0f);
   EXPECT_EQ(out[1], 20.0f);
   EXPECT_EQ(out[2], 30.0f);
   // OpenXR: X left, Y superior (up), Z anterior, metres.
-  write_vertices(lps, nullptr, 0, 1, VertexConvention::openxr, out);
+  convert(lps, 1, VertexConvention::openxr, out);
   EXPECT_FLOAT_EQ(out[0], 0.010f);
   EXPECT_FLOAT_EQ(out[1], 0.030f);
   EXPECT_FLOAT_EQ(out[2], -0.020f);
   // Unity: X left, Y superior (up), Z posterior, metres.
-  write_vertices(lps, nullptr, 0, 1, VertexConvention::unity, out);
+  convert(lps, 1, VertexConvention::unity, out);
   EXPECT_FLOAT_EQ(out[0], 0.010f);
   EXPECT_FLOAT_EQ(out[1], 0.030f);
   EXPECT_FLOAT_EQ(out[2], 0.020f);
+}
+
+// A registration turning the model 90 degrees about superior (+z) and
+// moving it 100, 200, 300 mm: the world is right-handed mm, OpenXR writes it
+// in metres and Unity with its Z flipped.
+TEST(VertexConvention, ARegistrationPlacesTheModelInTheWorld) {
+  RigidTransform r;
+  r.rotation = {{{0, -1, 0}, {1, 0, 0}, {0, 0, 1}}};
+  r.translation_mm = {100, 200, 300};
+  const float lps[3] = {10, 20, 30};
+  const float world[3] = {100 - 20, 200 + 10, 300 + 30};
+  float out[3];
+  blend_transform(lps, nullptr, 0, 1, output_transform(VertexConvention::stream_lps_mm, &r), out);
+  for (int k = 0; k < 3; ++k) EXPECT_FLOAT_EQ(out[k], world[k]) << k;
+  blend_transform(lps, nullptr, 0, 1, output_transform(VertexConvention::openxr, &r), out);
+  for (int k = 0; k < 3; ++k) EXPECT_FLOAT_EQ(out[k], world[k] / 1000) << k;
+  blend_transform(lps, nullptr, 0, 1, output_transform(VertexConvention::unity, &r), out);
+  EXPECT_FLOAT_EQ(out[0], world[0] / 1000);
+  EXPECT_FLOAT_EQ(out[1], world[1] / 1000);
+  EXPECT_FLOAT_EQ(out[2], -world[2] / 1000);
+  // With a scale of 2 the model doubles about the world's origin.
+  r.scale = 2;
+  blend_transform(lps, nullptr, 0, 1, output_transform(VertexConvention::stream_lps_mm, &r), out);
+  EXPECT_FLOAT_EQ(out[0], 100 - 40);
+  EXPECT_FLOAT_EQ(out[2], 300 + 60);
+}
+
+// The AVX2 pass against the double-precision formula, blended and held, at
+// sizes around its 8-vertex blocks, past the streaming-store threshold, and
+// into a buffer that is not 32-byte aligned; the portable pass the same.
+TEST(VertexTransform, EveryPathWritesTheBlendedTransformedVertices) {
+  std::mt19937 rng(20261216);
+  std::uniform_real_distribution<float> coord(-400, 400);
+  VertexTransform x;
+  for (auto& row : x.m)
+    for (float& v : row) v = std::uniform_real_distribution<float>(-2, 2)(rng);
+  for (float& v : x.c) v = coord(rng);
+  const float t = 0.37f;
+  for (const std::size_t n : {1u, 7u, 8u, 9u, 17u, 4095u, 4097u, 400'003u}) {
+    std::vector<float> a(3 * n), b(3 * n);
+    for (float& v : a) v = coord(rng);
+    for (float& v : b) v = coord(rng);
+    for (const bool blended : {true, false}) {
+      std::vector<double> want(3 * n);
+      for (std::size_t i = 0; i < n; ++i) {
+        double p[3];
+        for (std::size_t k = 0; k < 3; ++k) {
+          const double from = a[3 * i + k], to = b[3 * i + k];
+          p[k] = blended ? from + double(t) * (to - from) : from;
+        }
+        for (std::size_t r = 0; r < 3; ++r)
+          want[3 * i + r] = double(x.m[r][0]) * p[0] + double(x.m[r][1]) * p[1] + double(x.m[r][2]) * p[2] +
+                            double(x.c[r]);
+      }
+      for (const std::size_t offset : {0u, 1u}) {
+        SCOPED_TRACE(::testing::Message() << n << " vertices, blended " << blended << ", offset " << offset);
+        std::vector<float> out(3 * n + 8, std::nanf("")), portable(out);
+        const bool avx2 = blend_transform_avx2(a.data(), blended ? b.data() : nullptr, t, n, x, out.data() + offset);
+        blend_transform_portable(a.data(), blended ? b.data() : nullptr, t, n, x, portable.data() + offset);
+        for (std::size_t k = 0; k < 3 * n; ++k) {
+          const double tolerance = 2e-6 * (2000 + std::abs(want[k]));
+          ASSERT_NEAR(portable[offset + k], want[k], tolerance) << k;
+          if (avx2) {
+            ASSERT_NEAR(out[offset + k], want[k], tolerance) << k;
+          }
+        }
+        if (avx2) {
+          EXPECT_TRUE(std::isnan(out[offset + 3 * n])) << "written past the end";
+        }
+      }
+    }
+  }
 }
 
 // An octahedron around `centre` (LPS mm), wound counter-clockwise seen from
@@ -318,7 +411,7 @@ TEST(VertexNormals, PointOutwardsInOpenXrAndInUnityWithItsFlippedWinding) {
        {VertexConvention::stream_lps_mm, VertexConvention::openxr, VertexConvention::unity}) {
     SCOPED_TRACE(static_cast<int>(c));
     std::vector<float> out(lps.size()), normals(lps.size());
-    write_vertices(lps.data(), nullptr, 0, 6, c, out.data());
+    convert(lps.data(), 6, c, out.data());
     std::vector<std::uint32_t> wound(shape.indices.size());
     ASSERT_EQ(triangle_indices(shape, c, wound.data(), wound.size()).value(), wound.size());
     // The normals from the convention's own winding (what a renderer's

@@ -76,6 +76,16 @@ lungstream_result null_argument(const char* name) {
 lungstream_breathing_phase to_c(lungstream::sdk::BreathingPhase p) {
   return static_cast<lungstream_breathing_phase>(p);
 }
+lungstream::sdk::RigidTransform from_c(const lungstream_rigid_transform& c) {
+  lungstream::sdk::RigidTransform t;
+  for (std::size_t i = 0; i < 3; ++i) {
+    for (std::size_t j = 0; j < 3; ++j) t.rotation[i][j] = c.rotation[3 * i + j];
+    t.translation_mm[i] = c.translation_mm[i];
+  }
+  t.scale = c.scale;
+  return t;
+}
+
 lungstream_connection_state to_c(ConnectionState s) {
   return static_cast<lungstream_connection_state>(s);
 }
@@ -530,8 +540,10 @@ lungstream_result lungstream_client_sample(lungstream_client* client, int64_t di
       return r;
     if (t.convention > LUNGSTREAM_CONVENTION_UNITY)
       return fail(LUNGSTREAM_ERROR_INVALID_ARGUMENT, "unknown vertex convention");
+    lungstream::sdk::RigidTransform model_to_world;
+    if (t.model_to_world) model_to_world = from_c(*t.model_to_world);
     const SampleTarget cpp{t.positions, t.position_capacity, t.normals, t.normal_capacity,
-                           static_cast<VertexConvention>(t.convention)};
+                           static_cast<VertexConvention>(t.convention), t.model_to_world ? &model_to_world : nullptr};
     const Result<SampleResult> shown = client->client->sample(display_time_ns, cpp);
     if (!shown) return fail(shown.error());
     lungstream_sample_result c{};

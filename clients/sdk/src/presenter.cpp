@@ -16,6 +16,23 @@ Error too_small(const char* what, std::size_t capacity, std::size_t needed) {
 
 double lerp(double a, double b, double t) { return a + t * (b - a); }
 
+// Why a registration cannot place vertices, or empty when it can.
+std::string check_registration(const RigidTransform* t) {
+  if (!t) return {};
+  for (const auto& row : t->rotation)
+    for (const double v : row)
+      if (!std::isfinite(v)) return "has a non-finite rotation";
+  for (const double v : t->translation_mm)
+    if (!std::isfinite(v)) return "has a non-finite translation";
+  if (!(t->scale > 0) || !std::isfinite(t->scale)) return "has a scale that is not a positive number";
+  const auto& r = t->rotation;
+  const double det = r[0][0] * (r[1][1] * r[2][2] - r[1][2] * r[2][1]) -
+                     r[0][1] * (r[1][0] * r[2][2] - r[1][2] * r[2][0]) +
+                     r[0][2] * (r[1][0] * r[2][1] - r[1][1] * r[2][0]);
+  if (std::abs(det - 1) > 1e-6) return "has a rotation that is not proper (determinant " + std::to_string(det) + ")";
+  return {};
+}
+
 }  // namespace
 
 // What sample() shows: frames a and b (b null when held) blended by t.
@@ -110,6 +127,10 @@ Result<SampleResult> Presenter::sample(std::int64_t display_ns, const SampleTarg
       ++stats_.refused_samples;
       return too_small("normals", target.normal_capacity, floats);
     }
+    if (const std::string why = check_registration(target.model_to_world); !why.empty()) {
+      ++stats_.refused_samples;
+      return Error{ErrorCode::invalid_argument, "sample: model_to_world " + why};
+    }
     if (target.normals && !c.result.stream) {
       ++stats_.refused_samples;
       return Error{ErrorCode::invalid_argument, "sample: normals need the frame's topology"};
@@ -125,9 +146,9 @@ Result<SampleResult> Presenter::sample(std::int64_t display_ns, const SampleTarg
       case SampleMode::held: ++stats_.held; break;
     }
   }
-  write_vertices(c.a->positions_mm.data(), c.b ? c.b->positions_mm.data() : nullptr,
-                 static_cast<float>(c.result.fraction), c.result.vertex_count, target.convention,
-                 target.positions);
+  blend_transform(c.a->positions_mm.data(), c.b ? c.b->positions_mm.data() : nullptr,
+                  static_cast<float>(c.result.fraction), c.result.vertex_count,
+                  output_transform(target.convention, target.model_to_world), target.positions);
   if (target.normals) write_normals(c, target);
   return std::move(c.result);
 }

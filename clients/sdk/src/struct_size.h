@@ -50,7 +50,7 @@ LUNGSTREAM_ENDS_AT(lungstream_fiducial, position_mm);
 LUNGSTREAM_ENDS_AT(lungstream_state_event, reserved);
 LUNGSTREAM_ENDS_AT(lungstream_stats, keys_refused);
 LUNGSTREAM_ENDS_AT(lungstream_clock_estimate, replies_refused);
-LUNGSTREAM_ENDS_AT(lungstream_sample_target, normal_capacity);
+LUNGSTREAM_ENDS_AT(lungstream_sample_target, model_to_world);
 LUNGSTREAM_ENDS_AT(lungstream_sample_result, reserved);
 LUNGSTREAM_ENDS_AT(lungstream_presentation_stats, refused_samples);
 #undef LUNGSTREAM_ENDS_AT

@@ -1,61 +1,47 @@
 #include "vertex_convention.h"
 
 #include <algorithm>
+#include <array>
 
 namespace lungstream::sdk {
 namespace {
 
-constexpr float kMetresPerMm = 0.001f;
+constexpr double kMetresPerMm = 0.001;
 
-// Where each output component comes from and its scale: out[k] = scale[k] *
-// in[source[k]]. OpenXR is a rotation of LPS (det +1), Unity a mirror (det -1).
-struct AxisMap {
-  int source[3];
-  float scale[3];
-};
-
-constexpr AxisMap axis_map(VertexConvention c) {
+// The model's axes in the convention: out = axes * p.
+VertexTransform model_axes(VertexConvention c) {
+  const auto m = static_cast<float>(kMetresPerMm);
   switch (c) {
-    case VertexConvention::openxr: return {{0, 2, 1}, {kMetresPerMm, kMetresPerMm, -kMetresPerMm}};
-    case VertexConvention::unity: return {{0, 2, 1}, {kMetresPerMm, kMetresPerMm, kMetresPerMm}};
+    case VertexConvention::openxr: return {{{m, 0, 0}, {0, 0, m}, {0, -m, 0}}, {0, 0, 0}};
+    case VertexConvention::unity: return {{{m, 0, 0}, {0, 0, m}, {0, m, 0}}, {0, 0, 0}};
     case VertexConvention::stream_lps_mm: break;
   }
-  return {{0, 1, 2}, {1.0f, 1.0f, 1.0f}};
+  return {};
 }
 
-// One loop per case with constants the compiler sees, so each vectorizes.
-template <int X, int Y, int Z>
-void blend(const float* __restrict a, const float* __restrict b, float t, std::size_t n,
-           const AxisMap& m, float* __restrict out) {
-  const float sx = m.scale[0], sy = m.scale[1], sz = m.scale[2];
-  if (!b) {
-    for (std::size_t i = 0; i < n; ++i) {
-      out[3 * i + 0] = sx * a[3 * i + X];
-      out[3 * i + 1] = sy * a[3 * i + Y];
-      out[3 * i + 2] = sz * a[3 * i + Z];
-    }
-    return;
+// The world (mm, right-handed, as the registration gives it) in the
+// convention: metres for OpenXR, and Unity's Z flipped.
+std::array<double, 3> world_axes(VertexConvention c) {
+  switch (c) {
+    case VertexConvention::openxr: return {kMetresPerMm, kMetresPerMm, kMetresPerMm};
+    case VertexConvention::unity: return {kMetresPerMm, kMetresPerMm, -kMetresPerMm};
+    case VertexConvention::stream_lps_mm: break;
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    const float x = a[3 * i + X] + t * (b[3 * i + X] - a[3 * i + X]);
-    const float y = a[3 * i + Y] + t * (b[3 * i + Y] - a[3 * i + Y]);
-    const float z = a[3 * i + Z] + t * (b[3 * i + Z] - a[3 * i + Z]);
-    out[3 * i + 0] = sx * x;
-    out[3 * i + 1] = sy * y;
-    out[3 * i + 2] = sz * z;
-  }
+  return {1, 1, 1};
 }
 
 }  // namespace
 
-void write_vertices(const float* a, const float* b, float t, std::size_t vertices,
-                    VertexConvention convention, float* out) {
-  const AxisMap m = axis_map(convention);
-  if (m.source[1] == 2) {
-    blend<0, 2, 1>(a, b, t, vertices, m, out);
-  } else {
-    blend<0, 1, 2>(a, b, t, vertices, m, out);
+VertexTransform output_transform(VertexConvention convention, const RigidTransform* model_to_world) {
+  if (!model_to_world) return model_axes(convention);
+  const RigidTransform& r = *model_to_world;
+  const std::array<double, 3> axis = world_axes(convention);
+  VertexTransform t;
+  for (std::size_t i = 0; i < 3; ++i) {
+    for (std::size_t j = 0; j < 3; ++j) t.m[i][j] = static_cast<float>(axis[i] * r.scale * r.rotation[i][j]);
+    t.c[i] = static_cast<float>(axis[i] * r.translation_mm[i]);
   }
+  return t;
 }
 
 Result<std::size_t> triangle_indices(const StreamDescription& stream, VertexConvention convention,

@@ -1,17 +1,17 @@
 // The stream's vertices (LPS, mm) in an output convention (presentation.h
-// has the axes), blended between two frames on the way.
+// has the axes), through the registration when one is given.
 #pragma once
 
 #include <cstddef>
 
 #include "lungstream/sdk/presentation.h"
+#include "vertex_transform.h"
 
 namespace lungstream::sdk {
 
-// out = convert(a + t * (b - a)) for `vertices` vertices (3 floats each); b
-// null writes a alone. out must not overlap a or b.
-void write_vertices(const float* a, const float* b, float t, std::size_t vertices,
-                    VertexConvention convention, float* out);
+// Model (LPS mm) to output: the convention's axes and units, or with a
+// registration the world (mm, right-handed) in the convention's units.
+VertexTransform output_transform(VertexConvention convention, const RigidTransform* model_to_world);
 
 // Whether the convention mirrors the stream's frame (triangles wound the
 // other way keep facing outwards).

@@ -84,14 +84,17 @@ int run_present(const PresentOptions& o) {
     if (!lung) return report(lung.error());
     const std::shared_ptr<sdk::Presenter> presenter = presenter_for(*lung);
     const std::size_t n = lung->vertex_count();
-    const double floor_ms = memcpy_floor(3 * n * sizeof(float)).wall_ms;
+    // The floor of writing what sample() writes: positions, and normals too.
+    const double positions_floor_ms = memcpy_floor(3 * n * sizeof(float)).wall_ms;
+    const double with_normals_floor_ms = memcpy_floor(6 * n * sizeof(float)).wall_ms;
     const std::pair<const char*, sdk::VertexConvention> conventions[] = {
         {"stream", sdk::VertexConvention::stream_lps_mm},
         {"openxr", sdk::VertexConvention::openxr},
         {"unity", sdk::VertexConvention::unity}};
     for (const auto& [name, convention] : conventions)
       for (const bool normals : {false, true}) {
-        rows.push_back({n, name, normals, time_sample(*presenter, convention, normals, n, o.samples), floor_ms});
+        rows.push_back({n, name, normals, time_sample(*presenter, convention, normals, n, o.samples),
+                        normals ? with_normals_floor_ms : positions_floor_ms});
       }
   }
   nlohmann::ordered_json spread;

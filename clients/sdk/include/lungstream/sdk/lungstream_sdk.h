@@ -28,7 +28,7 @@
 #include <stdint.h>
 
 #define LUNGSTREAM_SDK_VERSION_MAJOR 0
-#define LUNGSTREAM_SDK_VERSION_MINOR 4
+#define LUNGSTREAM_SDK_VERSION_MINOR 5
 #define LUNGSTREAM_SDK_VERSION_PATCH 0
 /* MAJOR * 10000 + MINOR * 100 + PATCH, as lungstream_version() returns it. */
 #define LUNGSTREAM_SDK_VERSION                                                 \
@@ -326,6 +326,15 @@ typedef enum lungstream_sample_mode {
   LUNGSTREAM_SAMPLE_HELD = 2
 } lungstream_sample_mode;
 
+/* Added in 0.5: world = scale * rotation * model + translation_mm (model:
+ * LPS mm; world: mm, right-handed), as lungstream::sdk::RigidTransform.
+ * rotation is rows first and proper (orthonormal, determinant +1). */
+typedef struct lungstream_rigid_transform {
+  double rotation[9];
+  double translation_mm[3];
+  double scale;
+} lungstream_rigid_transform;
+
 typedef struct lungstream_sample_target {
   uint32_t struct_size;
   uint32_t convention;      /* a lungstream_vertex_convention */
@@ -333,6 +342,10 @@ typedef struct lungstream_sample_target {
   size_t position_capacity; /* in floats */
   float* normals;           /* NULL: none; else unit area-weighted vertex normals */
   size_t normal_capacity;   /* in floats */
+  /* Added in 0.5: NULL, or the registration: vertices are placed in the
+   * world (mm, right-handed), written in the convention's units (Unity's Z
+   * flipped); read during the call only. */
+  const lungstream_rigid_transform* model_to_world;
 } lungstream_sample_target;
 
 LUNGSTREAM_SDK_API void lungstream_sample_target_init(lungstream_sample_target* target);
@@ -354,7 +367,8 @@ typedef struct lungstream_sample_result {
 } lungstream_sample_result;
 
 /* LUNGSTREAM_ERROR_NO_DATA before the first frame; INVALID_ARGUMENT for a
- * NULL or too small buffer or an unknown convention (nothing written). */
+ * NULL or too small buffer, an unknown convention or a model_to_world that
+ * is not finite, proper and of positive scale (nothing written). */
 LUNGSTREAM_SDK_API lungstream_result lungstream_client_sample(lungstream_client* client,
                                                               int64_t display_time_ns,
                                                               const lungstream_sample_target* target,

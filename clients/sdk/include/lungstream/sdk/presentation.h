@@ -17,6 +17,7 @@
 #include <memory>
 
 #include "lungstream/sdk/lungstream_sdk.h"
+#include "lungstream/sdk/registration.h"
 #include "lungstream/sdk/result.h"
 #include "lungstream/sdk/stream.h"
 
@@ -30,6 +31,13 @@ namespace lungstream::sdk {
 // Y = superior, Z = posterior (x, z, y), the same placement as OpenXR seen
 // through Unity's flipped Z; a mirror, so triangles are wound the other way
 // (triangle_indices gives them so).
+//
+// With a registration (SampleTarget::model_to_world) the vertices are placed
+// in the world instead: the registration's world is right-handed and in mm
+// (the tracker's space, e.g. the OpenXR reference space the fiducials were
+// measured in); stream_lps_mm writes it as it is, OpenXR in metres, Unity in
+// metres with Z flipped (Unity's view of a right-handed space), wound the
+// other way as above.
 enum class VertexConvention { stream_lps_mm = 0, openxr = 1, unity = 2 };
 
 enum class SampleMode {
@@ -53,6 +61,10 @@ struct SampleTarget {
   float* normals = nullptr;  // optional: unit area-weighted vertex normals, 3 a vertex
   std::size_t normal_capacity = 0;
   VertexConvention convention = VertexConvention::stream_lps_mm;
+  // Optional: model to world (e.g. RegistrationTracker::model_to_world at the
+  // display time); read during the call only. Its rotation must be proper and
+  // its scale positive.
+  const RigidTransform* model_to_world = nullptr;
 };
 
 struct SampleResult {
