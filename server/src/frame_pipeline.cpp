@@ -57,9 +57,7 @@ Result<std::unique_ptr<FramePipeline>> FramePipeline::create(const StreamModel& 
   spdlog::info("deformer: {} ({} thread(s)); quantization on the {}", p->deformer_->backend(),
                p->deformer_->threads(), p->deformer_->backend() == "vulkan" ? "GPU" : "CPU");
 
-  const std::size_t values = model.model->base.size();
-  p->quantized_.resize(values);
-  p->reference_.resize(values);
+  p->kept_reference_.resize(model.model->base.size());
   p->encoder_ = std::make_unique<proto::StreamEncoder>(std::move(stream_id), model.vertex_count(),
                                                        model.basis.get());
   return p;
@@ -102,34 +100,45 @@ Status FramePipeline::start_ahead(const pv::BreathingSample& breath) {
   ahead_.reset();
   Result<double> scalar = scalar_for(breath);
   if (!scalar) return scalar.error();
-  auto ticket = deformer_->submit(*scalar);
-  if (!ticket) return ticket.error();
-  ahead_ = Submitted{*ticket, *scalar};
+  auto submitted = submit(*scalar, nullptr);
+  if (!submitted) return submitted.error();
+  ahead_ = *submitted;
   return Ok{};
 }
 
-Status FramePipeline::deform_and_quantize(double scalar, StageTimes& times) {
+Result<FramePipeline::Submitted> FramePipeline::submit(double scalar, StageTimes* times) {
+  const std::uint64_t index = submits_;
+  if (reference_in_deformer_ && index >= reference_index_ + 2) {
+    const auto t0 = Clock::now();
+    std::copy(reference_.begin(), reference_.end(), kept_reference_.begin());
+    reference_ = kept_reference_;
+    reference_in_deformer_ = false;
+    if (times != nullptr) times->quantize_ms = ms_since(t0);
+  }
+  auto ticket = deformer_->submit(scalar);
+  if (!ticket) return ticket.error();
+  ++submits_;
+  return Submitted{*ticket, scalar, index};
+}
+
+Result<FramePipeline::Deformed> FramePipeline::deform_and_quantize(double scalar,
+                                                                   StageTimes& times) {
   const auto t0 = Clock::now();
-  std::uint64_t ticket = 0;
+  Submitted submitted;
   // The deformation depends on the scalar alone, so an equal one is this frame.
   if (ahead_ && ahead_->scalar == scalar) {
-    ticket = ahead_->ticket;
+    submitted = *ahead_;
     times.prefetched = true;
   } else {
-    auto submitted = deformer_->submit(scalar);
-    if (!submitted) return submitted.error();
-    ticket = *submitted;
+    auto fresh = submit(scalar, &times);
+    if (!fresh) return fresh.error();
+    submitted = *fresh;
   }
   ahead_.reset();
-  auto frame = deformer_->wait(ticket);
+  auto frame = deformer_->wait(submitted.ticket);
   if (!frame) return frame.error();
-  times.deform_ms = ms_since(t0);
-  const auto t1 = Clock::now();
-  // The deformer's views expire two submits later; the codec needs this
-  // frame as the next one's reference, so it is copied out.
-  std::copy(frame->quantized.begin(), frame->quantized.end(), quantized_.begin());
-  times.quantize_ms = ms_since(t1);
-  return Ok{};
+  times.deform_ms = ms_since(t0) - times.quantize_ms;
+  return Deformed{frame->quantized, submitted.index};
 }
 
 Result<ProducedFrame> FramePipeline::produce(const FrameSlot& slot) {
@@ -140,12 +149,13 @@ Result<ProducedFrame> FramePipeline::produce(const FrameSlot& slot) {
   const pv::BreathingSample sample = slot.breath ? *slot.breath : sample_at(slot.time_s);
   Result<double> scalar = scalar_for(sample);
   if (!scalar) return scalar.error();
-  if (auto status = deform_and_quantize(*scalar, out.times); !status) return status.error();
+  auto deformed = deform_and_quantize(*scalar, out.times);
+  if (!deformed) return deformed.error();
 
   const auto t0 = Clock::now();
-  Result<v1::Frame> frame = slot.keyframe
-                                ? encoder_->encode(slot.seq, quantized_)
-                                : encoder_->encode(slot.seq, quantized_, reference_, reference_seq_);
+  Result<v1::Frame> frame =
+      slot.keyframe ? encoder_->encode(slot.seq, deformed->quantized)
+                    : encoder_->encode(slot.seq, deformed->quantized, reference_, reference_seq_);
   out.times.encode_ms = ms_since(t0);
   if (!frame) return frame.error();
   out.frame = std::move(frame).value();
@@ -155,7 +165,11 @@ Result<ProducedFrame> FramePipeline::produce(const FrameSlot& slot) {
   out.frame.set_volume_ml(sample.volume_ml);
   out.frame.set_pressure_cmh2o(sample.pressure_cmh2o);
 
-  std::swap(reference_, quantized_);
+  // The next frame is predicted from this one, read where the deformer left
+  // it until a submit would expire it (submit() keeps a copy then).
+  reference_ = deformed->quantized;
+  reference_index_ = deformed->index;
+  reference_in_deformer_ = true;
   reference_seq_ = slot.seq;
   has_reference_ = true;
   return out;

@@ -19,6 +19,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -33,7 +34,8 @@ namespace lungstream::server {
 struct StageTimes {
   // deform_ms: how long this frame waited for the deformer's positions and
   // integers (near 0 on the GPU when it was submitted ahead); quantize_ms:
-  // taking the integers out of the deformer's frame.
+  // copying the previous frame's integers out of the deformer, which only a
+  // frame submitted afresh needs (0 otherwise: the codec reads them in place).
   double deform_ms = 0, quantize_ms = 0, encode_ms = 0;
   bool prefetched = false;  // the deformer had it from start_ahead()
 };
@@ -89,12 +91,21 @@ class FramePipeline {
   // The breathing at time_s on the stream's clock, and the model's scalar for it.
   pv::BreathingSample sample_at(double time_s) const;
   Result<double> scalar_for(const pv::BreathingSample& sample) const;
-  Status deform_and_quantize(double scalar, StageTimes& times);
-
   struct Submitted {
     std::uint64_t ticket = 0;
     double scalar = 0.0;
+    std::uint64_t index = 0;  // how many submits this pipeline made before it
   };
+  // Submits the frame of `scalar`, first copying the reference into
+  // kept_reference_ when this submit would expire the deformer's view of it
+  // (a frame's views last until the frame two submits later); the copy's time
+  // goes to times->quantize_ms.
+  Result<Submitted> submit(double scalar, StageTimes* times);
+  struct Deformed {
+    std::span<const std::int32_t> quantized;  // the deformer's view
+    std::uint64_t index = 0;                  // its submit's, as Submitted::index
+  };
+  Result<Deformed> deform_and_quantize(double scalar, StageTimes& times);
 
   const StreamModel* model_ = nullptr;
   std::unique_ptr<deform::Deformer> deformer_;
@@ -102,7 +113,13 @@ class FramePipeline {
   double breath_origin_s_ = 0.0;  // stream time at which timeline_ took over
   double breath_offset_s_ = 0.0;  // timeline_ time at breath_origin_s_
   std::unique_ptr<proto::StreamEncoder> encoder_;
-  std::vector<std::int32_t> quantized_, reference_;
+  std::uint64_t submits_ = 0;
+  // The last frame produced: the deformer's view (reference_in_deformer_,
+  // from the submit numbered reference_index_) or kept_reference_.
+  std::span<const std::int32_t> reference_;
+  std::uint64_t reference_index_ = 0;
+  bool reference_in_deformer_ = false;
+  std::vector<std::int32_t> kept_reference_;
   std::uint64_t reference_seq_ = 0;
   bool has_reference_ = false;
   std::optional<Submitted> ahead_;  // the frame start_ahead() submitted
