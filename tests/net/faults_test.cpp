@@ -93,6 +93,7 @@ class NetworkFaults : public ::testing::Test {
   void start_clients(const std::string& run = "") {
     clients_.clear();
     run_ = run;
+    clients_started_ = Clock::now();
     for (const std::string& c : kClients) {
       const std::vector<std::string> command{LUNGSTREAM_CLIENT_BIN, "--domain", std::to_string(domain_),
                                              "--stream-id", "ward", "--stats-json",
@@ -120,8 +121,11 @@ class NetworkFaults : public ::testing::Test {
   }
 
   void wait_until_every_client_follows() {
-    for (Process& c : clients_)
-      ASSERT_TRUE(wait_for_log(c.log_path(), "-> following")) << read_file(c.log_path());
+    for (std::size_t i = 0; i < clients_.size(); ++i) {
+      ASSERT_TRUE(wait_for_log(clients_[i].log_path(), "-> following")) << read_file(clients_[i].log_path());
+      std::printf("%s follows %.2f s after the clients started\n", kClients[i].c_str(),
+                  std::chrono::duration<double>(Clock::now() - clients_started_).count());
+    }
   }
 
   // Stops the clients (SIGTERM) and returns their --stats-json.
@@ -191,6 +195,7 @@ class NetworkFaults : public ::testing::Test {
   std::vector<Process> clients_;  // declared after lab_: they go before the network
   std::optional<Process> relay_;
   std::string run_;
+  Clock::time_point clients_started_;
   int server_runs_ = 0;
 };
 
@@ -201,6 +206,7 @@ TEST_F(NetworkFaults, FivePercentLossEveryClientVerifiesNinetyFivePercent) {
   start_server();
   start_clients();
   wait_until_every_client_follows();
+  if (HasFatalFailure()) return;
   std::this_thread::sleep_for(8s);  // the run under loss
   const auto stats = stop_clients();
   for (std::size_t i = 0; i < stats.size(); ++i) {
@@ -221,12 +227,14 @@ TEST_F(NetworkFaults, TwentyMsDelayWithReorderingRaisesLatencyAndEveryClientKeep
   start_server();
   start_clients("direct-");
   wait_until_every_client_follows();
+  if (HasFatalFailure()) return;
   std::this_thread::sleep_for(3s);  // the latency without the delay
   const auto direct = stop_clients();
   start_delay();
   if (HasFatalFailure()) return;
   start_clients("delayed-");
   wait_until_every_client_follows();
+  if (HasFatalFailure()) return;
   std::this_thread::sleep_for(5s);  // the run under delay
   const auto delayed = stop_clients();
   relay_->signal(SIGTERM);
@@ -257,6 +265,7 @@ TEST_F(NetworkFaults, AClientPartitionedForFiveSecondsIsBackAfterItHeals) {
   start_server();
   start_clients();
   wait_until_every_client_follows();
+  if (HasFatalFailure()) return;
   const std::string& cut_log = clients_[0].log_path();
   ASSERT_TRUE(lab_->partition("c1"));
   ASSERT_TRUE(wait_for_log(cut_log, "following -> stale")) << read_file(cut_log);
@@ -284,6 +293,7 @@ TEST_F(NetworkFaults, AKilledServerIsReportedLostAndFollowedAgainWhenItReturns) 
   start_server();
   start_clients();
   wait_until_every_client_follows();
+  if (HasFatalFailure()) return;
   server_->signal(SIGKILL);  // no goodbye: only the lease tells
   ASSERT_EQ(server_->wait(10s), 128 + SIGKILL);
   for (std::size_t i = 0; i < clients_.size(); ++i) {
