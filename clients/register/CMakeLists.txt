@@ -3,6 +3,7 @@
 add_executable(lungstream-register
   main.cpp
   transform_json.cpp
+  transform_file.cpp
   fiducials_command.cpp
   point_cloud.cpp
   surface_command.cpp)

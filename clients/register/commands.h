@@ -9,6 +9,7 @@
 #include "lungstream/program/program.h"
 #include "lungstream/result.h"
 #include "lungstream/sdk/registration.h"
+#include "transform_file.h"
 
 namespace lungstream::register_cli {
 
@@ -25,9 +26,5 @@ int report(const sdk::Error& error);
 
 // rotation (three rows), translation_mm, scale.
 nlohmann::json transform_json(const sdk::RigidTransform& t);
-// The same keys back, from a file the fiducials command wrote. Errors
-// (parse): missing keys, wrong shapes, non-finite numbers, a rotation that
-// is not proper, a scale that is not positive.
-Result<sdk::RigidTransform> read_transform_json(const std::string& path);
 
 }  // namespace lungstream::register_cli

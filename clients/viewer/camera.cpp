@@ -76,10 +76,11 @@ Matrix4 eye_from_head(Eye eye, double ipd_mm) {
 }
 
 std::array<double, 3> eye_position(const Matrix4& m) {
-  // p_world = -R^T t for eye_from_world = [R t].
+  // p = -(sR)^T t / s^2 for eye_from_space = [sR t]; s^2 is a row's squared length.
+  const double s2 = m[0] * m[0] + m[1] * m[1] + m[2] * m[2];
   std::array<double, 3> p{};
   for (std::size_t c = 0; c < 3; ++c)
-    for (std::size_t r = 0; r < 3; ++r) p[c] -= m[r * 4 + c] * m[r * 4 + 3];
+    for (std::size_t r = 0; r < 3; ++r) p[c] -= m[r * 4 + c] * m[r * 4 + 3] / s2;
   return p;
 }
 

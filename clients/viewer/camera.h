@@ -38,7 +38,8 @@ Matrix4 projection(const FieldOfView& fov, double near_mm, double far_mm);
 // along the head's X axis; mono is the head itself.
 Matrix4 eye_from_head(Eye eye, double ipd_mm);
 
-// The eye's position in the world (the inverse of a rigid view's translation).
+// The eye's position in the space `eye_from_space` maps from: a rigid view,
+// or one with a uniform scale (the registration's).
 std::array<double, 3> eye_position(const Matrix4& eye_from_world);
 
 // The default camera: from the patient's front (anterior, -y in LPS) toward

@@ -9,7 +9,7 @@
 
 namespace lungstream::viewer {
 
-Result<std::unique_ptr<LungSource>> open_lung_source(const ViewOptions& options) {
+Result<std::unique_ptr<LungSource>> open_lung_source(const ViewOptions& options, const ViewSetup& setup) {
   if (options.mesh.empty()) {
     StreamSourceOptions stream{options.stream_id, options.domain, options.dds_config, options.wait_s, options.every_s};
     auto lung = StreamLung::open(stream);
@@ -23,15 +23,16 @@ Result<std::unique_ptr<LungSource>> open_lung_source(const ViewOptions& options)
     patient = *built;
   }
   auto lung = LocalLung::open(options.mesh, patient ? &*patient : nullptr, options.threads, options.start_s,
-                              options.every_s);
+                              options.every_s, setup.fiducials_mm);
   if (!lung) return lung.error();
   return std::unique_ptr<LungSource>(std::move(lung).value());
 }
 
-Result<DepictedBreath> sample_frame(LungSource& lung, int seq, MeshBuffers& buffers, FrameStats& stats) {
-  lung.wait_until_due(seq);
+Result<DepictedBreath> sample_frame(LungSource& lung, int seq, MeshBuffers& buffers, FrameStats& stats,
+                                    std::optional<std::int64_t> display_ns) {
+  if (!display_ns) lung.wait_until_due(seq);
   const auto start = std::chrono::steady_clock::now();
-  auto depicted = lung.sample(seq, buffers);
+  auto depicted = lung.sample(seq, display_ns, buffers);
   if (!depicted) return depicted;
   stats.add_sample_ms(ms_since(start));
   if (depicted->topology_changed) {
@@ -42,13 +43,16 @@ Result<DepictedBreath> sample_frame(LungSource& lung, int seq, MeshBuffers& buff
   return depicted;
 }
 
-ViewConstants view_constants(const Matrix4& eye_from_world, const FieldOfView& fov, ColourMode colour,
-                             const ViewOptions& options, int phase) {
-  const Matrix4 clip = multiply(projection(fov, options.near_mm, options.far_mm), eye_from_world);
+ViewConstants view_constants(const Matrix4& eye_from_world, const Matrix4& world_from_model, const FieldOfView& fov,
+                             ColourMode colour, const ViewOptions& options, int phase) {
+  // The shaders work in the vertices' (model) space: the eye is placed there
+  // too, which keeps the head light's angles under a similarity transform.
+  const Matrix4 eye_from_model = multiply(eye_from_world, world_from_model);
+  const Matrix4 clip = multiply(projection(fov, options.near_mm, options.far_mm), eye_from_model);
   ViewConstants c{};
   for (std::size_t r = 0; r < 4; ++r)
     for (std::size_t col = 0; col < 4; ++col) c.clip_from_world[col * 4 + r] = float(clip[r * 4 + col]);
-  const auto eye = eye_position(eye_from_world);
+  const auto eye = eye_position(eye_from_model);
   c.eye_world = {float(eye[0]), float(eye[1]), float(eye[2]), 1.0f};
   c.params = {float(int(colour)), float(phase == 1 ? 1 : 0), float(options.displacement_max_mm),
               float(options.alpha)};

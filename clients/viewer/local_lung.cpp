@@ -4,7 +4,8 @@
 namespace lungstream::viewer {
 
 Result<std::unique_ptr<LocalLung>> LocalLung::open(const std::string& source, const pv::Patient* breathing,
-                                                   unsigned threads, double start_s, double every_s) {
+                                                   unsigned threads, double start_s, double every_s,
+                                                   std::vector<Point> fiducials_mm) {
   mesh::LoadOptions options;
   options.require_closed = breathing != nullptr;
   auto loaded = mesh::open_source(source, options);
@@ -13,6 +14,7 @@ Result<std::unique_ptr<LocalLung>> LocalLung::open(const std::string& source, co
   LocalLung& lung = *owner;
   lung.start_s_ = start_s;
   lung.every_s_ = every_s;
+  lung.fiducials_mm_ = std::move(fiducials_mm);
   lung.rest_ = std::move(loaded->mesh);
   lung.positions_ = lung.rest_.positions;
   lung.normals_.resize(lung.positions_.size());
@@ -30,9 +32,12 @@ Result<std::unique_ptr<LocalLung>> LocalLung::open(const std::string& source, co
   return owner;
 }
 
-Result<DepictedBreath> LocalLung::sample(int seq, MeshBuffers& buffers) {
-  const bool created = buffers.set_topology(rest_.vertex_count(), rest_.indices);
-  auto depicted = fill(start_s_ + seq * every_s_, buffers.vertices());
+Result<DepictedBreath> LocalLung::sample(int seq, std::optional<std::int64_t> display_ns, MeshBuffers& buffers) {
+  const bool created = buffers.set_topology(rest_.vertex_count(), rest_.indices, fiducials_mm_);
+  if (display_ns && !first_display_ns_) first_display_ns_ = display_ns;
+  const double time_s =
+      display_ns ? start_s_ + double(*display_ns - *first_display_ns_) * 1e-9 : start_s_ + seq * every_s_;
+  auto depicted = fill(time_s, buffers.vertices());
   if (depicted) depicted->topology_changed = created && seq > 0;
   return depicted;
 }

@@ -20,9 +20,11 @@ class LocalLung : public LungSource {
  public:
   // Opens `source` (as lungstream-mesh: builtin[:N] or a file, coordinates
   // kept as the file has them). With a patient it breathes: the mesh must be
-  // closed. Errors: the mesh's (one line naming the source) and the model's.
+  // closed. `fiducials_mm` (model space) are drawn as markers. Errors: the
+  // mesh's (one line naming the source) and the model's.
   static Result<std::unique_ptr<LocalLung>> open(const std::string& source, const pv::Patient* breathing,
-                                                 unsigned threads, double start_s, double every_s);
+                                                 unsigned threads, double start_s, double every_s,
+                                                 std::vector<Point> fiducials_mm = {});
 
   const mesh::Mesh& rest() const { return rest_; }
   bool breathes() const { return deformer_ != nullptr; }
@@ -32,19 +34,22 @@ class LocalLung : public LungSource {
   // at `time_s`; `out` holds rest().vertex_count() vertices.
   Result<DepictedBreath> fill(double time_s, std::span<Vertex> out);
 
-  // LungSource: frame seq depicts start_s + seq * every_s on the model's clock.
+  // LungSource: frame seq depicts start_s + seq * every_s on the model's
+  // clock; with display times, start_s plus the time since the first one.
   mesh::Bounds bounds() const override { return mesh::bounds(rest_.positions); }
-  Result<DepictedBreath> sample(int seq, MeshBuffers& buffers) override;
+  Result<DepictedBreath> sample(int seq, std::optional<std::int64_t> display_ns, MeshBuffers& buffers) override;
   std::optional<std::int64_t> now_on_stream_clock() const override { return std::nullopt; }
 
  private:
   LocalLung() = default;
   double start_s_ = 0, every_s_ = 0;
+  std::optional<std::int64_t> first_display_ns_;
   mesh::Mesh rest_;
   std::unique_ptr<pv::BreathingTimeline> timeline_;
   std::shared_ptr<const deform::DeformationModel> model_;
   std::unique_ptr<deform::Deformer> deformer_;
   std::vector<float> positions_, normals_;
+  std::vector<Point> fiducials_mm_;
 };
 
 }  // namespace lungstream::viewer

@@ -31,8 +31,11 @@ class LungSource {
   // Blocks until frame `seq` is due (a live stream paces frames in wall-clock
   // time; the local model's are due at once).
   virtual void wait_until_due(int /*seq*/) {}
-  // Frame `seq` into `buffers`. Errors: the model's, or a stream gone silent.
-  virtual Result<DepictedBreath> sample(int seq, MeshBuffers& buffers) = 0;
+  // Frame `seq` into `buffers`, as the lung is at `display_ns` (the client's
+  // clock, CLOCK_REALTIME ns: the time a display loop such as OpenXR's
+  // predicts the frame is seen); without it, as the source paces frames
+  // (wait_until_due). Errors: the model's, or a stream gone silent.
+  virtual Result<DepictedBreath> sample(int seq, std::optional<std::int64_t> display_ns, MeshBuffers& buffers) = 0;
   // Now on the clock stream_time_ns is on (the server's); none for the local model.
   virtual std::optional<std::int64_t> now_on_stream_clock() const = 0;
 };

@@ -3,6 +3,7 @@
 
 #include "lungstream/program/program.h"
 #include "modes.h"
+#include "vulkan_errors.h"
 
 int main(int argc, char** argv) {
   using namespace lungstream;
@@ -17,9 +18,11 @@ int main(int argc, char** argv) {
         return std::vector<program::Command>{{&app, [options] {
                                                 auto setup = viewer::check(*options);
                                                 if (!setup) return program::report(setup.error());
-                                                if (options->xr) return viewer::run_xr(*options, *setup);
-                                                if (options->window) return viewer::run_window(*options, *setup);
-                                                return viewer::run_offscreen(*options, *setup);
+                                                return viewer::run_reporting_device_loss([&] {
+                                                  if (options->xr) return viewer::run_xr(*options, *setup);
+                                                  if (options->window) return viewer::run_window(*options, *setup);
+                                                  return viewer::run_offscreen(*options, *setup);
+                                                });
                                               }}};
       });
 }

@@ -13,6 +13,7 @@
 #include "lungstream/program/program.h"
 #include "modes.h"
 #include "png_writer.h"
+#include "registration_view.h"
 #include "renderer.h"
 
 namespace lungstream::viewer {
@@ -36,7 +37,7 @@ Status write_eye(const OffscreenTarget& target, const ViewOptions& options, cons
 }  // namespace
 
 int run_offscreen(const ViewOptions& options, const ViewSetup& setup) {
-  auto opened = open_lung_source(options);
+  auto opened = open_lung_source(options, setup);
   if (!opened) return program::report(opened.error());
   LungSource& lung = **opened;
   std::error_code ec;
@@ -51,8 +52,9 @@ int run_offscreen(const ViewOptions& options, const ViewSetup& setup) {
   spdlog::info("Vulkan device: {}", context->device_name());
   Renderer renderer(*context, options.alpha < 1);
   OffscreenTarget target(*context, renderer.render_pass(), {std::uint32_t(options.width), std::uint32_t(options.height)});
-  MeshBuffers buffers(*context);
-  const Matrix4 head = setup.head_from_world.value_or(front_view(lung.bounds(), setup.fov));
+  MeshBuffers buffers(*context, options.marker_mm);
+  const Matrix4 head =
+      setup.head_from_world.value_or(front_view(world_bounds(lung.bounds(), setup.world_from_model), setup.fov));
 
   FrameStats stats;
   for (int seq = 0; seq < std::max(options.frames, 1); ++seq) {
@@ -61,8 +63,8 @@ int run_offscreen(const ViewOptions& options, const ViewSetup& setup) {
     for (Eye eye : setup.eyes) {
       const auto render_start = Clock::now();
       renderer.render(target, buffers,
-                      view_constants(multiply(eye_from_head(eye, options.ipd_mm), head), setup.fov, setup.colour, options,
-                                     depicted->phase),
+                      view_constants(multiply(eye_from_head(eye, options.ipd_mm), head), setup.world_from_model,
+                                     setup.fov, setup.colour, options, depicted->phase),
                       [&] { count_submission(lung, *depicted, stats); });
       stats.add_render_ms(ms_since(render_start));
       const std::string stem = fmt::format("frame-{:04d}-{}", seq, eye_name(eye));

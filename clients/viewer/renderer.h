@@ -2,6 +2,7 @@
 // back: one command buffer, one fence, one frame at a time.
 #pragma once
 
+#include "command_recorder.h"
 #include "mesh_buffers.h"
 #include "mesh_pipeline.h"
 
@@ -13,7 +14,6 @@ class Renderer {
   Renderer(const VulkanContext& context, bool translucent);
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
-  ~Renderer();
 
   const RenderPass& render_pass() const { return pass_; }
   // Records and submits the draw of `mesh` into `target` with its readback.
@@ -30,14 +30,12 @@ class Renderer {
 
  private:
   void record(const OffscreenTarget& target, const MeshBuffers& mesh, const ViewConstants& view);
-  void submit();
-  void wait();
+  void submit() { commands_.submit(); }
+  void wait() { commands_.wait(); }
 
-  const VulkanContext& context_;
   RenderPass pass_;
   MeshPipeline pipeline_;
-  VkCommandBuffer commands_ = VK_NULL_HANDLE;
-  VkFence fence_ = VK_NULL_HANDLE;
+  CommandRecorder commands_;
 };
 
 }  // namespace lungstream::viewer

@@ -50,7 +50,7 @@ void StreamLung::wait_until_due(int seq) {
                                              std::chrono::duration<double>(seq * options_.every_s)));
 }
 
-Result<DepictedBreath> StreamLung::sample(int, MeshBuffers& buffers) {
+Result<DepictedBreath> StreamLung::sample(int, std::optional<std::int64_t> display_ns, MeshBuffers& buffers) {
   const auto deadline = Clock::now() + std::chrono::duration<double>(options_.wait_s);
   sdk::Result<sdk::SampleResult> sampled = sdk::Error{sdk::ErrorCode::no_data, "no frame yet"};
   for (;;) {
@@ -64,7 +64,7 @@ Result<DepictedBreath> StreamLung::sample(int, MeshBuffers& buffers) {
     target.position_capacity = positions_.size();
     target.normals = normals_.data();
     target.normal_capacity = normals_.size();
-    sampled = client_->sample(realtime_ns(), target);
+    sampled = client_->sample(display_ns.value_or(realtime_ns()), target);
     if (sampled && sampled->stream && 3 * std::size_t(sampled->stream->vertex_count) == positions_.size()) break;
     if (Clock::now() >= deadline)
       return io_error("stream: no frame to show for " + std::to_string(options_.wait_s) + " s (" +
@@ -74,7 +74,10 @@ Result<DepictedBreath> StreamLung::sample(int, MeshBuffers& buffers) {
   DepictedBreath depicted;
   const sdk::StreamDescription& stream = *sampled->stream;
   if (stream.generation != generation_) {
-    depicted.topology_changed = buffers.set_topology(stream.vertex_count, stream.indices) && generation_ != 0;
+    std::vector<Point> fiducials_mm;
+    for (const sdk::Fiducial& f : stream.fiducials) fiducials_mm.push_back(f.position_mm);
+    depicted.topology_changed =
+        buffers.set_topology(stream.vertex_count, stream.indices, fiducials_mm) && generation_ != 0;
     topology_changes_ += depicted.topology_changed;
     generation_ = stream.generation;
     rest_.clear();

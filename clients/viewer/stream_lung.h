@@ -1,7 +1,8 @@
 // The lung from a live stream through the client SDK's public API: each
 // frame is Client::sample() at the frame's display time, written into the
-// viewer's buffers; a new stream generation with another topology (a server
-// restarted with another mesh) re-creates them.
+// viewer's buffers with the StreamInfo's fiducials as markers; a new stream
+// generation with another topology (a server restarted with another mesh)
+// re-creates them.
 #pragma once
 
 #include <chrono>
@@ -30,10 +31,10 @@ class StreamLung : public LungSource {
 
   mesh::Bounds bounds() const override { return first_bounds_; }
   // Frame seq is due at start + seq * every_s; sample() shows the stream at
-  // the moment it is called. The displacement is measured from the lowest-volume
+  // display_ns, or without it at the moment it is called. The displacement is measured from the lowest-volume
   // shape seen in the generation (end-expiration: the lung at rest).
   void wait_until_due(int seq) override;
-  Result<DepictedBreath> sample(int seq, MeshBuffers& buffers) override;
+  Result<DepictedBreath> sample(int seq, std::optional<std::int64_t> display_ns, MeshBuffers& buffers) override;
   std::optional<std::int64_t> now_on_stream_clock() const override;
   std::uint64_t topology_changes() const { return topology_changes_; }
 

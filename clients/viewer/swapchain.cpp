@@ -3,29 +3,12 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "image_copy.h"
+
 namespace lungstream::viewer {
-namespace {
 
-void transition(VkCommandBuffer commands, VkImage image, VkImageLayout from, VkImageLayout to, VkAccessFlags src,
-                VkAccessFlags dst) {
-  VkImageMemoryBarrier barrier{};
-  barrier.sType = VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER;
-  barrier.srcAccessMask = src;
-  barrier.dstAccessMask = dst;
-  barrier.oldLayout = from;
-  barrier.newLayout = to;
-  barrier.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-  barrier.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-  barrier.image = image;
-  barrier.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-  vkCmdPipelineBarrier(commands, VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT,
-                       VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, 0, 0, nullptr, 0, nullptr,
-                       1, &barrier);
-}
-
-}  // namespace
-
-Swapchain::Swapchain(const VulkanContext& context, VkSurfaceKHR surface, VkExtent2D extent) : context_(context) {
+Swapchain::Swapchain(const VulkanContext& context, VkSurfaceKHR surface, VkExtent2D extent)
+    : context_(context), commands_(context) {
   VkBool32 supported = VK_FALSE;
   vk_check(vkGetPhysicalDeviceSurfaceSupportKHR(context.physical_device(), context.queue_family(), surface, &supported),
            "vkGetPhysicalDeviceSurfaceSupportKHR");
@@ -72,22 +55,11 @@ Swapchain::Swapchain(const VulkanContext& context, VkSurfaceKHR surface, VkExten
   semaphore.sType = VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO;
   vk_check(vkCreateSemaphore(context.device(), &semaphore, nullptr, &acquired_), "vkCreateSemaphore");
   vk_check(vkCreateSemaphore(context.device(), &semaphore, nullptr, &copied_), "vkCreateSemaphore");
-  VkFenceCreateInfo fence{};
-  fence.sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO;
-  vk_check(vkCreateFence(context.device(), &fence, nullptr, &fence_), "vkCreateFence");
-  VkCommandBufferAllocateInfo alloc{};
-  alloc.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO;
-  alloc.commandPool = context.command_pool();
-  alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-  alloc.commandBufferCount = 1;
-  vk_check(vkAllocateCommandBuffers(context.device(), &alloc, &commands_), "vkAllocateCommandBuffers");
   readback_ = GpuBuffer(context, VkDeviceSize(extent_.width) * extent_.height * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
 }
 
 Swapchain::~Swapchain() {
   vkDeviceWaitIdle(context_.device());
-  vkFreeCommandBuffers(context_.device(), context_.command_pool(), 1, &commands_);
-  vkDestroyFence(context_.device(), fence_, nullptr);
   vkDestroySemaphore(context_.device(), copied_, nullptr);
   vkDestroySemaphore(context_.device(), acquired_, nullptr);
   vkDestroySwapchainKHR(context_.device(), swapchain_, nullptr);
@@ -100,45 +72,32 @@ bool Swapchain::present(VkImage source, VkExtent2D source_extent, std::vector<st
   if (acquired != VK_SUBOPTIMAL_KHR) vk_check(acquired, "vkAcquireNextImageKHR");
   const VkImage target = images_[index];
 
-  vk_check(vkResetCommandBuffer(commands_, 0), "vkResetCommandBuffer");
-  VkCommandBufferBeginInfo begin{};
-  begin.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO;
-  begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-  vk_check(vkBeginCommandBuffer(commands_, &begin), "vkBeginCommandBuffer");
-  transition(commands_, target, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 0,
+  const VkCommandBuffer commands = commands_.begin();
+  transition(commands, target, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 0,
              VK_ACCESS_TRANSFER_WRITE_BIT);
-  VkImageBlit blit{};
-  blit.srcSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-  blit.srcOffsets[1] = {std::int32_t(source_extent.width), std::int32_t(source_extent.height), 1};
-  blit.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-  blit.dstOffsets[1] = {std::int32_t(extent_.width), std::int32_t(extent_.height), 1};
-  vkCmdBlitImage(commands_, source, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, target, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
-                 1, &blit, VK_FILTER_LINEAR);
+  record_blit(commands, source, source_extent, target, extent_);
   if (screenshot != nullptr) {
-    transition(commands_, target, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+    transition(commands, target, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
                VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_TRANSFER_READ_BIT);
     VkBufferImageCopy region{};
     region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
     region.imageExtent = {extent_.width, extent_.height, 1};
-    vkCmdCopyImageToBuffer(commands_, target, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback_.get(), 1, &region);
-    transition(commands_, target, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR,
+    vkCmdCopyImageToBuffer(commands, target, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback_.get(), 1, &region);
+    transition(commands, target, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR,
                VK_ACCESS_TRANSFER_READ_BIT, 0);
   } else {
-    transition(commands_, target, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR,
+    transition(commands, target, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR,
                VK_ACCESS_TRANSFER_WRITE_BIT, 0);
   }
-  vk_check(vkEndCommandBuffer(commands_), "vkEndCommandBuffer");
   const VkPipelineStageFlags wait_stage = VK_PIPELINE_STAGE_TRANSFER_BIT;
   VkSubmitInfo submit{};
   submit.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO;
   submit.waitSemaphoreCount = 1;
   submit.pWaitSemaphores = &acquired_;
   submit.pWaitDstStageMask = &wait_stage;
-  submit.commandBufferCount = 1;
-  submit.pCommandBuffers = &commands_;
   submit.signalSemaphoreCount = 1;
   submit.pSignalSemaphores = &copied_;
-  vk_check(vkQueueSubmit(context_.queue(), 1, &submit, fence_), "vkQueueSubmit");
+  commands_.submit(submit);
   VkPresentInfoKHR present{};
   present.sType = VK_STRUCTURE_TYPE_PRESENT_INFO_KHR;
   present.waitSemaphoreCount = 1;
@@ -147,8 +106,7 @@ bool Swapchain::present(VkImage source, VkExtent2D source_extent, std::vector<st
   present.pSwapchains = &swapchain_;
   present.pImageIndices = &index;
   const VkResult presented = vkQueuePresentKHR(context_.queue(), &present);
-  vk_check(vkWaitForFences(context_.device(), 1, &fence_, VK_TRUE, UINT64_MAX), "vkWaitForFences");
-  vk_check(vkResetFences(context_.device(), 1, &fence_), "vkResetFences");
+  commands_.wait();
   if (screenshot != nullptr) {
     const auto* bgra = static_cast<const std::uint8_t*>(readback_.mapped());
     screenshot->assign(bgra, bgra + readback_.size());

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "command_recorder.h"
 #include "gpu_memory.h"
 #include "offscreen_target.h"
 
@@ -33,8 +34,7 @@ class Swapchain {
   VkExtent2D extent_{};
   std::vector<VkImage> images_;
   VkSemaphore acquired_ = VK_NULL_HANDLE, copied_ = VK_NULL_HANDLE;
-  VkFence fence_ = VK_NULL_HANDLE;
-  VkCommandBuffer commands_ = VK_NULL_HANDLE;
+  CommandRecorder commands_;
   GpuBuffer readback_;
 };
 

@@ -8,6 +8,7 @@
 
 #include "camera.h"
 #include "colour_mode.h"
+#include "mesh_buffers.h"
 #include "lungstream/pv/patient_options.h"
 #include "lungstream/result.h"
 
@@ -27,13 +28,21 @@ struct ViewOptions {
   int frames = 0;  // 0: one offscreen, until closed in a window
   double every_s = 0.5, start_s = 0.0;
   bool mask = false;
-  std::string stats_json, screenshot;
+  std::string stats_json, screenshot, resize_at;
 
   std::string view_matrix, fov_deg, eye = "mono", colour = "solid";
   double near_mm = 10, far_mm = 10000, ipd_mm = 63, displacement_max_mm = 10, alpha = 1;
+  std::string fiducials, registration;
+  double marker_mm = 4;
   int width = 512, height = 512;
 
   void add_to(CLI::App& app);
+};
+
+// --resize-at FRAME:WxH: the window resizes itself before frame `frame`.
+struct WindowResize {
+  int frame = 0;
+  int width = 0, height = 0;
 };
 
 // The camera and look the options describe, checked.
@@ -42,9 +51,13 @@ struct ViewSetup {
   FieldOfView fov;
   std::vector<Eye> eyes;
   ColourMode colour = ColourMode::solid;
+  std::optional<WindowResize> resize;
+  Matrix4 world_from_model{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};  // --registration
+  std::vector<Point> fiducials_mm;  // --fiducials, model space
 };
 
-// Error (invalid_argument): one line naming the flag and the problem.
+// Errors: invalid_argument, one line naming the flag and the problem; the
+// --registration and --fiducials files' own (io unreadable, parse malformed).
 Result<ViewSetup> check(const ViewOptions& options);
 
 }  // namespace lungstream::viewer

@@ -12,13 +12,13 @@ std::vector<const char*> c_strings(const std::vector<std::string>& names) {
   return out;
 }
 
-}  // namespace
-
-void vk_check(VkResult result, const char* what) {
-  if (result == VK_SUCCESS) return;
-  if (result == VK_ERROR_DEVICE_LOST) throw std::runtime_error(std::string("Vulkan device lost during ") + what);
-  throw std::runtime_error(std::string(what) + " failed (VkResult " + std::to_string(int(result)) + ")");
+std::string device_name_of(VkPhysicalDevice physical) {
+  VkPhysicalDeviceProperties properties;
+  vkGetPhysicalDeviceProperties(physical, &properties);
+  return properties.deviceName;
 }
+
+}  // namespace
 
 Result<VulkanContext> VulkanContext::create(const std::vector<std::string>& instance_extensions,
                                             const std::vector<std::string>& device_extensions) {
@@ -67,9 +67,7 @@ Result<VulkanContext> VulkanContext::create(const std::vector<std::string>& inst
       }
   }
   if (c.physical_ == VK_NULL_HANDLE) return Error{Error::Code::unsupported, "Vulkan: no device with a graphics queue"};
-  VkPhysicalDeviceProperties properties;
-  vkGetPhysicalDeviceProperties(c.physical_, &properties);
-  c.name_ = properties.deviceName;
+  c.name_ = device_name_of(c.physical_);
 
   const float priority = 1.0f;
   VkDeviceQueueCreateInfo queue{};
@@ -86,13 +84,29 @@ Result<VulkanContext> VulkanContext::create(const std::vector<std::string>& inst
   device_info.ppEnabledExtensionNames = device_names.data();
   if (VkResult r = vkCreateDevice(c.physical_, &device_info, nullptr, &c.device_); r != VK_SUCCESS)
     return Error{Error::Code::unsupported, c.name_ + ": no Vulkan device (VkResult " + std::to_string(int(r)) + ")"};
-  vkGetDeviceQueue(c.device_, c.family_, 0, &c.queue_);
+  c.create_queue_and_pool();
+  return c;
+}
+
+VulkanContext VulkanContext::adopt(VkInstance instance, VkPhysicalDevice physical, VkDevice device,
+                                   std::uint32_t family) {
+  VulkanContext c;
+  c.instance_ = instance;
+  c.physical_ = physical;
+  c.device_ = device;
+  c.family_ = family;
+  c.name_ = device_name_of(physical);
+  c.create_queue_and_pool();
+  return c;
+}
+
+void VulkanContext::create_queue_and_pool() {
+  vkGetDeviceQueue(device_, family_, 0, &queue_);
   VkCommandPoolCreateInfo pool{};
   pool.sType = VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO;
   pool.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
-  pool.queueFamilyIndex = c.family_;
-  vk_check(vkCreateCommandPool(c.device_, &pool, nullptr, &c.pool_), "vkCreateCommandPool");
-  return c;
+  pool.queueFamilyIndex = family_;
+  vk_check(vkCreateCommandPool(device_, &pool, nullptr, &pool_), "vkCreateCommandPool");
 }
 
 VulkanContext::VulkanContext(VulkanContext&& o) noexcept

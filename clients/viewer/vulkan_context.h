@@ -13,8 +13,9 @@
 
 namespace lungstream::viewer {
 
-// Throws std::runtime_error naming `what` when a Vulkan call fails after setup
-// (a lost device, memory exhausted): the program's boundary reports it in one line.
+// Throws when a Vulkan call fails after setup, naming `what`: DeviceLost
+// (vulkan_errors.h) for a lost device, std::runtime_error otherwise (memory
+// exhausted); the program's boundary reports either in one line.
 void vk_check(VkResult result, const char* what);
 
 class VulkanContext {
@@ -22,6 +23,11 @@ class VulkanContext {
   // Error (unsupported): no loader, no instance, or no device with a graphics queue.
   static Result<VulkanContext> create(const std::vector<std::string>& instance_extensions = {},
                                       const std::vector<std::string>& device_extensions = {});
+  // Adopts an instance and a device created elsewhere (by an OpenXR runtime,
+  // which must create them itself): the context owns and destroys them.
+  // `family` is the graphics queue family the device was created with; its
+  // queue 0 is used. Throws on a Vulkan failure.
+  static VulkanContext adopt(VkInstance instance, VkPhysicalDevice physical, VkDevice device, std::uint32_t family);
   VulkanContext(VulkanContext&& other) noexcept;
   VulkanContext& operator=(VulkanContext&&) = delete;
   VulkanContext(const VulkanContext&) = delete;
@@ -39,6 +45,7 @@ class VulkanContext {
 
  private:
   VulkanContext() = default;
+  void create_queue_and_pool();
   VkInstance instance_ = VK_NULL_HANDLE;
   VkPhysicalDevice physical_ = VK_NULL_HANDLE;
   VkDevice device_ = VK_NULL_HANDLE;

@@ -13,6 +13,7 @@
 #include "lungstream/program/program.h"
 #include "modes.h"
 #include "png_writer.h"
+#include "registration_view.h"
 #include "renderer.h"
 #include "swapchain.h"
 
@@ -82,7 +83,7 @@ int run_window(const ViewOptions& options, const ViewSetup& setup) {
   spdlog::info("Vulkan device: {}", context->device_name());
   VkSurfaceKHR surface = VK_NULL_HANDLE;
   vk_check(glfwCreateWindowSurface(context->instance(), window.get(), nullptr, &surface), "glfwCreateWindowSurface");
-  auto opened = open_lung_source(options);
+  auto opened = open_lung_source(options, setup);
   if (!opened) {
     vkDestroySurfaceKHR(context->instance(), surface, nullptr);
     return program::report(opened.error());
@@ -92,7 +93,7 @@ int run_window(const ViewOptions& options, const ViewSetup& setup) {
   int status = program::kExitOk;
   {
     Renderer renderer(*context, options.alpha < 1);
-    MeshBuffers buffers(*context);
+    MeshBuffers buffers(*context, options.marker_mm);
     std::unique_ptr<Swapchain> swapchain;
     std::unique_ptr<OffscreenTarget> target;
     FieldOfView fov = setup.fov;
@@ -105,6 +106,8 @@ int run_window(const ViewOptions& options, const ViewSetup& setup) {
     VkExtent2D screenshot_extent{};
     FrameStats stats;
     for (int seq = 0; (options.frames == 0 || seq < options.frames) && !glfwWindowShouldClose(window.get()); ++seq) {
+      if (setup.resize && seq == setup.resize->frame)
+        glfwSetWindowSize(window.get(), setup.resize->width, setup.resize->height);
       glfwPollEvents();
       if (glfwGetKey(window.get(), GLFW_KEY_Q) == GLFW_PRESS || glfwGetKey(window.get(), GLFW_KEY_ESCAPE) == GLFW_PRESS)
         break;
@@ -129,17 +132,21 @@ int run_window(const ViewOptions& options, const ViewSetup& setup) {
         swapchain = std::make_unique<Swapchain>(*context, surface, size);
         target = std::make_unique<OffscreenTarget>(*context, renderer.render_pass(), swapchain->extent());
         if (options.fov_deg.empty()) fov = symmetric_fov(30, int(swapchain->extent().width), int(swapchain->extent().height));
+        if (seq > 0)
+          spdlog::info("frame {}: the window is {}x{}: swapchain, target and field of view re-created", seq,
+                       swapchain->extent().width, swapchain->extent().height);
       }
       auto depicted = sample_frame(lung, seq, buffers, stats);
       if (!depicted) {
         status = program::report(depicted.error());
         break;
       }
-      const Matrix4 head = setup.head_from_world.value_or(orbit_view(lung.bounds(), fov, yaw, pitch));
+      const Matrix4 head = setup.head_from_world.value_or(
+          orbit_view(world_bounds(lung.bounds(), setup.world_from_model), fov, yaw, pitch));
       const auto render_start = std::chrono::steady_clock::now();
       renderer.render(*target, buffers,
-                      view_constants(multiply(eye_from_head(eye, options.ipd_mm), head), fov, colour, options,
-                                     depicted->phase),
+                      view_constants(multiply(eye_from_head(eye, options.ipd_mm), head), setup.world_from_model, fov,
+                                     colour, options, depicted->phase),
                       [&] { count_submission(lung, *depicted, stats); });
       stats.add_render_ms(ms_since(render_start));
       const bool last = options.frames != 0 && seq + 1 == options.frames;

@@ -39,3 +39,12 @@ target_compile_definitions(lungstream_viewer_stream_tests PRIVATE
   LUNGSTREAM_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/out")
 add_dependencies(lungstream_viewer_stream_tests lungstream-view lungstream-server)
 lungstream_discover_tests(lungstream_viewer_stream_tests LABELS viewer dds)
+
+# A lost device is one error line: the wrapper main() runs every mode through,
+# compiled from the viewer's own source (lavapipe cannot lose its device).
+add_executable(lungstream_viewer_device_loss_tests device_loss_test.cpp
+               ${PROJECT_SOURCE_DIR}/clients/viewer/vulkan_errors.cpp)
+target_include_directories(lungstream_viewer_device_loss_tests PRIVATE ${PROJECT_SOURCE_DIR}/clients/viewer)
+target_link_libraries(lungstream_viewer_device_loss_tests PRIVATE lungstream::cli Vulkan::Vulkan spdlog::spdlog
+                      GTest::gtest_main lungstream::warnings)
+lungstream_discover_tests(lungstream_viewer_device_loss_tests LABELS viewer)

@@ -36,6 +36,43 @@ TEST(ViewerCli, BadCameraNumbersAreOneLineErrors) {
   expect_one_line_error(run_viewer(dir.path(), "--near-mm 0" + out), 2, "--near-mm");
   expect_one_line_error(run_viewer(dir.path(), "--eye middle" + out), 2, "--eye");
   expect_one_line_error(run_viewer(dir.path(), "--colour plaid" + out), 2, "--colour");
+  expect_one_line_error(run_viewer(dir.path(), "--resize-at 2:240x150" + out), 2, "are for --window");
+  const std::string window = " --mesh builtin:2000 --window";
+  expect_one_line_error(run_viewer(dir.path(), "--resize-at 2:240" + window), 2, "is not FRAME:WxH");
+  expect_one_line_error(run_viewer(dir.path(), "--resize-at x:240x150" + window), 2, "is not FRAME:WxH");
+  expect_one_line_error(run_viewer(dir.path(), "--resize-at 0:240x150" + window), 2, "FRAME must be 1 or more");
+  expect_one_line_error(run_viewer(dir.path(), "--resize-at 2:8x150" + window), 2, "16 to 8192");
+  EXPECT_FALSE(std::filesystem::exists(dir / "out"));
+}
+
+// --registration and --fiducials are files from elsewhere: each flaw is one
+// line naming the file, and nothing is drawn.
+TEST(ViewerCli, BadRegistrationOrFiducialFilesAreOneLineErrors) {
+  TempDir dir;
+  const std::string out = " --mesh builtin:2000 --offscreen --out '" + (dir / "out").string() + "'";
+  const auto file = [&](const std::string& name, const std::string& text) {
+    mesh::testing::write_bytes(dir / name, text);
+    return "'" + (dir / name).string() + "'";
+  };
+  expect_one_line_error(run_viewer(dir.path(), "--registration '" + (dir / "none.json").string() + "'" + out), 1,
+                        "none.json: cannot read");
+  expect_one_line_error(run_viewer(dir.path(), "--registration " + file("text.json", "rotation") + out), 2,
+                        "text.json: not a JSON object");
+  expect_one_line_error(
+      run_viewer(dir.path(), "--registration " +
+                                 file("mirror.json", R"({"rotation": [[-1,0,0],[0,1,0],[0,0,1]], "translation_mm": [0,0,0]})") +
+                                 out),
+      2, "not a proper rotation");
+  expect_one_line_error(
+      run_viewer(dir.path(), "--registration " +
+                                 file("short.json", R"({"rotation": [[1,0,0],[0,1,0]], "translation_mm": [0,0,0]})") + out),
+      2, "short.json: needs rotation");
+  expect_one_line_error(run_viewer(dir.path(), "--fiducials " + file("bad.csv", "name,x_mm,y_mm,z_mm\na,1,2\n") + out),
+                        2, "bad.csv");
+  expect_one_line_error(run_viewer(dir.path(), "--fiducials " + file("ok.csv", "name,x_mm,y_mm,z_mm\na,1,2,3\n") +
+                                                   " --stream-id s --offscreen --out '" + (dir / "out").string() + "'"),
+                        2, "--fiducials needs --mesh");
+  expect_one_line_error(run_viewer(dir.path(), "--marker-mm 0" + out), 2, "--marker-mm");
   EXPECT_FALSE(std::filesystem::exists(dir / "out"));
 }
 

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <iomanip>
 #include <numbers>
 #include <sstream>
 
@@ -181,6 +182,105 @@ TEST(ViewerRender, PeakInhalationCoversMorePixelsThanEndExhalation) {
   for (const char* key : {"\"frames_rendered\":6", "\"render_ms\":{\"p50\"", "\"sample_ms\":{\"p50\"",
                           "\"depicts_to_submit_ms\""})
     EXPECT_NE(text.str().find(key), std::string::npos) << key << " in " << text.str();
+}
+
+// A registration as `lungstream-register fiducials --json` writes it: 20
+// degrees about +z, a shift and a scale of 1.1.
+struct Registration {
+  double angle = deg(20), scale = 1.1;
+  std::array<double, 3> translation_mm{30, -15, 25};
+  std::array<double, 3> apply(const std::array<double, 3>& p) const {
+    const double c = std::cos(angle), s = std::sin(angle);
+    return {scale * (c * p[0] - s * p[1]) + translation_mm[0], scale * (s * p[0] + c * p[1]) + translation_mm[1],
+            scale * p[2] + translation_mm[2]};
+  }
+  void write(const fs::path& path) const {
+    const double c = std::cos(angle), s = std::sin(angle);
+    std::ofstream(path) << std::setprecision(17) << "{\"rotation\": [[" << c << ", " << -s << ", 0], [" << s << ", "
+                        << c << ", 0], [0, 0, 1]], \"translation_mm\": [" << translation_mm[0] << ", "
+                        << translation_mm[1] << ", " << translation_mm[2] << "], \"scale\": " << scale << "}\n";
+  }
+};
+
+mesh::Mesh moved(mesh::Mesh lung, const Registration& t) {
+  for (std::size_t v = 0; v < lung.vertex_count(); ++v) {
+    const auto p = t.apply({lung.positions[3 * v], lung.positions[3 * v + 1], lung.positions[3 * v + 2]});
+    for (std::size_t i = 0; i < 3; ++i) lung.positions[3 * v + i] = float(p[i]);
+  }
+  return lung;
+}
+
+Camera square_camera(const std::array<double, 16>& eye_from_world, int pixels, double half_deg) {
+  Camera camera;
+  camera.eye_from_world = eye_from_world;
+  camera.tan_left = camera.tan_down = -std::tan(deg(half_deg));
+  camera.tan_right = camera.tan_up = std::tan(deg(half_deg));
+  camera.width = camera.height = pixels;
+  return camera;
+}
+
+std::string camera_flags(const Camera& c, double half_deg) {
+  const std::string h = std::to_string(half_deg);
+  return " --width " + std::to_string(c.width) + " --height " + std::to_string(c.height) + " --fov-deg=-" + h + "," +
+         h + "," + h + ",-" + h + " --view-matrix=" + matrix_flag(c.eye_from_world);
+}
+
+// The model drawn at model_to_world: the mask is the CPU silhouette of the
+// mesh moved by the same transform, and not the unmoved one's.
+TEST(ViewerRender, ARegistrationMovesTheSilhouetteAsTheCpuPredicts) {
+  TempDir dir;
+  const mesh::Mesh lung = small_lung();
+  const Registration t;
+  t.write(dir / "registration.json");
+  const mesh::Mesh world = moved(lung, t);
+  const Camera camera = square_camera(look_at_lung(world, 700, deg(15)), 224, 25);
+  const ProgramRun r = run_viewer(dir.path(), "-q --mesh builtin:5000 --offscreen --mask --registration '" +
+                                                  (dir / "registration.json").string() + "' --out '" +
+                                                  dir.path().string() + "'" + camera_flags(camera, 25));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto rendered = mask_of(dir / "frame-0000-mono-mask.png");
+  EXPECT_GT(covered(rendered), rendered.size() / 10);
+  EXPECT_GE(intersection_over_union(rendered, silhouette(world, camera)), 0.98);
+  EXPECT_LT(intersection_over_union(rendered, silhouette(lung, camera)), 0.8);
+}
+
+// Fiducials in front of the lung (toward the eye) and beside it: each is a
+// white marker at its projected pixel, moved by the registration with the
+// lung; without --fiducials those pixels are black or the lung's own colour.
+TEST(ViewerRender, FiducialsAreMarkersWhereTheCameraProjectsThem) {
+  TempDir dir;
+  const mesh::Mesh lung = small_lung();
+  const mesh::Bounds box = mesh::bounds(lung.positions);
+  const double cx = (box.min[0] + box.max[0]) / 2, cz = (box.min[2] + box.max[2]) / 2;
+  const std::vector<std::array<double, 3>> fiducials = {
+      {cx - 40, box.min[1] - 20, cz + 30}, {cx + 35, box.min[1] - 20, cz - 25}, {box.max[0] + 25, box.min[1], cz}};
+  std::ofstream csv(dir / "fiducials.csv");
+  csv << "name,x_mm,y_mm,z_mm\n";
+  for (std::size_t i = 0; i < fiducials.size(); ++i)
+    csv << "f" << i << "," << fiducials[i][0] << "," << fiducials[i][1] << "," << fiducials[i][2] << "\n";
+  csv.close();
+  const Registration t;
+  t.write(dir / "registration.json");
+  const Camera camera = square_camera(look_at_lung(moved(lung, t), 600, 0), 256, 25);
+  const std::string common = "-q --mesh builtin:5000 --offscreen --colour solid --marker-mm 6 --registration '" +
+                             (dir / "registration.json").string() + "'" + camera_flags(camera, 25);
+  ASSERT_EQ(run_viewer(dir.path(), common + " --fiducials '" + (dir / "fiducials.csv").string() + "' --out '" +
+                                       (dir / "markers").string() + "'")
+                .code,
+            0);
+  ASSERT_EQ(run_viewer(dir.path(), common + " --out '" + (dir / "plain").string() + "'").code, 0);
+  const Image with = read_png(dir / "markers" / "frame-0000-mono.png", 4);
+  const Image without = read_png(dir / "plain" / "frame-0000-mono.png", 4);
+  for (const auto& f : fiducials) {
+    const auto at = project(camera, t.apply(f));
+    ASSERT_TRUE(at[0] >= 0 && at[0] < 256 && at[1] >= 0 && at[1] < 256) << at[0] << "," << at[1];
+    const std::size_t i = std::size_t(at[1]) * 256 + std::size_t(at[0]);
+    const std::uint8_t* p = &with.pixels[4 * i];
+    const std::uint8_t* q = &without.pixels[4 * i];
+    EXPECT_GT(p[0], 60) << "no marker at " << at[0] << "," << at[1];
+    EXPECT_LE(std::abs(int(p[0]) - int(p[1])) + std::abs(int(p[0]) - int(p[2])), 6) << "not white";
+    EXPECT_TRUE(q[0] < 10 || int(q[0]) - int(q[1]) > 20) << "a marker without --fiducials";
+  }
 }
 
 }  // namespace

@@ -42,6 +42,16 @@ Image read_png(const std::filesystem::path& path, int channels) {
   return image;
 }
 
+std::array<double, 3> project(const Camera& c, const std::array<double, 3>& p) {
+  const auto& m = c.eye_from_world;
+  const double ex = m[0] * p[0] + m[1] * p[1] + m[2] * p[2] + m[3];
+  const double ey = m[4] * p[0] + m[5] * p[1] + m[6] * p[2] + m[7];
+  const double ez = m[8] * p[0] + m[9] * p[1] + m[10] * p[2] + m[11];
+  const double u = ex / -ez, t = ey / -ez;
+  return {(u - c.tan_left) / (c.tan_right - c.tan_left) * c.width, (c.tan_up - t) / (c.tan_up - c.tan_down) * c.height,
+          -ez};
+}
+
 std::vector<std::uint8_t> silhouette(const mesh::Mesh& mesh, const Camera& c) {
   const std::size_t w = std::size_t(c.width), h = std::size_t(c.height);
   std::vector<std::uint8_t> mask(w * h, 0);
@@ -49,16 +59,11 @@ std::vector<std::uint8_t> silhouette(const mesh::Mesh& mesh, const Camera& c) {
   // between the field of view's edges (row 0 at the top, where +Y points).
   std::vector<std::array<double, 2>> pixel(mesh.vertex_count());
   std::vector<bool> in_front(mesh.vertex_count());
-  const auto& m = c.eye_from_world;
   for (std::size_t v = 0; v < mesh.vertex_count(); ++v) {
-    const double x = mesh.positions[3 * v], y = mesh.positions[3 * v + 1], z = mesh.positions[3 * v + 2];
-    const double ex = m[0] * x + m[1] * y + m[2] * z + m[3];
-    const double ey = m[4] * x + m[5] * y + m[6] * z + m[7];
-    const double ez = m[8] * x + m[9] * y + m[10] * z + m[11];
-    in_front[v] = -ez > c.near_mm;
-    const double u = ex / -ez, t = ey / -ez;
-    pixel[v] = {(u - c.tan_left) / (c.tan_right - c.tan_left) * c.width,
-                (c.tan_up - t) / (c.tan_up - c.tan_down) * c.height};
+    const std::array<double, 3> at = project(c, {mesh.positions[3 * v], mesh.positions[3 * v + 1],
+                                                 mesh.positions[3 * v + 2]});
+    in_front[v] = at[2] > c.near_mm;
+    pixel[v] = {at[0], at[1]};
   }
   for (std::size_t f = 0; f < mesh.triangle_count(); ++f) {
     const std::uint32_t* t = &mesh.indices[3 * f];

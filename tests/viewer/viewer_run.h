@@ -38,6 +38,10 @@ struct Camera {
   int width = 0, height = 0;
 };
 
+// A world point in the image: column and row in pixels (row 0 at the top),
+// and its depth in front of the eye, mm.
+std::array<double, 3> project(const Camera& camera, const std::array<double, 3>& world_mm);
+
 // 1 where a triangle covers the pixel's centre (either winding), else 0.
 std::vector<std::uint8_t> silhouette(const mesh::Mesh& mesh, const Camera& camera);
 

@@ -13,6 +13,21 @@ namespace {
 
 using mesh::testing::TempDir;
 
+// The pixels a window screenshot lights against those an offscreen mask covers.
+struct Coverage {
+  long lit = 0;
+  double iou = 0;
+};
+Coverage compare(const Image& window, const Image& mask) {
+  std::vector<std::uint8_t> lit(mask.pixels.size()), covered(mask.pixels.size());
+  for (std::size_t i = 0; i < lit.size(); ++i) {
+    const std::uint8_t* p = &window.pixels[4 * i];
+    lit[i] = std::max({p[0], p[1], p[2]}) > 10;
+    covered[i] = mask.pixels[i] > 127;
+  }
+  return {long(std::count(lit.begin(), lit.end(), 1)), intersection_over_union(lit, covered)};
+}
+
 TEST(ViewerWindow, UnderXvfbTheWindowShowsTheLung) {
   TempDir dir;
   const std::string shot = (dir / "window.png").string();
@@ -26,14 +41,34 @@ TEST(ViewerWindow, UnderXvfbTheWindowShowsTheLung) {
   const Image mask = read_png(dir / "frame-0000-mono-mask.png", 1);
   ASSERT_EQ(window.width, 160);
   ASSERT_EQ(window.height, 120);
-  std::vector<std::uint8_t> lit(mask.pixels.size()), covered(mask.pixels.size());
-  for (std::size_t i = 0; i < lit.size(); ++i) {
-    const std::uint8_t* p = &window.pixels[4 * i];
-    lit[i] = std::max({p[0], p[1], p[2]}) > 10;
-    covered[i] = mask.pixels[i] > 127;
-  }
-  EXPECT_GT(std::count(lit.begin(), lit.end(), 1), long(lit.size() / 10));
-  EXPECT_GE(intersection_over_union(lit, covered), 0.95);
+  const Coverage c = compare(window, mask);
+  EXPECT_GT(c.lit, long(mask.pixels.size() / 10));
+  EXPECT_GE(c.iou, 0.95);
+}
+
+// Resized by the program itself after a few frames (as a user dragging the
+// border): a new swapchain, target and field of view at the new size, and the
+// last frame shows the lung where the offscreen render at that size does.
+TEST(ViewerWindow, AResizedWindowGetsANewSwapchainAndStillShowsTheLung) {
+  TempDir dir;
+  const std::string shot = (dir / "window.png").string();
+  const std::string camera = " --mesh builtin:5000 --colour phase";
+  ProgramRun r = run_viewer(dir.path(),
+                            "--frames 5 --window --width 160 --height 120 --resize-at 2:240x150 --screenshot '" + shot +
+                                "'" + camera,
+                            "xvfb-run -a -s '-screen 0 320x240x24' ");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("frame 2: the window is 240x150: swapchain, target and field of view re-created"),
+            std::string::npos)
+      << r.err;
+  r = run_viewer(dir.path(),
+                 "-q --offscreen --mask --width 240 --height 150 --out '" + dir.path().string() + "'" + camera);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Image window = read_png(shot, 4);
+  const Image mask = read_png(dir / "frame-0000-mono-mask.png", 1);
+  ASSERT_EQ(window.width, 240);
+  ASSERT_EQ(window.height, 150);
+  EXPECT_GE(compare(window, mask).iou, 0.95);
 }
 
 TEST(ViewerWindow, WithoutADisplayIsOneLineError) {
