@@ -27,20 +27,6 @@ mesh::Mesh small_lung() {
   return loaded->mesh;
 }
 
-// A head looking at the lung's centre from `distance` mm in front of it,
-// turned `yaw` about the superior axis, +z up.
-std::array<double, 16> look_at_lung(const mesh::Mesh& lung, double distance, double yaw) {
-  const mesh::Bounds box = mesh::bounds(lung.positions);
-  const double cx = (box.min[0] + box.max[0]) / 2, cy = (box.min[1] + box.max[1]) / 2,
-               cz = (box.min[2] + box.max[2]) / 2;
-  // Eye axes in the world: forward f = (sin yaw, cos yaw, 0), X = (cos yaw, -sin yaw, 0), Y = +z, Z = -f.
-  const double s = std::sin(yaw), c = std::cos(yaw);
-  const std::array<double, 3> eye{cx - distance * s, cy - distance * c, cz};
-  const std::array<double, 3> X{c, -s, 0}, Y{0, 0, 1}, Z{-s, -c, 0};
-  const auto dot = [&](const std::array<double, 3>& a) { return a[0] * eye[0] + a[1] * eye[1] + a[2] * eye[2]; };
-  return {X[0], X[1], X[2], -dot(X), Y[0], Y[1], Y[2], -dot(Y), Z[0], Z[1], Z[2], -dot(Z), 0, 0, 0, 1};
-}
-
 std::vector<std::uint8_t> mask_of(const fs::path& path) {
   Image image = read_png(path, 1);
   for (std::uint8_t& p : image.pixels) p = p > 127 ? 1 : 0;
@@ -210,21 +196,6 @@ mesh::Mesh moved(mesh::Mesh lung, const Registration& t) {
   return lung;
 }
 
-Camera square_camera(const std::array<double, 16>& eye_from_world, int pixels, double half_deg) {
-  Camera camera;
-  camera.eye_from_world = eye_from_world;
-  camera.tan_left = camera.tan_down = -std::tan(deg(half_deg));
-  camera.tan_right = camera.tan_up = std::tan(deg(half_deg));
-  camera.width = camera.height = pixels;
-  return camera;
-}
-
-std::string camera_flags(const Camera& c, double half_deg) {
-  const std::string h = std::to_string(half_deg);
-  return " --width " + std::to_string(c.width) + " --height " + std::to_string(c.height) + " --fov-deg=-" + h + "," +
-         h + "," + h + ",-" + h + " --view-matrix=" + matrix_flag(c.eye_from_world);
-}
-
 // The model drawn at model_to_world: the mask is the CPU silhouette of the
 // mesh moved by the same transform, and not the unmoved one's.
 TEST(ViewerRender, ARegistrationMovesTheSilhouetteAsTheCpuPredicts) {
@@ -275,10 +246,8 @@ TEST(ViewerRender, FiducialsAreMarkersWhereTheCameraProjectsThem) {
     const auto at = project(camera, t.apply(f));
     ASSERT_TRUE(at[0] >= 0 && at[0] < 256 && at[1] >= 0 && at[1] < 256) << at[0] << "," << at[1];
     const std::size_t i = std::size_t(at[1]) * 256 + std::size_t(at[0]);
-    const std::uint8_t* p = &with.pixels[4 * i];
     const std::uint8_t* q = &without.pixels[4 * i];
-    EXPECT_GT(p[0], 60) << "no marker at " << at[0] << "," << at[1];
-    EXPECT_LE(std::abs(int(p[0]) - int(p[1])) + std::abs(int(p[0]) - int(p[2])), 6) << "not white";
+    EXPECT_TRUE(is_marker(with, at)) << "no marker at " << at[0] << "," << at[1];
     EXPECT_TRUE(q[0] < 10 || int(q[0]) - int(q[1]) > 20) << "a marker without --fiducials";
   }
 }

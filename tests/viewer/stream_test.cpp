@@ -1,7 +1,8 @@
 // lungstream-view on a live stream: lungstream-server and the viewer as
 // processes over loopback DDS (deploy/dds/loopback.xml), domains 190-191. The
 // viewer samples the stream through the SDK each frame; a server restarted
-// with another mesh makes it re-create its buffers and go on.
+// with another mesh makes it re-create its buffers and go on, drawing the new
+// StreamInfo's fiducials.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -49,10 +50,25 @@ std::size_t covered(const std::filesystem::path& mask_png) {
   return n;
 }
 
-Process start_server(const lungstream::testing::LoopbackTest& t, const std::string& mesh, const std::string& log) {
-  return Process::spawn({LUNGSTREAM_SERVER_BIN, "--mesh", mesh, "--domain", std::to_string(t.domain), "--stream-id",
-                         "view", "--rate-hz", "30", "-q"},
-                        (t.out / log).string());
+Process start_server(const lungstream::testing::LoopbackTest& t, const std::string& mesh, const std::string& log,
+                     std::vector<std::string> more = {}) {
+  std::vector<std::string> args = {LUNGSTREAM_SERVER_BIN, "--mesh", mesh, "--domain", std::to_string(t.domain),
+                                   "--stream-id", "view", "--rate-hz", "30", "-q"};
+  args.insert(args.end(), more.begin(), more.end());
+  return Process::spawn(args, (t.out / log).string());
+}
+
+// Fiducials 20 mm in front of the lung (toward the camera), written for the server's --fiducials.
+std::vector<std::array<double, 3>> fiducials_in_front(const mesh::Mesh& lung, const std::filesystem::path& csv) {
+  const mesh::Bounds box = mesh::bounds(lung.positions);
+  const double cx = (box.min[0] + box.max[0]) / 2, cz = (box.min[2] + box.max[2]) / 2;
+  const std::vector<std::array<double, 3>> points = {
+      {cx - 40, box.min[1] - 20, cz + 30}, {cx + 35, box.min[1] - 20, cz - 25}, {cx, box.min[1] - 20, cz - 60}};
+  std::ofstream out(csv);
+  out << "name,x_mm,y_mm,z_mm\n";
+  for (std::size_t i = 0; i < points.size(); ++i)
+    out << "f" << i << "," << points[i][0] << "," << points[i][1] << "," << points[i][2] << "\n";
+  return points;
 }
 
 TEST(ViewerStream, FollowsAStreamAcrossARestartWithAnotherMesh) {
@@ -60,15 +76,22 @@ TEST(ViewerStream, FollowsAStreamAcrossARestartWithAnotherMesh) {
   ASSERT_TRUE(t);
   std::optional<Process> server = start_server(*t, "builtin:4000", "server1.log");
   const auto out = t->out / "frames";
+  // The restarted server's mesh, framed by a camera the test knows, so its
+  // StreamInfo's fiducials can be found in the last frame.
+  auto second = mesh::open_source("builtin:2000", {});
+  ASSERT_TRUE(second.ok());
+  const std::vector<std::array<double, 3>> fiducials = fiducials_in_front(second->mesh, t->out / "fiducials.csv");
+  const Camera camera = square_camera(look_at_lung(second->mesh, 450, 0), 128, 25);
   Process viewer = Process::spawn(
       {LUNGSTREAM_VIEW_PROGRAM, "--stream-id", "view", "--domain", std::to_string(t->domain), "--offscreen", "--mask",
-       "--out", out.string(), "--frames", "30", "--every-s", "0.3", "--width", "96", "--height", "96", "--wait-s",
-       "30", "--stats-json", (t->out / "stats.json").string()},
+       "--out", out.string(), "--frames", "30", "--every-s", "0.3", "--width", "128", "--height", "128",
+       "--fov-deg=-25,25,25,-25", "--view-matrix=" + matrix_flag(camera.eye_from_world), "--marker-mm", "8",
+       "--wait-s", "30", "--stats-json", (t->out / "stats.json").string()},
       (t->out / "viewer.log").string());
   ASSERT_TRUE(wait_for_rows(out / "frames.csv", 3, viewer)) << lungstream::testing::read_file(viewer.log_path());
   server->signal(SIGTERM);
   EXPECT_EQ(server->wait(30s), std::optional<int>(0));
-  server = start_server(*t, "builtin:2000", "server2.log");
+  server = start_server(*t, "builtin:2000", "server2.log", {"--fiducials", (t->out / "fiducials.csv").string()});
   EXPECT_EQ(viewer.wait(120s), std::optional<int>(0)) << lungstream::testing::read_file(viewer.log_path());
   server->signal(SIGTERM);
   EXPECT_EQ(server->wait(30s), std::optional<int>(0));
@@ -77,8 +100,10 @@ TEST(ViewerStream, FollowsAStreamAcrossARestartWithAnotherMesh) {
   EXPECT_EQ(stats["frames_rendered"], 30);
   EXPECT_EQ(stats["topology_changes"], 1) << stats.dump();
   EXPECT_TRUE(stats["depicts_to_submit_ms"].is_object()) << stats.dump();
-  EXPECT_GT(covered(out / "frame-0000-mono-mask.png"), 96u * 96u / 10);
-  EXPECT_GT(covered(out / "frame-0029-mono-mask.png"), 96u * 96u / 10);
+  EXPECT_GT(covered(out / "frame-0000-mono-mask.png"), 128u * 128u / 10);
+  EXPECT_GT(covered(out / "frame-0029-mono-mask.png"), 128u * 128u / 10);
+  const Image last = read_png(out / "frame-0029-mono.png", 4);
+  for (const auto& f : fiducials) EXPECT_TRUE(is_marker(last, project(camera, f))) << f[0] << "," << f[1] << "," << f[2];
   EXPECT_NE(lungstream::testing::read_file(viewer.log_path()).find("buffers re-created"), std::string::npos);
 }
 

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <numbers>
 #include <sstream>
 
 namespace lungstream::viewer::testing {
@@ -110,6 +111,41 @@ std::string matrix_flag(const std::array<double, 16>& m) {
   s.precision(17);
   for (std::size_t i = 0; i < 16; ++i) s << (i ? "," : "") << m[i];
   return s.str();
+}
+
+// A head looking at the lung's centre from `distance` mm in front of it,
+// turned `yaw` about the superior axis, +z up.
+std::array<double, 16> look_at_lung(const mesh::Mesh& lung, double distance, double yaw) {
+  const mesh::Bounds box = mesh::bounds(lung.positions);
+  const double cx = (box.min[0] + box.max[0]) / 2, cy = (box.min[1] + box.max[1]) / 2,
+               cz = (box.min[2] + box.max[2]) / 2;
+  // Eye axes in the world: forward f = (sin yaw, cos yaw, 0), X = (cos yaw, -sin yaw, 0), Y = +z, Z = -f.
+  const double s = std::sin(yaw), c = std::cos(yaw);
+  const std::array<double, 3> eye{cx - distance * s, cy - distance * c, cz};
+  const std::array<double, 3> X{c, -s, 0}, Y{0, 0, 1}, Z{-s, -c, 0};
+  const auto dot = [&](const std::array<double, 3>& a) { return a[0] * eye[0] + a[1] * eye[1] + a[2] * eye[2]; };
+  return {X[0], X[1], X[2], -dot(X), Y[0], Y[1], Y[2], -dot(Y), Z[0], Z[1], Z[2], -dot(Z), 0, 0, 0, 1};
+}
+
+Camera square_camera(const std::array<double, 16>& eye_from_world, int pixels, double half_deg) {
+  Camera camera;
+  camera.eye_from_world = eye_from_world;
+  camera.tan_left = camera.tan_down = -std::tan(half_deg * std::numbers::pi / 180);
+  camera.tan_right = camera.tan_up = std::tan(half_deg * std::numbers::pi / 180);
+  camera.width = camera.height = pixels;
+  return camera;
+}
+
+std::string camera_flags(const Camera& c, double half_deg) {
+  const std::string h = std::to_string(half_deg);
+  return " --width " + std::to_string(c.width) + " --height " + std::to_string(c.height) + " --fov-deg=-" + h + "," +
+         h + "," + h + ",-" + h + " --view-matrix=" + matrix_flag(c.eye_from_world);
+}
+
+bool is_marker(const Image& rgba, const std::array<double, 3>& at) {
+  if (!(at[0] >= 0 && at[0] < rgba.width && at[1] >= 0 && at[1] < rgba.height)) return false;
+  const std::uint8_t* p = &rgba.pixels[4 * (std::size_t(at[1]) * std::size_t(rgba.width) + std::size_t(at[0]))];
+  return p[0] > 60 && std::abs(int(p[0]) - int(p[1])) + std::abs(int(p[0]) - int(p[2])) <= 6;
 }
 
 }  // namespace lungstream::viewer::testing

@@ -51,4 +51,15 @@ double centroid_x(const std::vector<std::uint8_t>& mask, int width);
 // "m00,...,m33" for --view-matrix.
 std::string matrix_flag(const std::array<double, 16>& m);
 
+// A head looking at the lung's centre from `distance` mm in front of it
+// (anterior, -y), turned `yaw` about the superior axis, +z up.
+std::array<double, 16> look_at_lung(const mesh::Mesh& lung, double distance, double yaw);
+// A square image of `pixels` with `half_deg` all round, and the viewer flags
+// that give it (--width, --height, --fov-deg, --view-matrix).
+Camera square_camera(const std::array<double, 16>& eye_from_world, int pixels, double half_deg);
+std::string camera_flags(const Camera& camera, double half_deg);
+// True where the RGBA image shows a fiducial marker's lit white (grey: the
+// lung's colours are never) at a projected point (project()).
+bool is_marker(const Image& rgba, const std::array<double, 3>& at);
+
 }  // namespace lungstream::viewer::testing
