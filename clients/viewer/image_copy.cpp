@@ -1,5 +1,7 @@
 #include "image_copy.h"
 
+#include <algorithm>
+
 namespace lungstream::viewer {
 
 void transition(VkCommandBuffer commands, VkImage image, VkImageLayout from, VkImageLayout to, VkAccessFlags src,
@@ -33,11 +35,21 @@ void record_blit(VkCommandBuffer commands, VkImage source, VkExtent2D source_ext
 ImageCopier::ImageCopier(const VulkanContext& context) : commands_(context) {}
 
 void ImageCopier::copy(VkImage source, VkExtent2D source_extent, VkImage target, VkExtent2D target_extent,
-                       VkImageLayout target_layout) {
+                       VkImageLayout target_layout, CopyPixels how) {
   const VkCommandBuffer commands = commands_.begin();
   transition(commands, target, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 0,
              VK_ACCESS_TRANSFER_WRITE_BIT);
-  record_blit(commands, source, source_extent, target, target_extent);
+  if (how == CopyPixels::bytes) {
+    VkImageCopy region{};
+    region.srcSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    region.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    region.extent = {std::min(source_extent.width, target_extent.width),
+                     std::min(source_extent.height, target_extent.height), 1};
+    vkCmdCopyImage(commands, source, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, target, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                   1, &region);
+  } else {
+    record_blit(commands, source, source_extent, target, target_extent);
+  }
   transition(commands, target, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, target_layout, VK_ACCESS_TRANSFER_WRITE_BIT, 0);
   commands_.submit();
   commands_.wait();

@@ -47,7 +47,8 @@ FieldOfView fov_of(const XrFovf& f) {
   return {double(f.angleLeft), double(f.angleRight), double(f.angleUp), double(f.angleDown)};
 }
 
-// The first format of ours the runtime offers for its swapchains.
+// The first format of ours the runtime offers for its swapchains: sRGB
+// first, so the compositor shows the offscreen image's bytes as the PNGs do.
 std::int64_t swapchain_format(XrSession session) {
   std::uint32_t count = 0;
   xr_check(XR_NULL_HANDLE, xrEnumerateSwapchainFormats(session, 0, &count, nullptr), "xrEnumerateSwapchainFormats");
@@ -65,6 +66,7 @@ std::int64_t swapchain_format(XrSession session) {
 struct EyeSwapchain {
   XrSwapchainOwner swapchain;
   VkExtent2D extent{};
+  CopyPixels copy = CopyPixels::convert;  // bytes where the format has the target's byte order
   std::vector<XrSwapchainImageVulkan2KHR> images;
   std::unique_ptr<OffscreenTarget> target;
 };
@@ -73,6 +75,7 @@ EyeSwapchain create_eye(XrSession session, const XrViewConfigurationView& view, 
                         const VulkanContext& context, const Renderer& renderer) {
   EyeSwapchain eye;
   eye.extent = {view.recommendedImageRectWidth, view.recommendedImageRectHeight};
+  if (format == VK_FORMAT_R8G8B8A8_SRGB || format == VK_FORMAT_R8G8B8A8_UNORM) eye.copy = CopyPixels::bytes;
   XrSwapchainCreateInfo info{};
   info.type = XR_TYPE_SWAPCHAIN_CREATE_INFO;
   info.usageFlags = XR_SWAPCHAIN_USAGE_COLOR_ATTACHMENT_BIT | XR_SWAPCHAIN_USAGE_TRANSFER_DST_BIT;
@@ -139,7 +142,7 @@ void present_eye(EyeSwapchain& eye, ImageCopier& copier) {
   xr_check(XR_NULL_HANDLE, xrWaitSwapchainImage(eye.swapchain.get(), &wait), "xrWaitSwapchainImage");
   // The runtime expects the image back as a colour attachment.
   copier.copy(eye.target->colour_image(), eye.target->extent(), eye.images[index].image, eye.extent,
-              VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL);
+              VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, eye.copy);
   XrSwapchainImageReleaseInfo release{XR_TYPE_SWAPCHAIN_IMAGE_RELEASE_INFO, nullptr};
   xr_check(XR_NULL_HANDLE, xrReleaseSwapchainImage(eye.swapchain.get(), &release), "xrReleaseSwapchainImage");
 }
