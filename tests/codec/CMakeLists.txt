@@ -22,5 +22,5 @@ if(NOT LUNGSTREAM_SDK_ONLY)
 add_test(NAME lungstream_bench_codec_smoke
   COMMAND lungstream-bench codec --mesh builtin:2000 --seconds 1 --reference-samples 1 --json)
 set_tests_properties(lungstream_bench_codec_smoke PROPERTIES LABELS codec
-  PASS_REGULAR_EXPRESSION "\"vertices\".*\"hz\".*\"frames\".*\"step_mm\".*\"max_error_mm\".*\"bits_per_vertex_per_frame\".*\"keyframe_bits_per_vertex\".*\"raw_float_bytes_per_frame\".*\"zstd_float_bytes_per_frame\".*\"draco_bytes_per_frame\".*\"encode_ms_per_frame\".*\"decode_ms_per_frame\"")
+  PASS_REGULAR_EXPRESSION "\"vertices\".*\"hz\".*\"frames\".*\"step_mm\".*\"max_error_mm\".*\"bits_per_vertex_per_frame\".*\"keyframe_bits_per_vertex\".*\"raw_float_bytes_per_frame\".*\"zstd_float_bytes_per_frame\".*\"draco_bytes_per_frame\".*\"encode_ms_per_frame\".*\"decode_ms_per_frame\".*\"decode_checksum_ratio_to_floor\".*\"join_ratio_to_floor\"")
 endif()

@@ -1,7 +1,7 @@
 # lungstream-bench: one program, one file per subcommand (codec; deform and
 # others join as add_*_command in their own files).
 add_executable(lungstream-bench main.cpp codec_command.cpp deform_command.cpp stream_command.cpp
-  loopback_capture.cpp draco_reference.cpp memory_floor.cpp)
+  loopback_capture.cpp draco_reference.cpp memory_floor.cpp join_floor.cpp)
 target_link_libraries(lungstream-bench PRIVATE
   lungstream::codec lungstream::deform lungstream::vulkan lungstream::mesh lungstream::pv lungstream::cli
   CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json zstd::libzstd_shared draco::draco

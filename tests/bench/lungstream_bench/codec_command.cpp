@@ -20,6 +20,8 @@
 
 #include "commands.h"
 #include "draco_reference.h"
+#include "join_floor.h"
+#include "memory_floor.h"
 #include "lungstream/codec/codec.h"
 #include "lungstream/deform/deform.h"
 #include "lungstream/mesh/mesh.h"
@@ -102,13 +104,14 @@ int run_codec(const CodecOptions& o) {
   }
   std::optional<codec::Basis> basis;
   std::size_t basis_bytes = 0;
+  std::vector<std::uint8_t> coded_basis;
   if (o.use_basis) {
     const std::span<const float> fields[] = {field_mm};
     Result<codec::Basis> b = codec::make_basis(*grid, model->base, fields);
     if (!b) return report(b.error());
     basis = std::move(b).value();
-    std::vector<std::uint8_t> coded(codec::basis_bound(n, basis->field_count()));
-    basis_bytes = *codec::encode_basis(*basis, coded);
+    coded_basis.resize(codec::basis_bound(n, basis->field_count()));
+    basis_bytes = *codec::encode_basis(*basis, coded_basis);
   }
   const codec::Basis* basis_ptr = basis ? &*basis : nullptr;
   std::vector<std::uint8_t> topology(codec::topology_bound(m.indices.size(), n));
@@ -188,6 +191,20 @@ int run_codec(const CodecOptions& o) {
     std::swap(decoded_previous, decoded);
   }
 
+  codec::StreamParams params;
+  params.vertex_count = n;
+  params.triangle_count = static_cast<std::uint32_t>(m.triangle_count());
+  params.grid = *grid;
+  params.topology = {topology.data(), *topology_bytes};
+  params.basis = {coded_basis.data(), basis_bytes};
+  const std::uint32_t field_count = basis ? basis->field_count() : 0;
+  const JoinCost join = measure_join(params, field_count);
+  // A frame's decode reads its prediction (the basis's anchor and fields, or
+  // the reference) and writes the frame; the checksum reads the frame again:
+  // a memcpy of half those bytes moves as many.
+  const std::size_t frame_bytes = 12 * std::size_t{n} * (basis ? 3 + field_count : 3);
+  const double frame_floor_ms = memcpy_floor(frame_bytes / 2).wall_ms;
+
   const double nf = static_cast<double>(t.frames), nv = static_cast<double>(n);
   const double predicted = nf - static_cast<double>(t.keyframes);
   nlohmann::ordered_json j;
@@ -212,6 +229,11 @@ int run_codec(const CodecOptions& o) {
   j["predicted_decode_ms"] = predicted > 0 ? (t.decode_ms - t.keyframe_decode_ms) / predicted : 0.0;
   j["decode_ms_max"] = t.decode_ms_max;
   j["checksum_ms_per_frame"] = t.checksum_ms / nf;
+  j["frame_floor_ms"] = frame_floor_ms;
+  j["decode_checksum_ratio_to_floor"] = (t.decode_ms + t.checksum_ms) / nf / frame_floor_ms;
+  j["join_decode_ms"] = join.decode_ms;
+  j["join_floor_ms"] = join.floor_ms;
+  j["join_ratio_to_floor"] = join.decode_ms / join.floor_ms;
   j["frames_from_basis"] = t.basis_frames;
   j["frames_from_previous"] = t.previous_frames;
   j["frames_intra"] = t.intra_frames;
@@ -248,6 +270,9 @@ int run_codec(const CodecOptions& o) {
       "checksum %.3f ms\n",
       t.encode_ms / nf, t.decode_ms / nf, j["keyframe_decode_ms"].get<double>(),
       j["predicted_decode_ms"].get<double>(), t.decode_ms_max, t.checksum_ms / nf);
+  std::printf("  decode + checksum %.2fx their floor (%.3f ms); join %.1f ms, %.2fx its floor (%.1f ms)\n",
+              j["decode_checksum_ratio_to_floor"].get<double>(), frame_floor_ms, join.decode_ms,
+              join.decode_ms / join.floor_ms, join.floor_ms);
   return kExitOk;
 }
 
