@@ -46,6 +46,7 @@ add_library(lungstream_sdk_objects OBJECT
   src/vertex_convention.cpp
   src/vertex_transform.cpp
   src/normals.cpp
+  src/frame_normals.cpp
   src/presenter.cpp)
 target_include_directories(lungstream_sdk_objects
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -291,31 +291,40 @@ TEST(VertexTransform, EveryPathWritesTheBlendedTransformedVertices) {
     for (float& v : a) v = coord(rng);
     for (float& v : b) v = coord(rng);
     for (const bool blended : {true, false}) {
-      std::vector<double> want(3 * n);
-      for (std::size_t i = 0; i < n; ++i) {
-        double p[3];
-        for (std::size_t k = 0; k < 3; ++k) {
-          const double from = a[3 * i + k], to = b[3 * i + k];
-          p[k] = blended ? from + double(t) * (to - from) : from;
-        }
-        for (std::size_t r = 0; r < 3; ++r)
-          want[3 * i + r] = double(x.m[r][0]) * p[0] + double(x.m[r][1]) * p[1] + double(x.m[r][2]) * p[2] +
-                            double(x.c[r]);
-      }
-      for (const std::size_t offset : {0u, 1u}) {
-        SCOPED_TRACE(::testing::Message() << n << " vertices, blended " << blended << ", offset " << offset);
-        std::vector<float> out(3 * n + 8, std::nanf("")), portable(out);
-        const bool avx2 = blend_transform_avx2(a.data(), blended ? b.data() : nullptr, t, n, x, out.data() + offset);
-        blend_transform_portable(a.data(), blended ? b.data() : nullptr, t, n, x, portable.data() + offset);
-        for (std::size_t k = 0; k < 3 * n; ++k) {
-          const double tolerance = 2e-6 * (2000 + std::abs(want[k]));
-          ASSERT_NEAR(portable[offset + k], want[k], tolerance) << k;
-          if (avx2) {
-            ASSERT_NEAR(out[offset + k], want[k], tolerance) << k;
+      for (const bool unit : {false, true}) {
+        std::vector<double> want(3 * n);
+        for (std::size_t i = 0; i < n; ++i) {
+          double p[3];
+          for (std::size_t k = 0; k < 3; ++k) {
+            const double from = a[3 * i + k], to = b[3 * i + k];
+            p[k] = blended ? from + double(t) * (to - from) : from;
           }
+          for (std::size_t r = 0; r < 3; ++r)
+            want[3 * i + r] = double(x.m[r][0]) * p[0] + double(x.m[r][1]) * p[1] + double(x.m[r][2]) * p[2] +
+                              double(x.c[r]);
+          const double length = std::sqrt(want[3 * i] * want[3 * i] + want[3 * i + 1] * want[3 * i + 1] +
+                                          want[3 * i + 2] * want[3 * i + 2]);
+          for (std::size_t r = 0; r < 3 && unit; ++r) want[3 * i + r] /= length;
         }
-        if (avx2) {
-          EXPECT_TRUE(std::isnan(out[offset + 3 * n])) << "written past the end";
+        for (const std::size_t offset : {0u, 1u}) {
+          SCOPED_TRACE(::testing::Message() << n << " vertices, blended " << blended << ", unit " << unit
+                                            << ", offset " << offset);
+          std::vector<float> out(3 * n + 8, std::nanf("")), portable(out);
+          const float* from = a.data();
+          const float* to = blended ? b.data() : nullptr;
+          float* avx2_out = &out[offset];
+          const bool avx2 = blend_transform_avx2(from, to, t, n, x, unit, avx2_out);
+          blend_transform_portable(from, to, t, n, x, unit, &portable[offset]);
+          for (std::size_t k = 0; k < 3 * n; ++k) {
+            const double tolerance = unit ? 1e-5 : 2e-6 * (2000 + std::abs(want[k]));
+            ASSERT_NEAR(portable[offset + k], want[k], tolerance) << k;
+            if (avx2) {
+              ASSERT_NEAR(out[offset + k], want[k], tolerance) << k;
+            }
+          }
+          if (avx2) {
+            EXPECT_TRUE(std::isnan(out[offset + 3 * n])) << "written past the end";
+          }
         }
       }
     }
@@ -396,11 +405,12 @@ TEST(VertexNormals, MatchTheReferenceOnARandomMesh) {
   ASSERT_GE(w * h, VertexNormals::kThreadedFrom);
   VertexNormals normals(idx, w * h);
   std::vector<float> out(p.size());
-  normals.compute(p.data(), false, out.data());
+  std::vector<float> scratch;
+  normals.compute(p.data(), false, out.data(), scratch);
   const std::vector<float> want = reference_normals(p, idx);
   for (std::size_t k = 0; k < out.size(); ++k) ASSERT_NEAR(out[k], want[k], 1e-5f) << k;
   // Wound the other way, the normals flip.
-  normals.compute(p.data(), true, out.data());
+  normals.compute(p.data(), true, out.data(), scratch);
   for (std::size_t k = 0; k < out.size(); ++k) ASSERT_NEAR(out[k], -want[k], 1e-5f) << k;
 }
 
@@ -419,7 +429,8 @@ TEST(VertexNormals, PointOutwardsInOpenXrAndInUnityWithItsFlippedWinding) {
     const std::vector<float> by_winding = reference_normals(out, wound);
     expect_outward(out, by_winding);
     VertexNormals n(shape.indices, 6);
-    n.compute(out.data(), reverses_winding(c), normals.data());
+    std::vector<float> scratch;
+    n.compute(out.data(), reverses_winding(c), normals.data(), scratch);
     for (std::size_t k = 0; k < normals.size(); ++k) EXPECT_NEAR(normals[k], by_winding[k], 1e-5f);
   }
 }
@@ -452,6 +463,48 @@ TEST(Presenter, WritesNormalsOfTheSampledMeshInTheConvention) {
   EXPECT_EQ(r->vertex_count, 6u);
   EXPECT_EQ(r->stream, stream);
   expect_outward(out, normals);
+}
+
+// Normals come from each frame's own, blended and turned like the vertices:
+// on a frame they are the sampled mesh's normals by definition, in every
+// convention and with a registration; between two frames of a breathing
+// octahedron (one tip pushed out 6 mm) within a hundredth of them.
+TEST(Presenter, NormalsOfEachFrameBlendedMatchTheSampledMesh) {
+  auto stream = std::make_shared<StreamDescription>(octahedron());
+  Presenter p(fixed_delay(10));
+  for (std::uint64_t k = 0; k < 2; ++k) {
+    auto f = std::make_shared<Frame>();
+    f->seq = k + 1;
+    f->generation = 1;
+    f->depicts_time_ns = 1000 * kMs + std::int64_t(k) * kInterval;
+    f->positions_mm = octahedron_positions();
+    f->positions_mm[4 * 3 + 2] += 6.0f * float(k);  // the superior tip breathes out
+    f->stream = stream;
+    p.add(f, 0);
+  }
+  RigidTransform registration;
+  registration.rotation = {{{0, 0, 1}, {1, 0, 0}, {0, 1, 0}}};
+  registration.translation_mm = {-300, 40, 1200};
+  registration.scale = 1.5;
+  for (const VertexConvention c :
+       {VertexConvention::stream_lps_mm, VertexConvention::openxr, VertexConvention::unity}) {
+    const RigidTransform* worlds[] = {nullptr, &registration};
+    for (const RigidTransform* world : worlds) {
+      for (const std::int64_t shown_ms : {1000, 1008}) {  // on the first frame; halfway
+        SCOPED_TRACE(::testing::Message() << "convention " << int(c) << ", registered " << bool(world) << ", at "
+                                          << shown_ms << " ms");
+        std::vector<float> out(18), normals(18);
+        SampleTarget target{out.data(), out.size(), normals.data(), normals.size(), c, world};
+        Result<SampleResult> r = p.sample((shown_ms + 10) * kMs, target);
+        ASSERT_TRUE(r.ok()) << r.error().message;
+        std::vector<std::uint32_t> wound(stream->indices.size());
+        ASSERT_TRUE(triangle_indices(*stream, c, wound.data(), wound.size()).ok());
+        const std::vector<float> want = reference_normals(out, wound);
+        const float tolerance = shown_ms == 1000 ? 1e-5f : 1e-2f;
+        for (std::size_t k = 0; k < want.size(); ++k) ASSERT_NEAR(normals[k], want[k], tolerance) << k;
+      }
+    }
+  }
 }
 
 }  // namespace

@@ -32,19 +32,20 @@ VertexNormals::VertexNormals(const std::vector<std::uint32_t>& indices, std::siz
   std::vector<std::uint32_t> fill(first_face_.begin(), first_face_.end() - 1);
   for (std::size_t k = 0; k < 3 * triangles; ++k)
     faces_[fill[indices[k]]++] = static_cast<std::uint32_t>(k / 3);
-  face_normal_.resize(3 * triangles);
 }
 
-void VertexNormals::compute(const float* positions, bool reversed, float* out) {
+void VertexNormals::compute(const float* positions, bool reversed, float* out, std::vector<float>& scratch) const {
   const bool threaded = vertex_count_ >= kThreadedFrom;
+  scratch.resize(indices_.size() / 3 * 3);
+  float* face_normal = scratch.data();
   split(indices_.size() / 3, threaded,
-        [&](std::size_t b, std::size_t e) { face_normals(positions, reversed, b, e); });
-  split(vertex_count_, threaded, [&](std::size_t b, std::size_t e) { vertex_normals(b, e, out); });
+        [&](std::size_t b, std::size_t e) { face_normals(positions, reversed, b, e, face_normal); });
+  split(vertex_count_, threaded, [&](std::size_t b, std::size_t e) { vertex_normals(b, e, face_normal, out); });
 }
 
-void VertexNormals::face_normals(const float* p, bool reversed, std::size_t begin, std::size_t end) {
+void VertexNormals::face_normals(const float* p, bool reversed, std::size_t begin, std::size_t end,
+                                 float* n) const {
   const std::uint32_t* idx = indices_.data();
-  float* n = face_normal_.data();
   for (std::size_t f = begin; f < end; ++f) {
     const float* a = p + 3 * std::size_t{idx[3 * f]};
     const float* b = p + 3 * std::size_t{idx[3 * f + (reversed ? 2 : 1)]};
@@ -57,8 +58,7 @@ void VertexNormals::face_normals(const float* p, bool reversed, std::size_t begi
   }
 }
 
-void VertexNormals::vertex_normals(std::size_t begin, std::size_t end, float* out) const {
-  const float* n = face_normal_.data();
+void VertexNormals::vertex_normals(std::size_t begin, std::size_t end, const float* n, float* out) const {
   for (std::size_t v = begin; v < end; ++v) {
     float x = 0, y = 0, z = 0;
     for (std::uint32_t k = first_face_[v]; k < first_face_[v + 1]; ++k) {

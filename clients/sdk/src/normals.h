@@ -22,20 +22,21 @@ class VertexNormals {
 
   // out: 3 floats a vertex. reversed: triangles wound the other way (a
   // mirrored convention). A vertex of no triangle, or of only degenerate
-  // ones, gets (0, 0, 0). Not thread-safe (scratch is kept).
-  void compute(const float* positions, bool reversed, float* out);
+  // ones, gets (0, 0, 0). scratch holds the face normals (resized here), so
+  // calls from several threads at once each bring their own.
+  void compute(const float* positions, bool reversed, float* out, std::vector<float>& scratch) const;
 
   std::size_t vertices() const { return vertex_count_; }
 
  private:
-  void face_normals(const float* positions, bool reversed, std::size_t begin, std::size_t end);
-  void vertex_normals(std::size_t begin, std::size_t end, float* out) const;
+  void face_normals(const float* positions, bool reversed, std::size_t begin, std::size_t end,
+                    float* face_normal) const;
+  void vertex_normals(std::size_t begin, std::size_t end, const float* face_normal, float* out) const;
 
   const std::vector<std::uint32_t>& indices_;
   std::size_t vertex_count_;
   std::vector<std::uint32_t> first_face_;  // CSR: vertex v's faces at [first_face_[v], first_face_[v+1])
   std::vector<std::uint32_t> faces_;
-  std::vector<float> face_normal_;  // 3 per triangle, scratch
 };
 
 }  // namespace lungstream::sdk

@@ -48,6 +48,7 @@ Presenter::Presenter(const PresentationOptions& options)
 
 void Presenter::add(std::shared_ptr<const Frame> frame, std::int64_t arrival_ns) {
   if (!frame) return;
+  normals_.added(frame);  // before a sample can pick the frame, and outside the lock samples take
   const std::lock_guard lock(mutex_);
   const bool same_generation = !history_.empty() && history_.newest()->generation == frame->generation;
   const std::int64_t previous_ns = same_generation ? history_.newest()->depicts_time_ns : 0;
@@ -146,21 +147,21 @@ Result<SampleResult> Presenter::sample(std::int64_t display_ns, const SampleTarg
       case SampleMode::held: ++stats_.held; break;
     }
   }
+  const VertexTransform transform = output_transform(target.convention, target.model_to_world);
   blend_transform(c.a->positions_mm.data(), c.b ? c.b->positions_mm.data() : nullptr,
-                  static_cast<float>(c.result.fraction), c.result.vertex_count,
-                  output_transform(target.convention, target.model_to_world), target.positions);
-  if (target.normals) write_normals(c, target);
+                  static_cast<float>(c.result.fraction), c.result.vertex_count, transform, target.positions);
+  if (target.normals) write_normals(c, target, transform);
   return std::move(c.result);
 }
 
-void Presenter::write_normals(const Choice& c, const SampleTarget& target) {
-  const std::lock_guard lock(normals_mutex_);
-  if (normals_stream_ != c.result.stream) {
-    normals_.reset();  // it refers to the old stream's indices
-    normals_stream_ = c.result.stream;
-    normals_ = std::make_unique<VertexNormals>(normals_stream_->indices, c.result.vertex_count);
-  }
-  normals_->compute(target.positions, reverses_winding(target.convention), target.normals);
+// Each frame's normals in the stream's frame, blended and turned like the
+// positions: the transform is a rotation with a uniform scale, or a mirror
+// whose triangles are wound the other way, so its linear part maps normals.
+void Presenter::write_normals(const Choice& c, const SampleTarget& target, const VertexTransform& transform) {
+  const FrameNormals::Normals a = normals_.of(c.a);
+  const FrameNormals::Normals b = c.b ? normals_.of(c.b) : nullptr;
+  blend_normals(a->data(), b ? b->data() : nullptr, static_cast<float>(c.result.fraction), c.result.vertex_count,
+                transform, target.normals);
 }
 
 PresentationStats Presenter::stats() const {

@@ -11,8 +11,9 @@
 
 #include "frame_history.h"
 #include "lungstream/sdk/presentation.h"
-#include "normals.h"
+#include "frame_normals.h"
 #include "playout_delay.h"
+#include "vertex_transform.h"
 
 namespace lungstream::sdk {
 
@@ -33,7 +34,7 @@ class Presenter {
  private:
   struct Choice;
   Choice choose(std::int64_t stream_time_ns, std::int64_t delay_ns);
-  void write_normals(const Choice& choice, const SampleTarget& target);
+  void write_normals(const Choice& choice, const SampleTarget& target, const VertexTransform& transform);
 
   mutable std::mutex mutex_;  // everything but the normals
   FrameHistory history_;
@@ -43,9 +44,7 @@ class Presenter {
   // the newest kept, arriving once a sample has asked past that newest, is late.
   std::int64_t latest_wanted_ns_ = std::numeric_limits<std::int64_t>::min();
 
-  std::mutex normals_mutex_;
-  std::shared_ptr<const StreamDescription> normals_stream_;  // what normals_ indexes
-  std::unique_ptr<VertexNormals> normals_;
+  FrameNormals normals_;
 };
 
 }  // namespace lungstream::sdk

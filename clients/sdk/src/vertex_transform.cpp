@@ -1,5 +1,6 @@
 #include "vertex_transform.h"
 
+#include <cmath>
 #include <cstdint>
 
 #if defined(__x86_64__)
@@ -13,10 +14,16 @@ namespace {
 // than the caches it would evict, and is read by the GPU, not by us.
 constexpr std::size_t kStreamingBytes = std::size_t{4} << 20;
 
-void transform_one(const float* a, const float* b, float t, const VertexTransform& x, float* out) {
-  float p[3];
+void transform_one(const float* a, const float* b, float t, const VertexTransform& x, bool unit, float* out) {
+  float p[3], q[3];
   for (int k = 0; k < 3; ++k) p[k] = b ? a[k] + t * (b[k] - a[k]) : a[k];
-  for (int r = 0; r < 3; ++r) out[r] = x.m[r][0] * p[0] + x.m[r][1] * p[1] + x.m[r][2] * p[2] + x.c[r];
+  for (int r = 0; r < 3; ++r) q[r] = x.m[r][0] * p[0] + x.m[r][1] * p[1] + x.m[r][2] * p[2] + x.c[r];
+  float scale = 1;
+  if (unit) {
+    const float length2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2];
+    scale = length2 > 0 ? 1.0f / std::sqrt(length2) : 0.0f;
+  }
+  for (int r = 0; r < 3; ++r) out[r] = q[r] * scale;
 }
 
 #if defined(__x86_64__)
@@ -65,7 +72,15 @@ LUNGSTREAM_AVX2 inline __m256 row(const VertexTransform& t, int r, const Soa& p)
   return _mm256_fmadd_ps(_mm256_set1_ps(t.m[r][0]), p.x, v);
 }
 
-template <bool Blend, bool Streaming>
+// p scaled to unit length; zero stays zero.
+LUNGSTREAM_AVX2 inline Soa unit(const Soa& p) {
+  const __m256 length2 = _mm256_fmadd_ps(p.x, p.x, _mm256_fmadd_ps(p.y, p.y, _mm256_mul_ps(p.z, p.z)));
+  const __m256 nonzero = _mm256_cmp_ps(length2, _mm256_setzero_ps(), _CMP_GT_OQ);
+  const __m256 inverse = _mm256_and_ps(nonzero, _mm256_div_ps(_mm256_set1_ps(1.0f), _mm256_sqrt_ps(length2)));
+  return {_mm256_mul_ps(p.x, inverse), _mm256_mul_ps(p.y, inverse), _mm256_mul_ps(p.z, inverse)};
+}
+
+template <bool Blend, bool Unit, bool Streaming>
 LUNGSTREAM_AVX2 void blocks(const float* a, const float* b, float t, std::size_t blocks,
                             const VertexTransform& x, float* out) {
   const __m256 tv = _mm256_set1_ps(t);
@@ -77,7 +92,8 @@ LUNGSTREAM_AVX2 void blocks(const float* a, const float* b, float t, std::size_t
       l2 = _mm256_fmadd_ps(tv, _mm256_sub_ps(_mm256_loadu_ps(b + 16), l2), l2);
     }
     const Soa p = to_soa(l0, l1, l2);
-    store_aos<Streaming>({row(x, 0, p), row(x, 1, p), row(x, 2, p)}, out);
+    const Soa q{row(x, 0, p), row(x, 1, p), row(x, 2, p)};
+    store_aos<Streaming>(Unit ? unit(q) : q, out);
   }
 }
 
@@ -90,43 +106,67 @@ bool has_avx2() {
 }  // namespace
 
 void blend_transform_portable(const float* a, const float* b, float t, std::size_t vertices,
-                              const VertexTransform& transform, float* out) {
+                              const VertexTransform& transform, bool unit, float* out) {
   for (std::size_t i = 0; i < vertices; ++i)
-    transform_one(a + 3 * i, b ? b + 3 * i : nullptr, t, transform, out + 3 * i);
+    transform_one(a + 3 * i, b ? b + 3 * i : nullptr, t, transform, unit, out + 3 * i);
 }
 
+#if defined(__x86_64__)
+namespace {
+
+template <bool Blend, bool Unit>
+void blocks_for(const float* a, const float* b, float t, std::size_t n, const VertexTransform& x,
+                bool streaming, float* out) {
+  if (streaming) {
+    blocks<Blend, Unit, true>(a, b, t, n, x, out);
+    _mm_sfence();
+  } else {
+    blocks<Blend, Unit, false>(a, b, t, n, x, out);
+  }
+}
+
+}  // namespace
+#endif
+
 bool blend_transform_avx2(const float* a, const float* b, float t, std::size_t vertices,
-                          const VertexTransform& transform, float* out) {
+                          const VertexTransform& transform, bool unit, float* out) {
 #if defined(__x86_64__)
   if (!has_avx2()) return false;
   std::size_t head = 0;  // vertices written one at a time until out is 32-byte aligned
-  const bool streaming = vertices * 12 >= kStreamingBytes && reinterpret_cast<std::uintptr_t>(out) % 4 == 0;
+  const bool streaming = vertices * 12 >= kStreamingBytes;
   if (streaming)
     while (head < vertices && reinterpret_cast<std::uintptr_t>(out + 3 * head) % 32 != 0) ++head;
-  blend_transform_portable(a, b, t, head, transform, out);
+  blend_transform_portable(a, b, t, head, transform, unit, out);
   a += 3 * head;
   if (b) b += 3 * head;
   out += 3 * head;
   const std::size_t n = (vertices - head) / 8;
-  if (b && streaming) blocks<true, true>(a, b, t, n, transform, out);
-  if (b && !streaming) blocks<true, false>(a, b, t, n, transform, out);
-  if (!b && streaming) blocks<false, true>(a, b, t, n, transform, out);
-  if (!b && !streaming) blocks<false, false>(a, b, t, n, transform, out);
-  if (streaming) _mm_sfence();
+  if (b && unit) blocks_for<true, true>(a, b, t, n, transform, streaming, out);
+  if (b && !unit) blocks_for<true, false>(a, b, t, n, transform, streaming, out);
+  if (!b && unit) blocks_for<false, true>(a, b, t, n, transform, streaming, out);
+  if (!b && !unit) blocks_for<false, false>(a, b, t, n, transform, streaming, out);
   const std::size_t done = 8 * n;
-  blend_transform_portable(a + 3 * done, b ? b + 3 * done : nullptr, t, vertices - head - done, transform,
+  blend_transform_portable(a + 3 * done, b ? b + 3 * done : nullptr, t, vertices - head - done, transform, unit,
                            out + 3 * done);
   return true;
 #else
-  (void)a, (void)b, (void)t, (void)vertices, (void)transform, (void)out;
+  (void)a, (void)b, (void)t, (void)vertices, (void)transform, (void)unit, (void)out;
   return false;
 #endif
 }
 
 void blend_transform(const float* a, const float* b, float t, std::size_t vertices,
                      const VertexTransform& transform, float* out) {
-  if (!blend_transform_avx2(a, b, t, vertices, transform, out))
-    blend_transform_portable(a, b, t, vertices, transform, out);
+  if (!blend_transform_avx2(a, b, t, vertices, transform, false, out))
+    blend_transform_portable(a, b, t, vertices, transform, false, out);
+}
+
+void blend_normals(const float* a, const float* b, float t, std::size_t vertices,
+                   const VertexTransform& transform, float* out) {
+  VertexTransform linear = transform;
+  for (float& c : linear.c) c = 0;
+  if (!blend_transform_avx2(a, b, t, vertices, linear, true, out))
+    blend_transform_portable(a, b, t, vertices, linear, true, out);
 }
 
 }  // namespace lungstream::sdk

@@ -19,11 +19,18 @@ struct VertexTransform {
 void blend_transform(const float* a, const float* b, float t, std::size_t vertices,
                      const VertexTransform& transform, float* out);
 
-// The two paths blend_transform chooses between, for tests and benchmarks.
+// Normals the same way: out = unit(m * (a + t * (b - a))), c ignored; a
+// zero vector stays zero. Exact for a rotation with a uniform scale, and for
+// a mirror when the triangles are wound the other way too.
+void blend_normals(const float* a, const float* b, float t, std::size_t vertices,
+                   const VertexTransform& transform, float* out);
+
+// The two paths the functions above choose between, for tests and
+// benchmarks; `unit` normalizes as blend_normals does.
 void blend_transform_portable(const float* a, const float* b, float t, std::size_t vertices,
-                              const VertexTransform& transform, float* out);
+                              const VertexTransform& transform, bool unit, float* out);
 // False (and nothing written) where the CPU lacks AVX2 and FMA.
 bool blend_transform_avx2(const float* a, const float* b, float t, std::size_t vertices,
-                          const VertexTransform& transform, float* out);
+                          const VertexTransform& transform, bool unit, float* out);
 
 }  // namespace lungstream::sdk

@@ -34,37 +34,66 @@ struct Row {
   std::string convention;
   bool normals = false;
   double sample_ms = 0, floor_ms = 0;
+  double frame_normals_ms = 0;  // what adding a frame costs the client's worker (normals wanted)
 };
 
+// Frame `seq` of one stream, breathed out a little more with each.
+std::shared_ptr<const sdk::Frame> frame_of(const mesh::Mesh& lung, std::shared_ptr<const sdk::StreamDescription> stream,
+                                           std::uint64_t seq) {
+  auto f = std::make_shared<sdk::Frame>();
+  f->seq = seq;
+  f->generation = 1;
+  f->depicts_time_ns = static_cast<std::int64_t>(seq - 1) * kFrameNs;
+  f->positions_mm = lung.positions;
+  for (float& p : f->positions_mm) p *= 1.0f - 0.01f * static_cast<float>(seq - 1);
+  f->stream = std::move(stream);
+  return f;
+}
+
+// Once a sample has asked for normals, each frame's are computed as it is
+// added (on the client's worker thread): the median time of adding one.
+double time_frame_normals(sdk::Presenter& presenter, const mesh::Mesh& lung,
+                          const std::shared_ptr<const sdk::StreamDescription>& stream, std::uint64_t& seq) {
+  std::vector<double> times;
+  for (int run = 0; run < 5; ++run) {
+    const std::shared_ptr<const sdk::Frame> f = frame_of(lung, stream, ++seq);
+    const auto start = Clock::now();
+    presenter.add(f, f->depicts_time_ns);
+    times.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+  }
+  return median(times);
+}
+
 // Two frames of one stream, the second breathed out a little.
-std::shared_ptr<sdk::Presenter> presenter_for(const mesh::Mesh& lung) {
+std::shared_ptr<sdk::Presenter> presenter_for(const mesh::Mesh& lung,
+                                              const std::shared_ptr<const sdk::StreamDescription>& stream) {
   sdk::PresentationOptions options;
   options.target_delay_ms = kDelayMs;
   auto presenter = std::make_shared<sdk::Presenter>(options);
-  auto stream = std::make_shared<sdk::StreamDescription>();
-  stream->indices = lung.indices;
-  stream->vertex_count = static_cast<std::uint32_t>(lung.vertex_count());
-  stream->generation = 1;
-  for (std::uint64_t k = 0; k < 2; ++k) {
-    auto f = std::make_shared<sdk::Frame>();
-    f->seq = k + 1;
-    f->generation = 1;
-    f->depicts_time_ns = static_cast<std::int64_t>(k) * kFrameNs;
-    f->positions_mm = lung.positions;
-    for (float& p : f->positions_mm) p *= 1.0f - 0.01f * static_cast<float>(k);
-    f->stream = stream;
+  for (std::uint64_t seq = 1; seq <= 2; ++seq) {
+    const std::shared_ptr<const sdk::Frame> f = frame_of(lung, stream, seq);
     presenter->add(f, f->depicts_time_ns);
   }
   return presenter;
 }
 
+std::shared_ptr<const sdk::StreamDescription> stream_of(const mesh::Mesh& lung) {
+  auto stream = std::make_shared<sdk::StreamDescription>();
+  stream->indices = lung.indices;
+  stream->vertex_count = static_cast<std::uint32_t>(lung.vertex_count());
+  stream->generation = 1;
+  return stream;
+}
+
 // A failing sample is a broken invariant of the SDK: it throws.
+// newest_seq is the newest frame added.
 double time_sample(sdk::Presenter& presenter, sdk::VertexConvention convention, bool normals,
-                           std::size_t vertices, int samples) {
+                   std::size_t vertices, int samples, std::uint64_t newest_seq) {
   std::vector<float> out(3 * vertices), n(normals ? 3 * vertices : 0);
   const sdk::SampleTarget target{out.data(), out.size(), normals ? n.data() : nullptr, n.size(), convention};
-  // Halfway between the two frames: an interpolated sample.
-  const std::int64_t display_ns = static_cast<std::int64_t>(kDelayMs * 1e6) + kFrameNs / 2;
+  // Halfway between the newest two frames: an interpolated sample.
+  const std::int64_t display_ns = static_cast<std::int64_t>(kDelayMs * 1e6) +
+                                  static_cast<std::int64_t>(newest_seq - 2) * kFrameNs + kFrameNs / 2;
   std::vector<double> times;
   for (int run = 0; run <= samples; ++run) {
     const auto start = Clock::now();
@@ -82,7 +111,9 @@ int run_present(const PresentOptions& o) {
   for (const std::size_t vertices : o.vertices) {
     Result<mesh::Mesh> lung = mesh::builtin_lung(vertices);
     if (!lung) return report(lung.error());
-    const std::shared_ptr<sdk::Presenter> presenter = presenter_for(*lung);
+    const std::shared_ptr<const sdk::StreamDescription> stream = stream_of(*lung);
+    const std::shared_ptr<sdk::Presenter> presenter = presenter_for(*lung, stream);
+    std::uint64_t seq = 2;
     const std::size_t n = lung->vertex_count();
     // The floor of writing what sample() writes: positions, and normals too.
     const double positions_floor_ms = memcpy_floor(3 * n * sizeof(float)).wall_ms;
@@ -93,8 +124,10 @@ int run_present(const PresentOptions& o) {
         {"unity", sdk::VertexConvention::unity}};
     for (const auto& [name, convention] : conventions)
       for (const bool normals : {false, true}) {
-        rows.push_back({n, name, normals, time_sample(*presenter, convention, normals, n, o.samples),
-                        normals ? with_normals_floor_ms : positions_floor_ms});
+        Row row{n, name, normals, time_sample(*presenter, convention, normals, n, o.samples, seq),
+                normals ? with_normals_floor_ms : positions_floor_ms};
+        if (normals) row.frame_normals_ms = time_frame_normals(*presenter, *lung, stream, seq);
+        rows.push_back(row);
       }
   }
   nlohmann::ordered_json spread;
@@ -109,15 +142,20 @@ int run_present(const PresentOptions& o) {
     for (const Row& r : rows)
       j["sample"].push_back({{"vertices", r.vertices}, {"convention", r.convention}, {"normals", r.normals},
                              {"sample_ms", r.sample_ms}, {"memcpy_ms", r.floor_ms},
-                             {"ratio", r.sample_ms / r.floor_ms}});
+                             {"ratio", r.sample_ms / r.floor_ms},
+                             {"frame_normals_ms", r.normals ? nlohmann::ordered_json(r.frame_normals_ms) : nullptr}});
     if (!spread.is_null()) j["phase_spread_ms"] = spread;
     std::cout << j.dump(2) << '\n';
     return kExitOk;
   }
-  std::printf("%9s %-8s %-7s %11s %11s %7s\n", "vertices", "output", "normals", "sample ms", "memcpy ms", "ratio");
-  for (const Row& r : rows)
-    std::printf("%9zu %-8s %-7s %11.3f %11.3f %7.2f\n", r.vertices, r.convention.c_str(), r.normals ? "yes" : "no",
+  std::printf("%9s %-8s %-7s %11s %11s %7s %16s\n", "vertices", "output", "normals", "sample ms", "memcpy ms", "ratio",
+              "frame normals ms");
+  for (const Row& r : rows) {
+    std::printf("%9zu %-8s %-7s %11.3f %11.3f %7.2f", r.vertices, r.convention.c_str(), r.normals ? "yes" : "no",
                 r.sample_ms, r.floor_ms, r.sample_ms / r.floor_ms);
+    if (r.normals) std::printf(" %16.3f", r.frame_normals_ms);
+    std::printf("\n");
+  }
   if (!spread.is_null()) std::printf("phase spread across headsets (ms): %s\n", spread.dump().c_str());
   return kExitOk;
 }

@@ -1,0 +1,51 @@
+#include "frame_normals.h"
+
+#include <algorithm>
+
+namespace lungstream::sdk {
+
+FrameNormals::Normals FrameNormals::of(const std::shared_ptr<const Frame>& frame) {
+  wanted_.store(true, std::memory_order_relaxed);
+  if (Normals n = cached(frame.get())) return n;
+  return compute(frame);
+}
+
+void FrameNormals::added(const std::shared_ptr<const Frame>& frame) {
+  if (wanted_.load(std::memory_order_relaxed)) compute(frame);
+}
+
+FrameNormals::Normals FrameNormals::cached(const Frame* frame) {
+  const std::lock_guard lock(mutex_);
+  const auto it = std::find_if(kept_.begin(), kept_.end(), [&](const Entry& e) { return e.frame.get() == frame; });
+  return it == kept_.end() ? nullptr : it->normals;
+}
+
+std::shared_ptr<const VertexNormals> FrameNormals::topology_of(const std::shared_ptr<const StreamDescription>& stream,
+                                                               std::size_t vertices) {
+  const std::lock_guard lock(mutex_);
+  if (stream_ != stream || topology_->vertices() != vertices) {
+    // Another stream: the frames kept belong to the old one.
+    kept_.clear();
+    topology_.reset();
+    stream_ = stream;
+    topology_ = std::make_shared<const VertexNormals>(stream->indices, vertices);
+  }
+  return topology_;
+}
+
+FrameNormals::Normals FrameNormals::compute(const std::shared_ptr<const Frame>& frame) {
+  if (!frame || !frame->stream) return nullptr;
+  const std::shared_ptr<const VertexNormals> topology = topology_of(frame->stream, frame->positions_mm.size() / 3);
+  thread_local std::vector<float> scratch;  // face normals, reused by this thread
+  auto normals = std::make_shared<std::vector<float>>(frame->positions_mm.size());
+  topology->compute(frame->positions_mm.data(), false, normals->data(), scratch);
+  const std::lock_guard lock(mutex_);
+  const bool known = std::any_of(kept_.begin(), kept_.end(), [&](const Entry& e) { return e.frame == frame; });
+  if (stream_ == frame->stream && !known) {
+    kept_.push_back({frame, normals});
+    if (kept_.size() > kKept) kept_.pop_front();
+  }
+  return normals;
+}
+
+}  // namespace lungstream::sdk

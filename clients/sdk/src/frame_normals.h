@@ -1,0 +1,51 @@
+// The unit vertex normals of the frames sample() blends, each computed once
+// per frame in the stream's frame (LPS, its own winding), so a sample with
+// normals only blends and rotates them as it does the positions. Until a
+// sample first asks for normals nothing is computed; from then on each frame
+// added gets its normals on the thread that adds it (the client's worker),
+// and a sample computes only those it finds missing.
+#pragma once
+
+#include <atomic>
+#include <cstddef>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <vector>
+
+#include "lungstream/sdk/stream.h"
+#include "normals.h"
+
+namespace lungstream::sdk {
+
+class FrameNormals {
+ public:
+  using Normals = std::shared_ptr<const std::vector<float>>;
+  // The frames kept: as many as FrameHistory keeps, and one more in flight.
+  static constexpr std::size_t kKept = 13;
+
+  // The frame's normals, computed now when missing. Null for a frame without
+  // a stream (no topology). Safe from any thread.
+  Normals of(const std::shared_ptr<const Frame>& frame);
+  // A new frame: its normals are computed once a sample has asked for any.
+  void added(const std::shared_ptr<const Frame>& frame);
+
+ private:
+  struct Entry {
+    std::shared_ptr<const Frame> frame;
+    Normals normals;
+  };
+  // The topology's vertex-to-triangle table, made once per stream.
+  std::shared_ptr<const VertexNormals> topology_of(const std::shared_ptr<const StreamDescription>& stream,
+                                                   std::size_t vertices);
+  Normals cached(const Frame* frame);
+  Normals compute(const std::shared_ptr<const Frame>& frame);
+
+  std::atomic<bool> wanted_{false};
+  std::mutex mutex_;  // guards what follows; never held while computing
+  std::shared_ptr<const StreamDescription> stream_;
+  std::shared_ptr<const VertexNormals> topology_;
+  std::deque<Entry> kept_;  // newest last
+};
+
+}  // namespace lungstream::sdk
