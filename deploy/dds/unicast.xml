@@ -10,7 +10,9 @@
     <General>
       <AllowMulticast>false</AllowMulticast>
       <MaxMessageSize>65500B</MaxMessageSize>
-      <FragmentSize>62000B</FragmentSize>
+      <!-- One IP packet per fragment: on a lossy link a lost packet costs one
+           fragment, not 62 kB (deploy/dds/README.md, docs/deployment.md). -->
+      <FragmentSize>1344B</FragmentSize>
     </General>
     <Discovery>
       <ParticipantIndex>auto</ParticipantIndex>

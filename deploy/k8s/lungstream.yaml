@@ -16,7 +16,7 @@ data:
         <General>
           <AllowMulticast>false</AllowMulticast>
           <MaxMessageSize>65500B</MaxMessageSize>
-          <FragmentSize>62000B</FragmentSize>
+          <FragmentSize>1344B</FragmentSize>
         </General>
         <Discovery>
           <ParticipantIndex>auto</ParticipantIndex>
