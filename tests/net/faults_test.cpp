@@ -5,7 +5,7 @@
 // Each test its own domain (180-189) and its own subnets, so tests may run in
 // parallel. LUNGSTREAM_NET_DDS_CONFIG, when set, is a Cyclone XML fragment
 // every process adds to the profile (how docs/deployment.md compares the
-// heartbeat period under loss).
+// heartbeat period under loss); LUNGSTREAM_NET_MESH another mesh.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -80,10 +80,17 @@ class NetworkFaults : public ::testing::Test {
     return {uri, "LUNGSTREAM_DDS_PEER=" + peer};
   }
 
+  // LUNGSTREAM_NET_MESH, when set, replaces the 20k-vertex lung (how
+  // docs/deployment.md measures the delay at 100k vertices).
+  static std::string mesh() {
+    const char* chosen = std::getenv("LUNGSTREAM_NET_MESH");
+    return chosen != nullptr ? chosen : "builtin:20000";
+  }
+
   void start_server() {
     const std::vector<std::string> command{
         LUNGSTREAM_SERVER_BIN, "--domain", std::to_string(domain_), "--stream-id", "ward",
-        "--mesh", "builtin:20000", "--rate-hz", std::to_string(kRateHz), "--keyframe-interval-s",
+        "--mesh", mesh(), "--rate-hz", std::to_string(kRateHz), "--keyframe-interval-s",
         std::to_string(kKeyframeIntervalS), "--metrics-interval-s", "5"};
     const std::string log = out_ + "/server-" + std::to_string(++server_runs_) + ".log";
     server_ = Process::spawn(lab_->in_host("server", dds_env("127.0.0.1"), command), log);
