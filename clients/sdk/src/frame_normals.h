@@ -33,19 +33,23 @@ class FrameNormals {
  private:
   struct Entry {
     std::shared_ptr<const Frame> frame;
-    Normals normals;
+    std::shared_ptr<std::vector<float>> normals;
   };
   // The topology's vertex-to-triangle table, made once per stream.
   std::shared_ptr<const VertexNormals> topology_of(const std::shared_ptr<const StreamDescription>& stream,
                                                    std::size_t vertices);
   Normals cached(const Frame* frame);
   Normals compute(const std::shared_ptr<const Frame>& frame);
+  // A buffer for `floats` normals: one a dropped frame no longer needs when
+  // there is one (a fresh one costs a page fault a page), else a new one.
+  std::shared_ptr<std::vector<float>> buffer(std::size_t floats);
 
   std::atomic<bool> wanted_{false};
   std::mutex mutex_;  // guards what follows; never held while computing
   std::shared_ptr<const StreamDescription> stream_;
   std::shared_ptr<const VertexNormals> topology_;
   std::deque<Entry> kept_;  // newest last
+  std::vector<std::shared_ptr<std::vector<float>>> spare_;
 };
 
 }  // namespace lungstream::sdk

@@ -51,15 +51,18 @@ std::shared_ptr<const sdk::Frame> frame_of(const mesh::Mesh& lung, std::shared_p
 }
 
 // Once a sample has asked for normals, each frame's are computed as it is
-// added (on the client's worker thread): the median time of adding one.
+// added (on the client's worker thread): the median time of adding one, once
+// as many frames as the SDK keeps have gone by (their buffers are reused; a
+// fresh buffer's first touch costs a page fault a page, far more on a VM).
 double time_frame_normals(sdk::Presenter& presenter, const mesh::Mesh& lung,
                           const std::shared_ptr<const sdk::StreamDescription>& stream, std::uint64_t& seq) {
   std::vector<double> times;
-  for (int run = 0; run < 5; ++run) {
+  for (std::size_t run = 0; run < sdk::FrameNormals::kKept + 8; ++run) {
     const std::shared_ptr<const sdk::Frame> f = frame_of(lung, stream, ++seq);
     const auto start = Clock::now();
     presenter.add(f, f->depicts_time_ns);
-    times.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+    if (run >= sdk::FrameNormals::kKept + 3)
+      times.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
   }
   return median(times);
 }
