@@ -2,7 +2,8 @@
 # network namespaces of their own behind a router namespace, on
 # deploy/dds/unicast.xml, with faults on the router (random loss, a partition,
 # the server killed, 20 +- 5 ms delay with reordering). Needs root, iproute2
-# and iptables (label netns); each test its own domain (180-189) and subnets
+# and iptables (label netns; the relay's own tests, delay_relay_test.cpp,
+# need none); each test its own domain (180-189) and subnets
 # (10.213.x.0/24), so they may run in parallel with the rest.
 
 # The delay: this kernel has no netem qdisc, so the router holds packets in
@@ -13,7 +14,7 @@ add_executable(lungstream_delay_relay delay_relay.cpp)
 target_link_libraries(lungstream_delay_relay
   PRIVATE lungstream::cli PkgConfig::NETFILTER_QUEUE spdlog::spdlog lungstream::warnings)
 
-add_executable(lungstream_net_tests faults_test.cpp network_lab.cpp)
+add_executable(lungstream_net_tests faults_test.cpp network_lab.cpp delay_relay_test.cpp)
 target_include_directories(lungstream_net_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lungstream_net_tests
   PRIVATE lungstream_test_support nlohmann_json::nlohmann_json GTest::gtest_main
