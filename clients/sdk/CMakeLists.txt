@@ -34,6 +34,7 @@ add_library(lungstream_sdk_objects OBJECT
   src/client.cpp
   src/discovery.cpp
   src/c_api.cpp
+  src/c_api_registration.cpp
   src/registration_transform.cpp
   src/registration_point_fit.cpp
   src/registration_fiducials.cpp

@@ -38,6 +38,15 @@ target_compile_definitions(lungstream_sdk_dds_tests
 add_dependencies(lungstream_sdk_dds_tests lungstream_sdk_key_flood)
 lungstream_discover_tests(lungstream_sdk_dds_tests LABELS sdk dds untrusted)
 
+# The registration C API: fits, refusals, the tracker, its structs, and
+# ClientStatus.registration over real Cyclone DDS (domain 196).
+add_executable(lungstream_sdk_c_registration_tests c_api_registration_test.cpp)
+target_link_libraries(lungstream_sdk_c_registration_tests
+  PRIVATE lungstream_sdk_internal GTest::gtest_main lungstream::warnings)
+target_compile_definitions(lungstream_sdk_c_registration_tests
+  PRIVATE LUNGSTREAM_LOOPBACK_PROFILE="${PROJECT_SOURCE_DIR}/deploy/dds/loopback.xml")
+lungstream_discover_tests(lungstream_sdk_c_registration_tests LABELS sdk dds untrusted)
+
 # The clock estimate over DDS against the server's own time responder,
 # whose two sources compile
 # in here rather than linking the whole server.

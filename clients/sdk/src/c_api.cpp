@@ -2,12 +2,10 @@
 // codes and a per-thread message, and no exception crosses into C.
 #include <cstdio>
 #include <cstring>
-#include <exception>
-#include <new>
 
+#include "c_api_support.h"
 #include "lungstream/sdk/client.h"
 #include "lungstream/sdk/lungstream_sdk.h"
-#include "struct_size.h"
 
 using lungstream::sdk::Client;
 using lungstream::sdk::ConnectionState;
@@ -19,10 +17,9 @@ using lungstream::sdk::SampleTarget;
 using lungstream::sdk::StreamDescription;
 using lungstream::sdk::StreamSummary;
 using lungstream::sdk::VertexConvention;
+// fail, guarded, give, null_argument, read_options, from_c (c_api_support.h).
+using namespace lungstream::sdk::c_api;
 
-struct lungstream_client {
-  std::unique_ptr<Client> client;
-};
 struct lungstream_frame {
   std::shared_ptr<const Frame> frame;
   ConnectionState state;
@@ -36,56 +33,9 @@ struct lungstream_stream_list {
 
 namespace {
 
-// A fixed buffer: recording an out-of-memory error must not allocate.
-thread_local char last_error[512] = "";
-
-lungstream_result fail(lungstream_result code, const char* message) noexcept {
-  std::snprintf(last_error, sizeof last_error, "%s", message);
-  return code;
-}
-
-lungstream_result fail(const lungstream::sdk::Error& e) noexcept {
-  using lungstream::sdk::ErrorCode;
-  const lungstream_result code = e.code == ErrorCode::io                 ? LUNGSTREAM_ERROR_IO
-                                 : e.code == ErrorCode::invalid_argument ? LUNGSTREAM_ERROR_INVALID_ARGUMENT
-                                 : e.code == ErrorCode::no_data          ? LUNGSTREAM_ERROR_NO_DATA
-                                                                         : LUNGSTREAM_ERROR_INTERNAL;
-  return fail(code, e.message.c_str());
-}
-
-// Runs body; whatever it throws becomes a code and a message.
-template <class Body>
-lungstream_result guarded(Body&& body) noexcept {
-  try {
-    return body();
-  } catch (const std::bad_alloc&) {
-    return fail(LUNGSTREAM_ERROR_OUT_OF_MEMORY, "out of memory");
-  } catch (const std::exception& e) {
-    return fail(LUNGSTREAM_ERROR_INTERNAL, e.what());
-  } catch (...) {
-    return fail(LUNGSTREAM_ERROR_INTERNAL, "an unknown C++ exception inside the SDK");
-  }
-}
-
-lungstream_result null_argument(const char* name) {
-  char message[128];
-  std::snprintf(message, sizeof message, "%s is NULL", name);
-  return fail(LUNGSTREAM_ERROR_INVALID_ARGUMENT, message);
-}
-
 lungstream_breathing_phase to_c(lungstream::sdk::BreathingPhase p) {
   return static_cast<lungstream_breathing_phase>(p);
 }
-lungstream::sdk::RigidTransform from_c(const lungstream_rigid_transform& c) {
-  lungstream::sdk::RigidTransform t;
-  for (std::size_t i = 0; i < 3; ++i) {
-    for (std::size_t j = 0; j < 3; ++j) t.rotation[i][j] = c.rotation[3 * i + j];
-    t.translation_mm[i] = c.translation_mm[i];
-  }
-  t.scale = c.scale;
-  return t;
-}
-
 lungstream_connection_state to_c(ConnectionState s) {
   return static_cast<lungstream_connection_state>(s);
 }
@@ -143,26 +93,6 @@ lungstream_result fiducial_of(const StreamSummary& s, uint32_t index, lungstream
                                                   "lungstream_fiducial: struct_size too small");
 }
 
-// The caller's options over the defaults in *out (NULL: the defaults).
-template <class Options>
-lungstream_result read_options(const Options* in, Options* out, const char* name) {
-  if (in == nullptr || lungstream::sdk::copy_in(in, out)) return LUNGSTREAM_OK;
-  char message[160];
-  std::snprintf(message, sizeof message,
-                "%s: struct_size %u unknown to this library (set it with %s_init)", name,
-                static_cast<unsigned>(in->struct_size), name);
-  return fail(LUNGSTREAM_ERROR_STRUCT_SIZE, message);
-}
-
-template <class Out>
-lungstream_result give(const Out& full, Out* out, const char* name) {
-  if (lungstream::sdk::copy_out(full, out)) return LUNGSTREAM_OK;
-  char message[128];
-  std::snprintf(message, sizeof message, "%s: struct_size %u is smaller than any version's", name,
-                static_cast<unsigned>(out->struct_size));
-  return fail(LUNGSTREAM_ERROR_STRUCT_SIZE, message);
-}
-
 // One of the client's mappings between its clock and the server's.
 template <class Convert>
 lungstream_result convert_time(lungstream_client* client, int64_t in, int64_t* out,
@@ -195,7 +125,7 @@ const char* lungstream_result_name(lungstream_result result) {
   return "LUNGSTREAM_ERROR_UNKNOWN";
 }
 
-const char* lungstream_last_error(void) { return last_error; }
+const char* lungstream_last_error(void) { return lungstream::sdk::c_api::last_error; }
 
 lungstream_result lungstream_set_log_callback(lungstream_log_callback callback, void* user,
                                               lungstream_log_level min_level) {

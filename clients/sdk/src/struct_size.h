@@ -34,6 +34,12 @@ LUNGSTREAM_FIRST_SIZE(lungstream_clock_estimate, replies_refused);
 LUNGSTREAM_FIRST_SIZE(lungstream_sample_target, normal_capacity);
 LUNGSTREAM_FIRST_SIZE(lungstream_sample_result, reserved);
 LUNGSTREAM_FIRST_SIZE(lungstream_presentation_stats, refused_samples);
+// Added in 0.5.
+LUNGSTREAM_FIRST_SIZE(lungstream_registration_options, outlier_min_mm);
+LUNGSTREAM_FIRST_SIZE(lungstream_registration_info, outlier_count);
+LUNGSTREAM_FIRST_SIZE(lungstream_fiducial_residual, leave_one_out_mm);
+LUNGSTREAM_FIRST_SIZE(lungstream_registration_status, reserved);
+LUNGSTREAM_FIRST_SIZE(lungstream_registration_tracker_options, max_hold_ns);
 #undef LUNGSTREAM_FIRST_SIZE
 
 // No tail padding: a field added later can never hide in it, so each
@@ -53,6 +59,11 @@ LUNGSTREAM_ENDS_AT(lungstream_clock_estimate, replies_refused);
 LUNGSTREAM_ENDS_AT(lungstream_sample_target, model_to_world);
 LUNGSTREAM_ENDS_AT(lungstream_sample_result, reserved);
 LUNGSTREAM_ENDS_AT(lungstream_presentation_stats, refused_samples);
+LUNGSTREAM_ENDS_AT(lungstream_registration_options, outlier_min_mm);
+LUNGSTREAM_ENDS_AT(lungstream_registration_info, outlier_count);
+LUNGSTREAM_ENDS_AT(lungstream_fiducial_residual, leave_one_out_mm);
+LUNGSTREAM_ENDS_AT(lungstream_registration_status, reserved);
+LUNGSTREAM_ENDS_AT(lungstream_registration_tracker_options, max_hold_ns);
 #undef LUNGSTREAM_ENDS_AT
 
 // Reads the caller's struct into *out (which holds the defaults). False when

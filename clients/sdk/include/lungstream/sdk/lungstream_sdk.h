@@ -420,6 +420,132 @@ typedef void (*lungstream_state_callback)(const lungstream_state_event* event, v
 LUNGSTREAM_SDK_API lungstream_result lungstream_client_set_state_callback(
     lungstream_client* client, lungstream_state_callback callback, void* user);
 
+/* ---- Registration -----------------------------------------------------
+ * Added in 0.5, as lungstream::sdk::register_fiducials, status_of and
+ * RegistrationTracker (registration.h; the method, the formulas and what to
+ * measure are in docs/registration.md): the transform from the model (LPS
+ * mm) to the world (mm, right-handed) that lungstream_sample_target's
+ * model_to_world takes. */
+typedef struct lungstream_registration lungstream_registration;
+typedef struct lungstream_registration_tracker lungstream_registration_tracker;
+
+typedef struct lungstream_registration_options {
+  uint32_t struct_size;
+  int32_t estimate_scale; /* nonzero: a uniform scale as well (Umeyama); rigid otherwise */
+  const double* weights;  /* NULL (all 1), or weight_count == measured_count weights, finite, >= 0 */
+  size_t weight_count;
+  double fle_rms_mm;      /* the tracker's RMS localization error (3D); 0: estimated from the FRE */
+  double outlier_sigmas;  /* leave-one-out threshold (N >= 5); init: 3 */
+  double outlier_min_mm;  /* and at least this far off; init: 1 */
+} lungstream_registration_options;
+
+LUNGSTREAM_SDK_API void lungstream_registration_options_init(lungstream_registration_options* options);
+
+/* The least-squares transform taking the model fiducials to the measured
+ * ones (world), matched by name. Both arrays hold count structs of the
+ * caller's sizeof lungstream_fiducial, each with struct_size set and a
+ * non-NULL name; read during the call only. options may be NULL (the
+ * defaults). On success *out must be freed with lungstream_registration_free.
+ * INVALID_ARGUMENT (nothing allocated) for: fewer than three pairs, more
+ * than 1024 fiducials, a measured name the model lacks, a name given twice,
+ * a non-finite coordinate or weight, a negative weight, coincident or
+ * collinear fiducials, a reflection, an option out of range. */
+LUNGSTREAM_SDK_API lungstream_result lungstream_register_fiducials(
+    const lungstream_fiducial* model, size_t model_count, const lungstream_fiducial* measured,
+    size_t measured_count, const lungstream_registration_options* options,
+    lungstream_registration** out);
+LUNGSTREAM_SDK_API void lungstream_registration_free(lungstream_registration* registration);
+
+typedef struct lungstream_registration_info {
+  uint32_t struct_size;
+  uint32_t fiducials_used; /* residuals available by index */
+  lungstream_rigid_transform model_to_world;
+  double fre_mm;           /* RMS of the residuals (weighted when weights were given) */
+  double fle_rms_mm;       /* the FLE the TRE is predicted with */
+  int32_t fle_estimated;   /* nonzero: from the FRE, not given */
+  uint32_t outlier_count;
+} lungstream_registration_info;
+
+LUNGSTREAM_SDK_API lungstream_result lungstream_registration_get_info(
+    const lungstream_registration* registration, lungstream_registration_info* info);
+
+typedef struct lungstream_fiducial_residual {
+  uint32_t struct_size;
+  int32_t outlier;          /* nonzero: flagged by leave-one-out */
+  const char* name;         /* valid as long as the registration */
+  double residual_mm;       /* |T(model) - measured| with every fiducial used */
+  double leave_one_out_mm;  /* the same with T fitted without it; -1 when N < 5 */
+} lungstream_fiducial_residual;
+
+/* The residual of fiducial index (measured order, below fiducials_used). */
+LUNGSTREAM_SDK_API lungstream_result lungstream_registration_residual(
+    const lungstream_registration* registration, uint32_t index, lungstream_fiducial_residual* out);
+/* The RMS target registration error expected at a model point (mm). */
+LUNGSTREAM_SDK_API lungstream_result lungstream_registration_predicted_tre(
+    const lungstream_registration* registration, const double target_model_mm[3], double* tre_mm);
+
+typedef enum lungstream_registration_quality {
+  LUNGSTREAM_REGISTRATION_NOT_REGISTERED = 1,
+  LUNGSTREAM_REGISTRATION_POOR = 2,
+  LUNGSTREAM_REGISTRATION_GOOD = 3
+} lungstream_registration_quality;
+
+typedef struct lungstream_registration_status {
+  uint32_t struct_size;
+  uint32_t quality; /* a lungstream_registration_quality */
+  double fre_mm;
+  uint32_t fiducials_used;
+  uint32_t reserved; /* zero; keeps the struct free of tail padding */
+} lungstream_registration_status;
+
+/* GOOD when no fiducial is an outlier and the predicted TRE at the
+ * fiducials' centroid is at most good_tre_mm (> 0); POOR otherwise. */
+LUNGSTREAM_SDK_API lungstream_result lungstream_registration_get_status(
+    const lungstream_registration* registration, double good_tre_mm,
+    lungstream_registration_status* status);
+/* What the client's status topic reports from now on (ClientStatus
+ * .registration): the status of registration at good_tre_mm, or
+ * NOT_REGISTERED when registration is NULL. */
+LUNGSTREAM_SDK_API lungstream_result lungstream_client_set_registration(
+    lungstream_client* client, const lungstream_registration* registration, double good_tre_mm);
+
+/* The registration over time: a tracked patient marker's poses (marker to
+ * world, scale 1) move it; at a time t the model maps to the world by
+ * marker(t) * marker(t_registration)^-1 * registration, poses interpolated
+ * (linear translation, slerp rotation). Times are the caller's clock, the
+ * one display times are on. One caller at a time per tracker. */
+typedef struct lungstream_registration_tracker_options {
+  uint32_t struct_size;
+  uint32_t history;    /* poses kept, 2..65536; init: 64 */
+  int64_t max_hold_ns; /* past the newest pose it is held this long, >= 0; init: 100 ms */
+} lungstream_registration_tracker_options;
+
+LUNGSTREAM_SDK_API void lungstream_registration_tracker_options_init(
+    lungstream_registration_tracker_options* options);
+/* options may be NULL (the defaults). Free with
+ * lungstream_registration_tracker_free. */
+LUNGSTREAM_SDK_API lungstream_result lungstream_registration_tracker_create(
+    const lungstream_registration_tracker_options* options, lungstream_registration_tracker** out);
+LUNGSTREAM_SDK_API void lungstream_registration_tracker_free(lungstream_registration_tracker* tracker);
+/* INVALID_ARGUMENT (counted in poses_rejected, history unchanged) for a
+ * non-finite or non-rigid pose or a time not after the newest. */
+LUNGSTREAM_SDK_API lungstream_result lungstream_registration_tracker_add_pose(
+    lungstream_registration_tracker* tracker, int64_t time_ns,
+    const lungstream_rigid_transform* marker_to_world);
+/* The registration was measured at time_ns. INVALID_ARGUMENT when no pose
+ * covers that time or the transform is not finite, proper and of positive
+ * scale. */
+LUNGSTREAM_SDK_API lungstream_result lungstream_registration_tracker_set_registration(
+    lungstream_registration_tracker* tracker, const lungstream_rigid_transform* model_to_world,
+    int64_t time_ns);
+/* Model to world at a display time, for lungstream_sample_target.
+ * INVALID_ARGUMENT before a registration, and for a time before the history
+ * or more than max_hold_ns after its newest pose. */
+LUNGSTREAM_SDK_API lungstream_result lungstream_registration_tracker_model_to_world(
+    const lungstream_registration_tracker* tracker, int64_t time_ns, lungstream_rigid_transform* out);
+LUNGSTREAM_SDK_API lungstream_result lungstream_registration_tracker_poses_rejected(
+    const lungstream_registration_tracker* tracker, uint64_t* count);
+
 #ifdef __cplusplus
 }
 #endif
