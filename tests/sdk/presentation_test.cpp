@@ -444,18 +444,25 @@ TEST(VertexConvention, TriangleIndicesRefuseASmallBuffer) {
   EXPECT_FALSE(triangle_indices(shape, VertexConvention::unity, nullptr, 100).ok());
 }
 
-TEST(Presenter, WritesNormalsOfTheSampledMeshInTheConvention) {
-  auto stream = std::make_shared<StreamDescription>(octahedron());
-  Presenter p(fixed_delay(10));
+// Two frames of the octahedron at 1000 ms and one interval later, the
+// second with its superior tip pushed out by tip_mm (breathing out).
+void add_octahedron_frames(Presenter& p, const std::shared_ptr<StreamDescription>& stream, float tip_mm) {
   for (std::uint64_t k = 0; k < 2; ++k) {
     auto f = std::make_shared<Frame>();
     f->seq = k + 1;
     f->generation = 1;
     f->depicts_time_ns = 1000 * kMs + std::int64_t(k) * kInterval;
     f->positions_mm = octahedron_positions();
+    f->positions_mm[4 * 3 + 2] += tip_mm * float(k);
     f->stream = stream;
     p.add(f, 0);
   }
+}
+
+TEST(Presenter, WritesNormalsOfTheSampledMeshInTheConvention) {
+  auto stream = std::make_shared<StreamDescription>(octahedron());
+  Presenter p(fixed_delay(10));
+  add_octahedron_frames(p, stream, 0);
   std::vector<float> out(18), normals(18);
   SampleTarget target{out.data(), out.size(), normals.data(), normals.size(), VertexConvention::unity};
   Result<SampleResult> r = p.sample(1018 * kMs, target);
@@ -472,16 +479,7 @@ TEST(Presenter, WritesNormalsOfTheSampledMeshInTheConvention) {
 TEST(Presenter, NormalsOfEachFrameBlendedMatchTheSampledMesh) {
   auto stream = std::make_shared<StreamDescription>(octahedron());
   Presenter p(fixed_delay(10));
-  for (std::uint64_t k = 0; k < 2; ++k) {
-    auto f = std::make_shared<Frame>();
-    f->seq = k + 1;
-    f->generation = 1;
-    f->depicts_time_ns = 1000 * kMs + std::int64_t(k) * kInterval;
-    f->positions_mm = octahedron_positions();
-    f->positions_mm[4 * 3 + 2] += 6.0f * float(k);  // the superior tip breathes out
-    f->stream = stream;
-    p.add(f, 0);
-  }
+  add_octahedron_frames(p, stream, 6);
   RigidTransform registration;
   registration.rotation = {{{0, 0, 1}, {1, 0, 0}, {0, 1, 0}}};
   registration.translation_mm = {-300, 40, 1200};

@@ -133,18 +133,26 @@ class SecuredStream : public ::testing::Test {
 
   std::filesystem::path out_;
   // Each test sets its own (70-79), so a stray process of one never feeds another.
+  // A secured server, seen streaming by `watcher` (a PKI folder), followed
+  // for `seconds` by the headless client `name` with the PKI folder
+  // `folder`; the server stopped. The client's --stats-json.
+  Json follow_secured_stream(const std::string& name, const std::string& folder, const std::string& watcher,
+                             double seconds) {
+    Process s = server(test_pki().folder("server"), domain_);
+    watch(test_pki().folder(watcher)).reset();
+    Process headset = client(name, test_pki().folder(folder), seconds);
+    expect_exit(headset, 0);
+    s.signal(SIGTERM);
+    expect_exit(s, 0);
+    return json(name);
+  }
+
   std::uint32_t domain_ = 0;
 };
 
 TEST_F(SecuredStream, APermittedHeadsetVerifiesTheSecuredStream) {
   domain_ = 70;
-  Process s = server(test_pki().folder("server"), domain_);
-  watch(test_pki().folder("headset-2")).reset();
-  Process headset = client("headset", test_pki().folder("headset-1"), 4);
-  expect_exit(headset, 0);
-  s.signal(SIGTERM);
-  expect_exit(s, 0);
-  const Json c = json("headset");
+  const Json c = follow_secured_stream("headset", "headset-1", "headset-2", 4);
   EXPECT_GE(c["frames_verified"].get<double>(), 30) << c.dump();
   EXPECT_EQ(c["checksum_failures"], 0) << c.dump();
   EXPECT_EQ(c["vertices"], json("server")["vertices"]);
@@ -156,13 +164,7 @@ TEST_F(SecuredStream, APermittedHeadsetVerifiesTheSecuredStream) {
 
 TEST_F(SecuredStream, AHeadsetNotPermittedTheClockFollowsTheStreamWithoutIt) {
   domain_ = 76;
-  Process s = server(test_pki().folder("server"), domain_);
-  watch(test_pki().folder("headset-1")).reset();
-  Process headset = client("no-clock", test_pki().folder("headset-without-clock"), 3);
-  expect_exit(headset, 0);
-  s.signal(SIGTERM);
-  expect_exit(s, 0);
-  const Json c = json("no-clock");
+  const Json c = follow_secured_stream("no-clock", "headset-without-clock", "headset-1", 3);
   EXPECT_GE(c["frames_verified"].get<double>(), 30) << c.dump();
   EXPECT_EQ(c["clock"]["valid"], false) << c.dump();
   EXPECT_EQ(c["clock"]["exchanges"], 0) << c.dump();
