@@ -281,11 +281,16 @@ TEST(VertexConvention, ARegistrationPlacesTheModelInTheWorld) {
 TEST(VertexTransform, EveryPathWritesTheBlendedTransformedVertices) {
   std::mt19937 rng(20261216);
   std::uniform_real_distribution<float> coord(-400, 400);
-  VertexTransform x;
-  for (auto& row : x.m)
+  VertexTransform random;
+  for (auto& row : random.m)
     for (float& v : row) v = std::uniform_real_distribution<float>(-2, 2)(rng);
-  for (float& v : x.c) v = coord(rng);
+  for (float& v : random.c) v = coord(rng);
+  // A general one, and the conventions' own, each of which has a shorter path.
+  const VertexTransform transforms[] = {random, output_transform(VertexConvention::stream_lps_mm, nullptr),
+                                        output_transform(VertexConvention::openxr, nullptr),
+                                        output_transform(VertexConvention::unity, nullptr)};
   const float t = 0.37f;
+  for (const VertexTransform& x : transforms)
   for (const std::size_t n : {1u, 7u, 8u, 9u, 17u, 4095u, 4097u, 400'003u}) {
     std::vector<float> a(3 * n), b(3 * n);
     for (float& v : a) v = coord(rng);
@@ -307,8 +312,8 @@ TEST(VertexTransform, EveryPathWritesTheBlendedTransformedVertices) {
           for (std::size_t r = 0; r < 3 && unit; ++r) want[3 * i + r] /= length;
         }
         for (const std::size_t offset : {0u, 1u}) {
-          SCOPED_TRACE(::testing::Message() << n << " vertices, blended " << blended << ", unit " << unit
-                                            << ", offset " << offset);
+          SCOPED_TRACE(::testing::Message() << "transform " << (&x - transforms) << ", " << n << " vertices, blended "
+                                            << blended << ", unit " << unit << ", offset " << offset);
           std::vector<float> out(3 * n + 8, std::nanf("")), portable(out);
           const float* from = a.data();
           const float* to = blended ? b.data() : nullptr;

@@ -49,21 +49,15 @@ LUNGSTREAM_AVX2 inline Soa to_soa(__m256 l0, __m256 l1, __m256 l2) {
 }
 
 template <bool Streaming>
+LUNGSTREAM_AVX2 inline void store(float* out, __m256 v);
+
+template <bool Streaming>
 LUNGSTREAM_AVX2 inline void store_aos(const Soa& v, float* out) {
   const __m256 y = _mm256_permutevar8x32_ps(v.y, _mm256_setr_epi32(7, 0, 1, 2, 3, 4, 5, 6));
   const __m256 z = _mm256_permutevar8x32_ps(v.z, _mm256_setr_epi32(6, 7, 0, 1, 2, 3, 4, 5));
-  const __m256 l0 = _mm256_blend_ps(_mm256_blend_ps(v.x, y, kLanes147), z, kLanes25);
-  const __m256 l1 = _mm256_blend_ps(_mm256_blend_ps(v.x, y, kLanes25), z, kLanes036);
-  const __m256 l2 = _mm256_blend_ps(_mm256_blend_ps(v.x, y, kLanes036), z, kLanes147);
-  if constexpr (Streaming) {
-    _mm256_stream_ps(out, l0);
-    _mm256_stream_ps(out + 8, l1);
-    _mm256_stream_ps(out + 16, l2);
-  } else {
-    _mm256_storeu_ps(out, l0);
-    _mm256_storeu_ps(out + 8, l1);
-    _mm256_storeu_ps(out + 16, l2);
-  }
+  store<Streaming>(out, _mm256_blend_ps(_mm256_blend_ps(v.x, y, kLanes147), z, kLanes25));
+  store<Streaming>(out + 8, _mm256_blend_ps(_mm256_blend_ps(v.x, y, kLanes25), z, kLanes036));
+  store<Streaming>(out + 16, _mm256_blend_ps(_mm256_blend_ps(v.x, y, kLanes036), z, kLanes147));
 }
 
 LUNGSTREAM_AVX2 inline __m256 row(const VertexTransform& t, int r, const Soa& p) {
@@ -80,10 +74,52 @@ LUNGSTREAM_AVX2 inline Soa unit(const Soa& p) {
   return {_mm256_mul_ps(p.x, inverse), _mm256_mul_ps(p.y, inverse), _mm256_mul_ps(p.z, inverse)};
 }
 
-template <bool Blend, bool Unit, bool Streaming>
+template <bool Streaming>
+LUNGSTREAM_AVX2 inline void store(float* out, __m256 v) {
+  if constexpr (Streaming) {
+    _mm256_stream_ps(out, v);
+  } else {
+    _mm256_storeu_ps(out, v);
+  }
+}
+
+// (s0 x, s1 z, s2 y) in the vertices' own layout: y and z trade places
+// within each vertex, two of them across a register boundary (OpenXR's and
+// Unity's axes without a registration).
+struct SwapYz {
+  __m256 scale0, scale1, scale2;  // s0 s1 s2 repeated, from each register's first component
+};
+
+LUNGSTREAM_AVX2 inline SwapYz swap_yz_scales(const VertexTransform& x) {
+  const float s[3] = {x.m[0][0], x.m[1][2], x.m[2][1]};
+  float pattern[3][8];  // register k starts at component (8 k) mod 3
+  for (int k = 0; k < 3; ++k)
+    for (int lane = 0; lane < 8; ++lane) pattern[k][lane] = s[(8 * k + lane) % 3];
+  return {_mm256_loadu_ps(pattern[0]), _mm256_loadu_ps(pattern[1]), _mm256_loadu_ps(pattern[2])};
+}
+
+template <bool Streaming>
+LUNGSTREAM_AVX2 inline void store_swapped(__m256 l0, __m256 l1, __m256 l2, const SwapYz& s, float* out) {
+  // out0 = x0 z0 y0 x1 z1 y1 x2 z2, out1 = y2 x3 z3 y3 x4 z4 y4 x5, out2 = z5 y5 x6 z6 y6 x7 z7 y7.
+  const __m256 o0 = _mm256_blend_ps(_mm256_permutevar8x32_ps(l0, _mm256_setr_epi32(0, 2, 1, 3, 5, 4, 6, 7)),
+                                    _mm256_permutevar8x32_ps(l1, _mm256_set1_epi32(0)), 0x80);
+  const __m256 o1 = _mm256_blend_ps(_mm256_permutevar8x32_ps(l1, _mm256_setr_epi32(0, 1, 3, 2, 4, 6, 5, 7)),
+                                    _mm256_permutevar8x32_ps(l0, _mm256_set1_epi32(7)), 0x01);
+  const __m256 o2 = _mm256_permutevar8x32_ps(l2, _mm256_setr_epi32(1, 0, 2, 4, 3, 5, 7, 6));
+  store<Streaming>(out, _mm256_mul_ps(o0, s.scale0));
+  store<Streaming>(out + 8, _mm256_mul_ps(o1, s.scale1));
+  store<Streaming>(out + 16, _mm256_mul_ps(o2, s.scale2));
+}
+
+enum class Shape { general, identity, swap_yz };
+
+// Identity: the blend alone, in the vertices' own layout (the stream's
+// convention without a registration).
+template <bool Blend, Shape Kind, bool Unit, bool Streaming>
 LUNGSTREAM_AVX2 void blocks(const float* a, const float* b, float t, std::size_t blocks,
                             const VertexTransform& x, float* out) {
   const __m256 tv = _mm256_set1_ps(t);
+  const SwapYz swap = swap_yz_scales(x);
   for (std::size_t i = 0; i < blocks; ++i, a += 24, b += Blend ? 24 : 0, out += 24) {
     __m256 l0 = _mm256_loadu_ps(a), l1 = _mm256_loadu_ps(a + 8), l2 = _mm256_loadu_ps(a + 16);
     if constexpr (Blend) {
@@ -91,9 +127,17 @@ LUNGSTREAM_AVX2 void blocks(const float* a, const float* b, float t, std::size_t
       l1 = _mm256_fmadd_ps(tv, _mm256_sub_ps(_mm256_loadu_ps(b + 8), l1), l1);
       l2 = _mm256_fmadd_ps(tv, _mm256_sub_ps(_mm256_loadu_ps(b + 16), l2), l2);
     }
-    const Soa p = to_soa(l0, l1, l2);
-    const Soa q{row(x, 0, p), row(x, 1, p), row(x, 2, p)};
-    store_aos<Streaming>(Unit ? unit(q) : q, out);
+    if constexpr (Kind == Shape::identity) {
+      store<Streaming>(out, l0);
+      store<Streaming>(out + 8, l1);
+      store<Streaming>(out + 16, l2);
+    } else if constexpr (Kind == Shape::swap_yz) {
+      store_swapped<Streaming>(l0, l1, l2, swap, out);
+    } else {
+      const Soa p = to_soa(l0, l1, l2);
+      const Soa q{row(x, 0, p), row(x, 1, p), row(x, 2, p)};
+      store_aos<Streaming>(Unit ? unit(q) : q, out);
+    }
   }
 }
 
@@ -114,15 +158,45 @@ void blend_transform_portable(const float* a, const float* b, float t, std::size
 #if defined(__x86_64__)
 namespace {
 
-template <bool Blend, bool Unit>
+template <bool Blend, Shape Kind, bool Unit>
 void blocks_for(const float* a, const float* b, float t, std::size_t n, const VertexTransform& x,
                 bool streaming, float* out) {
   if (streaming) {
-    blocks<Blend, Unit, true>(a, b, t, n, x, out);
+    blocks<Blend, Kind, Unit, true>(a, b, t, n, x, out);
     _mm_sfence();
   } else {
-    blocks<Blend, Unit, false>(a, b, t, n, x, out);
+    blocks<Blend, Kind, Unit, false>(a, b, t, n, x, out);
   }
+}
+
+// Whether the transform only scales each axis after taking them in the
+// order `from` (no offset).
+bool only_scales(const VertexTransform& x, const int (&from)[3]) {
+  for (int r = 0; r < 3; ++r) {
+    if (x.c[r] != 0) return false;
+    for (int k = 0; k < 3; ++k)
+      if ((k == from[r]) != (x.m[r][k] != 0)) return false;
+  }
+  return true;
+}
+
+Shape shape_of(const VertexTransform& x, bool unit) {
+  if (unit) return Shape::general;
+  if (only_scales(x, {0, 1, 2}) && x.m[0][0] == 1 && x.m[1][1] == 1 && x.m[2][2] == 1) return Shape::identity;
+  if (only_scales(x, {0, 2, 1})) return Shape::swap_yz;
+  return Shape::general;
+}
+
+template <bool Blend>
+void blocks_of_shape(const float* a, const float* b, float t, std::size_t n, const VertexTransform& x, bool unit,
+                     bool streaming, float* out) {
+  switch (shape_of(x, unit)) {
+    case Shape::identity: return blocks_for<Blend, Shape::identity, false>(a, b, t, n, x, streaming, out);
+    case Shape::swap_yz: return blocks_for<Blend, Shape::swap_yz, false>(a, b, t, n, x, streaming, out);
+    case Shape::general: break;
+  }
+  if (unit) return blocks_for<Blend, Shape::general, true>(a, b, t, n, x, streaming, out);
+  blocks_for<Blend, Shape::general, false>(a, b, t, n, x, streaming, out);
 }
 
 }  // namespace
@@ -141,10 +215,11 @@ bool blend_transform_avx2(const float* a, const float* b, float t, std::size_t v
   if (b) b += 3 * head;
   out += 3 * head;
   const std::size_t n = (vertices - head) / 8;
-  if (b && unit) blocks_for<true, true>(a, b, t, n, transform, streaming, out);
-  if (b && !unit) blocks_for<true, false>(a, b, t, n, transform, streaming, out);
-  if (!b && unit) blocks_for<false, true>(a, b, t, n, transform, streaming, out);
-  if (!b && !unit) blocks_for<false, false>(a, b, t, n, transform, streaming, out);
+  if (b) {
+    blocks_of_shape<true>(a, b, t, n, transform, unit, streaming, out);
+  } else {
+    blocks_of_shape<false>(a, b, t, n, transform, unit, streaming, out);
+  }
   const std::size_t done = 8 * n;
   blend_transform_portable(a + 3 * done, b ? b + 3 * done : nullptr, t, vertices - head - done, transform, unit,
                            out + 3 * done);
