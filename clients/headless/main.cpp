@@ -17,6 +17,7 @@
 #include "lungstream/program/program.h"
 #include "lungstream/sdk/client.h"
 #include "ply_writer.h"
+#include "marker_replay.h"
 #include "world_registration.h"
 #include "trace_csv.h"
 
@@ -36,6 +37,7 @@ struct Options {
   std::string record_dir;
   double record_every_s = 1.0;
   std::string register_fiducials;  // WORLD.csv
+  std::string marker_poses;        // POSES.csv: the registration moves with the marker
   std::string client_id;
   std::string security_dir;
   std::string trace_csv;
@@ -126,8 +128,8 @@ nlohmann::ordered_json presentation_summary(const sdk::PresentationStats& p) {
           {"extrapolated_ms", static_cast<double>(p.extrapolated_ns) / 1e6}};
 }
 
-// In world coordinates when `world` has a registration, else the model's.
-Status record(const sdk::Frame& frame, const std::string& dir, const WorldRegistration* world) {
+// In world coordinates by `model_to_world` when given, else the model's.
+Status record(const sdk::Frame& frame, const std::string& dir, const sdk::RigidTransform* model_to_world) {
   char name[64];
   std::snprintf(name, sizeof name, "frame-%08llu.ply", static_cast<unsigned long long>(frame.seq));
   // The stream id came from the network: keep the PLY header one line.
@@ -138,8 +140,9 @@ Status record(const sdk::Frame& frame, const std::string& dir, const WorldRegist
                               std::to_string(frame.seq) + " volume_ml " +
                               std::to_string(frame.volume_ml);
   const std::string path = (std::filesystem::path(dir) / name).string();
-  if (world && world->current())
-    return write_ply(path, world->to_world(frame.positions_mm), frame.stream->indices, comment + " world");
+  if (model_to_world)
+    return write_ply(path, WorldRegistration::place(frame.positions_mm, *model_to_world), frame.stream->indices,
+                     comment + " world");
   return write_ply(path, frame.positions_mm, frame.stream->indices, comment);
 }
 
@@ -161,6 +164,8 @@ int run(const Options& o) {
     if (!opened) return program::report(opened.error());
     world.emplace(std::move(opened).value());
   }
+  if (!o.marker_poses.empty() && !world)
+    return program::report(invalid_argument("--marker-poses needs --register-fiducials (the registration it moves)"));
   // The SDK's messages join the program's log (the SDK never prints itself).
   sdk::set_log_handler(
       [](sdk::LogLevel level, const std::string& message) {
@@ -184,6 +189,18 @@ int run(const Options& o) {
              shift;
     };
   co.presentation.target_delay_ms = o.target_delay_ms;
+  // The display loop samples on the client's clock, the one the SDK maps.
+  const sdk::ClientClock display_clock = co.clock ? co.clock : [] {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(
+               std::chrono::system_clock::now().time_since_epoch())
+        .count();
+  };
+  std::unique_ptr<MarkerReplay> replay;
+  if (!o.marker_poses.empty()) {
+    auto opened = MarkerReplay::open(o.marker_poses, display_clock());
+    if (!opened) return program::report(opened.error());
+    replay = std::move(opened).value();
+  }
   const auto start = Clock::now();
   Observed seen;  // before the client: its callback writes here until the client is gone
   if (!o.trace_csv.empty()) {
@@ -222,17 +239,16 @@ int run(const Options& o) {
                  sdk::to_string(e.state), e.generation, e.reason);
   });
 
-  // The display loop samples on the client's clock, the one the SDK maps.
-  const sdk::ClientClock display_clock = co.clock ? co.clock : [] {
-    return std::chrono::duration_cast<std::chrono::nanoseconds>(
-               std::chrono::system_clock::now().time_since_epoch())
-        .count();
-  };
+  DisplayOptions display_options = o.display;
+  if (replay) {
+    display_options.model_to_world = [&replay](std::int64_t t) { return replay->model_to_world(t); };
+    display_options.pose_epoch_ns = replay->start_ns();
+  }
   Status display_status = Ok{};
   std::jthread display;  // stopped and joined before the client goes, on every return
   if (o.display.hz > 0)
     display = std::jthread([&](std::stop_token stop) {
-      display_status = run_display_loop(**client, display_clock, o.display, stop);
+      display_status = run_display_loop(**client, display_clock, display_options, stop);
       if (!display_status) g_stop = true;
     });
   auto next_line = start + std::chrono::seconds(1);
@@ -247,11 +263,18 @@ int run(const Options& o) {
       const Result<bool> registered = world->update(*stream);
       if (!registered) return program::report(registered.error());
       if (*registered) (*client)->set_registration(sdk::status_of(*world->current()));
+      if (*registered && replay)
+        if (Status s = replay->set_registration(world->current()->model_to_world); !s)
+          return program::report(s.error());
     }
     if (!o.record_dir.empty() && now >= next_record) {
       const std::shared_ptr<const sdk::Frame> f = (*client)->latest();
-      if (f && f->seq != recorded_seq) {
-        if (Status s = record(*f, o.record_dir, world ? &*world : nullptr); !s) return program::report(s.error());
+      // Where the patient is now: the marker's pose on the display clock.
+      std::optional<sdk::RigidTransform> placed;
+      if (replay) placed = replay->model_to_world(display_clock());
+      else if (world && world->current()) placed = world->current()->model_to_world;
+      if (f && f->seq != recorded_seq && (placed || !world)) {
+        if (Status s = record(*f, o.record_dir, placed ? &*placed : nullptr); !s) return program::report(s.error());
         recorded_seq = f->seq;
         ++recorded;
         next_record = now + std::chrono::duration_cast<Clock::duration>(
@@ -331,6 +354,13 @@ int main(int argc, char** argv) {
         app.add_option("--register-fiducials", options->register_fiducials,
                        "Register the stream's fiducials to these, measured in the world (CSV "
                        "name,x_mm,y_mm,z_mm[,weight]); --record then writes world coordinates");
+        app.add_option("--marker-poses", options->marker_poses,
+                       "With --register-fiducials: a tracked patient marker's poses (CSV "
+                       "time_s,qw,qx,qy,qz,x_mm,y_mm,z_mm, seconds from the start on the display clock, "
+                       "marker to world), replayed so the registration (measured at the first pose's "
+                       "time) moves with the patient: --present-hz samples each frame in the world at "
+                       "its display time (--present-trace adds pose_time_s and model and world "
+                       "centroids), --record writes the pose at the time of recording");
         app.add_option("--client-id", options->client_id, "Name in keyframe requests (default: host-pid)");
         app.add_option("--security", options->security_dir,
                        "DDS Security: one participant's folder written by deploy/security/make-pki.sh "

@@ -33,9 +33,13 @@ Result<bool> WorldRegistration::update(const sdk::StreamDescription& stream) {
 }
 
 std::vector<float> WorldRegistration::to_world(std::span<const float> p) const {
+  return place(p, current_->model_to_world);
+}
+
+std::vector<float> WorldRegistration::place(std::span<const float> p, const sdk::RigidTransform& model_to_world) {
   std::vector<float> out(p.size());
   for (std::size_t i = 0; i + 2 < p.size(); i += 3) {
-    const sdk::Point3 w = current_->model_to_world.apply(
+    const sdk::Point3 w = model_to_world.apply(
         {static_cast<double>(p[i]), static_cast<double>(p[i + 1]), static_cast<double>(p[i + 2])});
     for (std::size_t a = 0; a < 3; ++a) out[i + a] = static_cast<float>(w[a]);
   }

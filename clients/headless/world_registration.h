@@ -30,6 +30,8 @@ class WorldRegistration {
   // Model positions (3 floats a vertex) in the world, by the current
   // registration. Precondition: current().
   std::vector<float> to_world(std::span<const float> positions_mm) const;
+  // The same by any transform (the registration moved by --marker-poses).
+  static std::vector<float> place(std::span<const float> positions_mm, const sdk::RigidTransform& model_to_world);
   // fre_mm, predicted_tre_mm (at the fiducials' centroid), fiducials_used,
   // outliers, generation; null before a registration.
   nlohmann::json summary() const;

@@ -57,4 +57,17 @@ if(NOT LUNGSTREAM_SDK_ONLY)
   add_dependencies(lungstream_registration_process_tests lungstream-server lungstream-client)
   gtest_discover_tests(lungstream_registration_process_tests TEST_LIST lungstream_registration_process_TESTS
     DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE TIMEOUT 120 LABELS registration)
+
+  # lungstream-client --marker-poses against the server as processes
+  # (loopback profile, domain 197: its own, so not serial).
+  add_executable(lungstream_marker_poses_tests marker_poses_test.cpp)
+  target_link_libraries(lungstream_marker_poses_tests
+    PRIVATE lungstream_test_support GTest::gtest_main lungstream::warnings)
+  target_compile_definitions(lungstream_marker_poses_tests PRIVATE
+    LUNGSTREAM_SERVER_BIN="$<TARGET_FILE:lungstream-server>"
+    LUNGSTREAM_CLIENT_BIN="$<TARGET_FILE:lungstream-client>"
+    LUNGSTREAM_LOOPBACK_PROFILE="${PROJECT_SOURCE_DIR}/deploy/dds/loopback.xml"
+    LUNGSTREAM_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/out")
+  add_dependencies(lungstream_marker_poses_tests lungstream-server lungstream-client)
+  lungstream_discover_tests(lungstream_marker_poses_tests LABELS registration integration untrusted)
 endif()

@@ -12,6 +12,7 @@
 
 #include "lungstream/sdk/registration.h"
 #include "process.h"
+#include "process_test_files.h"
 
 namespace lungstream {
 namespace {
@@ -21,33 +22,12 @@ using testing::Process;
 
 constexpr const char* kDomain = "161";
 
-std::filesystem::path out_dir(const std::string& name) {
-  const auto dir = std::filesystem::path(LUNGSTREAM_TEST_OUT) / name;
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
-
-void write_text(const std::filesystem::path& path, const std::string& text) { std::ofstream(path) << text; }
-
-// The model's skin markers and where a tracker saw them: 1 m in front, turned 90 degrees about z.
-const std::vector<sdk::Fiducial> kModel = {{"sternum", {0, -140, 40}},  {"left", {150, -60, 0}},
-                                           {"right", {-150, -60, 10}}, {"navel", {0, -130, -180}},
-                                           {"spine", {0, 120, 0}}};
+// Where a tracker saw the skin markers (kModel): 1 m in front, turned 90 degrees about z.
 sdk::RigidTransform world_of_model() {
   sdk::RigidTransform t;
   t.rotation = {{{0, -1, 0}, {1, 0, 0}, {0, 0, 1}}};
   t.translation_mm = {0, 0, 1000};
   return t;
-}
-
-std::string csv_of(const std::vector<sdk::Fiducial>& fiducials, const sdk::RigidTransform& t) {
-  std::string text = "name,x_mm,y_mm,z_mm\n";
-  for (const sdk::Fiducial& f : fiducials) {
-    const sdk::Point3 p = t.apply(f.position_mm);
-    text += f.name + "," + std::to_string(p[0]) + "," + std::to_string(p[1]) + "," + std::to_string(p[2]) + "\n";
-  }
-  return text;
 }
 
 // Mean of the vertices of a binary PLY the client recorded.
@@ -67,8 +47,8 @@ std::array<double, 3> ply_mean(const std::filesystem::path& path) {
 TEST(WorldRegistration, ClientRegistersTheServersFiducialsAndRecordsWorldFrames) {
   setenv("CYCLONEDDS_URI", (std::string("file://") + LUNGSTREAM_LOOPBACK_PROFILE).c_str(), 1);
   const auto dir = out_dir("WorldRegistration");
-  write_text(dir / "model.csv", csv_of(kModel, {}));
-  write_text(dir / "world.csv", csv_of(kModel, world_of_model()));
+  write_text(dir / "model.csv", fiducials_csv(kModel, {}));
+  write_text(dir / "world.csv", fiducials_csv(kModel, world_of_model()));
   Process server = Process::spawn({LUNGSTREAM_SERVER_BIN, "--mesh", "builtin:4000", "--domain", kDomain,
                                    "--stream-id", "registered", "--fiducials", (dir / "model.csv").string()},
                                   (dir / "server.log").string());
@@ -104,7 +84,7 @@ TEST(WorldRegistration, ClientRegistersTheServersFiducialsAndRecordsWorldFrames)
 TEST(WorldRegistration, AWorldFileThatDoesNotMatchTheStreamIsOneErrorLine) {
   setenv("CYCLONEDDS_URI", (std::string("file://") + LUNGSTREAM_LOOPBACK_PROFILE).c_str(), 1);
   const auto dir = out_dir("WorldRegistrationMismatch");
-  write_text(dir / "model.csv", csv_of(kModel, {}));
+  write_text(dir / "model.csv", fiducials_csv(kModel, {}));
   write_text(dir / "world.csv", "name,x_mm,y_mm,z_mm\nsternum,1,2,3\nleft,4,5,6\nelbow,7,8,10\n");
   Process server = Process::spawn({LUNGSTREAM_SERVER_BIN, "--mesh", "builtin:4000", "--domain", kDomain,
                                    "--stream-id", "mismatch", "--fiducials", (dir / "model.csv").string()},
