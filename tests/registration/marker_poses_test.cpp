@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
@@ -95,15 +96,19 @@ TEST(MarkerPoses, TheDisplayedLungMovesWithTheMarker) {
 
   const auto rows = world_rows(trace);
   ASSERT_GE(rows.size(), 20u) << testing::read_file((dir / "client.log").string());
-  double first_s = 1e9, last_s = 0;
+  double first_s = 1e9, last_s = 0, largest_error_mm = 0;
   for (const auto& r : rows) {
     // marker(s) * marker(0)^-1 * registration, at the row's pose time.
     const sdk::RigidTransform expected = marker_at(r[0]).compose(marker_at(0).inverse()).compose(kRegistration);
     const sdk::Point3 want = expected.apply({r[1], r[2], r[3]});
-    for (std::size_t a = 0; a < 3; ++a) EXPECT_NEAR(r[4 + a], want[a], 0.5) << "at " << r[0] << " s, axis " << a;
+    for (std::size_t a = 0; a < 3; ++a) {
+      EXPECT_NEAR(r[4 + a], want[a], 0.5) << "at " << r[0] << " s, axis " << a;
+      largest_error_mm = std::max(largest_error_mm, std::abs(r[4 + a] - want[a]));
+    }
     first_s = std::min(first_s, r[0]);
     last_s = std::max(last_s, r[0]);
   }
+  std::printf("%zu displayed frames, largest world centroid error %.2g mm\n", rows.size(), largest_error_mm);
   // The run covers the motion: displayed before the marker moved far, and after it stopped.
   EXPECT_LT(first_s, 2.0);
   EXPECT_GT(last_s, kRunS);
