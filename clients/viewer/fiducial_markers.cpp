@@ -15,14 +15,11 @@ MarkerGeometry fiducial_markers(std::span<const Point> centres_mm, double radius
       if (s[0] * s[1] * s[2] < 0) std::swap(corners[1], corners[2]);
       const double n = 1 / std::sqrt(3.0);
       for (const auto& corner : corners) {
-        Vertex v{};
+        g.indices.push_back(first_vertex + std::uint32_t(g.positions.size() / 3));
         for (std::size_t i = 0; i < 3; ++i) {
-          v.position[i] = float(c[i] + radius_mm * corner[i]);
-          v.normal[i] = float(s[i] * n);
+          g.positions.push_back(float(c[i] + radius_mm * corner[i]));
+          g.normals.push_back(float(s[i] * n));
         }
-        v.scalar = -1;
-        g.indices.push_back(first_vertex + std::uint32_t(g.vertices.size()));
-        g.vertices.push_back(v);
       }
     }
   return g;

@@ -1,7 +1,7 @@
 // The fiducials as small markers: a flat-shaded octahedron around each one,
 // drawn with the lung (in the same buffers, so the registration and the
-// camera move them with it) and coloured white by the fragment shader (a
-// negative scalar marks a marker vertex).
+// camera move them with it) and coloured white by the fragment shader (the
+// static buffer flags a marker's vertices, mesh_buffers.h).
 #pragma once
 
 #include <array>
@@ -14,7 +14,8 @@
 namespace lungstream::viewer {
 
 struct MarkerGeometry {
-  std::vector<Vertex> vertices;
+  std::vector<float> positions;        // mm, 3 floats a vertex
+  std::vector<float> normals;          // unit, 3 floats a vertex
   std::vector<std::uint32_t> indices;  // counter-clockwise from outside, numbered from first_vertex
 };
 

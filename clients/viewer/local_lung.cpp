@@ -1,5 +1,6 @@
 #include "local_lung.h"
 
+#include <algorithm>
 
 namespace lungstream::viewer {
 
@@ -16,8 +17,6 @@ Result<std::unique_ptr<LocalLung>> LocalLung::open(const std::string& source, co
   lung.every_s_ = every_s;
   lung.fiducials_mm_ = std::move(fiducials_mm);
   lung.rest_ = std::move(loaded->mesh);
-  lung.positions_ = lung.rest_.positions;
-  lung.normals_.resize(lung.positions_.size());
   if (breathing != nullptr) {
     auto timeline = pv::BreathingTimeline::create(*breathing);
     if (!timeline) return timeline.error();
@@ -34,17 +33,18 @@ Result<std::unique_ptr<LocalLung>> LocalLung::open(const std::string& source, co
 
 Result<DepictedBreath> LocalLung::sample(int seq, std::optional<std::int64_t> display_ns, MeshBuffers& buffers) {
   const bool created = buffers.set_topology(rest_.vertex_count(), rest_.indices, fiducials_mm_);
+  if (created) buffers.set_rest(rest_.positions);
   if (display_ns && !first_display_ns_) first_display_ns_ = display_ns;
   const double time_s =
       display_ns ? start_s_ + double(*display_ns - *first_display_ns_) * 1e-9 : start_s_ + seq * every_s_;
-  auto depicted = fill(time_s, buffers.vertices());
+  auto depicted = fill(time_s, buffers.positions(), buffers.normals());
   if (depicted) depicted->topology_changed = created && seq > 0;
   return depicted;
 }
 
 double LocalLung::period_s() const { return timeline_ ? timeline_->patient().pattern.period_s() : 0.0; }
 
-Result<DepictedBreath> LocalLung::fill(double time_s, std::span<Vertex> out) {
+Result<DepictedBreath> LocalLung::fill(double time_s, std::span<float> positions, std::span<float> normals) {
   DepictedBreath depicted;
   depicted.time_s = time_s;
   if (deformer_) {
@@ -52,15 +52,15 @@ Result<DepictedBreath> LocalLung::fill(double time_s, std::span<Vertex> out) {
     const double frc = timeline_->patient().pv.frc_ml;
     auto s = model_->scalar_for_breath(sample.volume_ml, frc);
     if (!s) return s.error();
-    deformer_->deform(*s, positions_);
-    deformer_->normals(positions_, normals_);
+    deformer_->deform(*s, positions);
+    deformer_->normals(positions, normals);
     depicted.volume_ml = model_->rest_volume_ml * sample.volume_ml / frc;
     depicted.phase = sample.phase == pv::Phase::inhale ? 0 : 1;
   } else {
-    deform::vertex_normals(positions_, rest_.indices, normals_);
+    std::copy(rest_.positions.begin(), rest_.positions.end(), positions.begin());
+    deform::vertex_normals(positions, rest_.indices, normals);
     depicted.volume_ml = mesh::volume_ml(rest_);
   }
-  write_vertices(positions_, normals_, rest_.positions, out);
   return depicted;
 }
 

@@ -1,6 +1,8 @@
 // The lung from a mesh source with no server: at rest, or breathing through
 // the local model (the PV timeline, the deformation field, the CPU reference
-// deformer). Fills the viewer's vertices for any instant on the model's clock.
+// deformer). Writes the viewer's positions and normals for any instant on
+// the model's clock straight into its mapped buffers; the rest shape goes
+// into the static buffer once.
 #pragma once
 
 #include <memory>
@@ -30,9 +32,10 @@ class LocalLung : public LungSource {
   bool breathes() const { return deformer_ != nullptr; }
   // The breath's period (0 at rest).
   double period_s() const;
-  // Writes positions, normals and the displacement from rest of every vertex
-  // at `time_s`; `out` holds rest().vertex_count() vertices.
-  Result<DepictedBreath> fill(double time_s, std::span<Vertex> out);
+  // Writes the positions and normals of every vertex at `time_s` (the
+  // deformer's output straight into them); each holds 3 *
+  // rest().vertex_count() floats.
+  Result<DepictedBreath> fill(double time_s, std::span<float> positions, std::span<float> normals);
 
   // LungSource: frame seq depicts start_s + seq * every_s on the model's
   // clock; with display times, start_s plus the time since the first one.
@@ -48,7 +51,6 @@ class LocalLung : public LungSource {
   std::unique_ptr<pv::BreathingTimeline> timeline_;
   std::shared_ptr<const deform::DeformationModel> model_;
   std::unique_ptr<deform::Deformer> deformer_;
-  std::vector<float> positions_, normals_;
   std::vector<Point> fiducials_mm_;
 };
 

@@ -37,16 +37,21 @@ MeshPipeline::MeshPipeline(const VulkanContext& context, VkRenderPass pass, bool
   stages[1] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT,
                fragment, "main", nullptr};
 
-  VkVertexInputBindingDescription binding{0, sizeof(Vertex), VK_VERTEX_INPUT_RATE_VERTEX};
+  // One binding a buffer (mesh_buffers.h): positions, normals, the static rest and marker flag.
+  const std::array<VkVertexInputBindingDescription, 3> bindings{{
+      {0, 3 * sizeof(float), VK_VERTEX_INPUT_RATE_VERTEX},
+      {1, 3 * sizeof(float), VK_VERTEX_INPUT_RATE_VERTEX},
+      {2, sizeof(RestVertex), VK_VERTEX_INPUT_RATE_VERTEX},
+  }};
   const std::array<VkVertexInputAttributeDescription, 3> attributes{{
-      {0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, position)},
-      {1, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, normal)},
-      {2, 0, VK_FORMAT_R32_SFLOAT, offsetof(Vertex, scalar)},
+      {0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0},
+      {1, 1, VK_FORMAT_R32G32B32_SFLOAT, 0},
+      {2, 2, VK_FORMAT_R32G32B32A32_SFLOAT, 0},
   }};
   VkPipelineVertexInputStateCreateInfo input{};
   input.sType = VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO;
-  input.vertexBindingDescriptionCount = 1;
-  input.pVertexBindingDescriptions = &binding;
+  input.vertexBindingDescriptionCount = std::uint32_t(bindings.size());
+  input.pVertexBindingDescriptions = bindings.data();
   input.vertexAttributeDescriptionCount = std::uint32_t(attributes.size());
   input.pVertexAttributeDescriptions = attributes.data();
   VkPipelineInputAssemblyStateCreateInfo assembly{};

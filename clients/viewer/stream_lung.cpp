@@ -2,6 +2,7 @@
 
 #include <ctime>
 #include <thread>
+#include <vector>
 
 namespace lungstream::viewer {
 namespace {
@@ -50,43 +51,41 @@ void StreamLung::wait_until_due(int seq) {
                                              std::chrono::duration<double>(seq * options_.every_s)));
 }
 
+bool StreamLung::follow_generation(const sdk::StreamDescription& stream, MeshBuffers& buffers) {
+  std::vector<Point> fiducials_mm;
+  for (const sdk::Fiducial& f : stream.fiducials) fiducials_mm.push_back(f.position_mm);
+  const bool changed = buffers.set_topology(stream.vertex_count, stream.indices, fiducials_mm) && generation_ != 0;
+  topology_changes_ += changed;
+  generation_ = stream.generation;
+  rest_volume_ml_.reset();
+  return changed;
+}
+
 Result<DepictedBreath> StreamLung::sample(int, std::optional<std::int64_t> display_ns, MeshBuffers& buffers) {
   const auto deadline = Clock::now() + std::chrono::duration<double>(options_.wait_s);
+  DepictedBreath depicted;
   sdk::Result<sdk::SampleResult> sampled = sdk::Error{sdk::ErrorCode::no_data, "no frame yet"};
   for (;;) {
-    // Sized from the newest stream; a restart in between is caught below and retried.
-    if (auto stream = client_->stream()) {
-      positions_.resize(3 * std::size_t(stream->vertex_count));
-      normals_.resize(positions_.size());
-    }
+    // The buffers follow the newest stream; a sample still of another
+    // generation (a restart in between) is retried.
+    if (auto stream = client_->stream(); stream && stream->generation != generation_)
+      depicted.topology_changed |= follow_generation(*stream, buffers);
     sdk::SampleTarget target;
-    target.positions = positions_.data();
-    target.position_capacity = positions_.size();
-    target.normals = normals_.data();
-    target.normal_capacity = normals_.size();
+    target.positions = buffers.positions().data();
+    target.position_capacity = buffers.positions().size();
+    target.normals = buffers.normals().data();
+    target.normal_capacity = buffers.normals().size();
     sampled = client_->sample(display_ns.value_or(realtime_ns()), target);
-    if (sampled && sampled->stream && 3 * std::size_t(sampled->stream->vertex_count) == positions_.size()) break;
+    if (sampled && sampled->stream && sampled->stream->generation == generation_) break;
     if (Clock::now() >= deadline)
       return io_error("stream: no frame to show for " + std::to_string(options_.wait_s) + " s (" +
                       (sampled ? std::string("topology changing") : sampled.error().message) + ")");
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  DepictedBreath depicted;
-  const sdk::StreamDescription& stream = *sampled->stream;
-  if (stream.generation != generation_) {
-    std::vector<Point> fiducials_mm;
-    for (const sdk::Fiducial& f : stream.fiducials) fiducials_mm.push_back(f.position_mm);
-    depicted.topology_changed =
-        buffers.set_topology(stream.vertex_count, stream.indices, fiducials_mm) && generation_ != 0;
-    topology_changes_ += depicted.topology_changed;
-    generation_ = stream.generation;
-    rest_.clear();
-  }
-  if (rest_.empty() || sampled->volume_ml < rest_volume_ml_) {
-    rest_ = positions_;
+  if (!rest_volume_ml_ || sampled->volume_ml < *rest_volume_ml_) {
+    buffers.set_rest(buffers.positions());
     rest_volume_ml_ = sampled->volume_ml;
   }
-  write_vertices(positions_, normals_, rest_, buffers.vertices());
   depicted.stream_time_ns = sampled->stream_time_ns;
   depicted.time_s = double(sampled->stream_time_ns) * 1e-9;
   depicted.volume_ml = sampled->volume_ml;

@@ -1,14 +1,15 @@
 // The lung from a live stream through the client SDK's public API: each
-// frame is Client::sample() at the frame's display time, written into the
-// viewer's buffers with the StreamInfo's fiducials as markers; a new stream
-// generation with another topology (a server restarted with another mesh)
-// re-creates them.
+// frame is Client::sample() at the frame's display time, written by the SDK
+// straight into the viewer's mapped position and normal buffers (model
+// space; the registration is the shader's), with the StreamInfo's fiducials
+// as markers after the lung's vertices; a new stream generation with another
+// topology (a server restarted with another mesh) re-creates them.
 #pragma once
 
 #include <chrono>
 #include <memory>
+#include <optional>
 #include <string>
-#include <vector>
 
 #include "lung_source.h"
 #include "lungstream/sdk/client.h"
@@ -31,8 +32,10 @@ class StreamLung : public LungSource {
 
   mesh::Bounds bounds() const override { return first_bounds_; }
   // Frame seq is due at start + seq * every_s; sample() shows the stream at
-  // display_ns, or without it at the moment it is called. The displacement is measured from the lowest-volume
-  // shape seen in the generation (end-expiration: the lung at rest).
+  // display_ns, or without it at the moment it is called. The displacement
+  // is measured from the lowest-volume shape seen in the generation
+  // (end-expiration: the lung at rest), copied into the static buffer at
+  // each new minimum.
   void wait_until_due(int seq) override;
   Result<DepictedBreath> sample(int seq, std::optional<std::int64_t> display_ns, MeshBuffers& buffers) override;
   std::optional<std::int64_t> now_on_stream_clock() const override;
@@ -45,8 +48,14 @@ class StreamLung : public LungSource {
   std::chrono::steady_clock::time_point start_;
   mesh::Bounds first_bounds_;
   std::uint64_t generation_ = 0, topology_changes_ = 0;
-  std::vector<float> positions_, normals_, rest_;
-  double rest_volume_ml_ = 0;
+  // A new generation: the buffers of its topology (kept when it is the same
+  // one) and its rest shape sought again. Returns whether they were re-created
+  // for a stream that follows another.
+  bool follow_generation(const sdk::StreamDescription& stream, MeshBuffers& buffers);
+
+  // The volume of the rest shape in the static buffer; none until the
+  // generation's first sample.
+  std::optional<double> rest_volume_ml_;
 };
 
 }  // namespace lungstream::viewer

@@ -88,22 +88,6 @@ TEST(ViewerRender, TheEyesDifferByTheParallaxOfTheIpd) {
   EXPECT_GE(intersection_over_union(left, silhouette(lung, left_eye)), 0.98);
 }
 
-// The RGBA of every pixel the mask covers.
-std::vector<std::array<int, 3>> lung_pixels(const fs::path& dir, const std::string& stem) {
-  const Image rgba = read_png(dir / (stem + ".png"), 4);
-  const auto mask = mask_of(dir / (stem + "-mask.png"));
-  std::vector<std::array<int, 3>> out;
-  for (std::size_t i = 0; i < mask.size(); ++i)
-    if (mask[i]) out.push_back({rgba.pixels[4 * i], rgba.pixels[4 * i + 1], rgba.pixels[4 * i + 2]});
-  return out;
-}
-
-// viridis(0) is dark purple, (0.278, 0.005, 0.334): shading scales it, so green
-// stays near zero and blue near 1.2 times red.
-bool is_viridis_zero(const std::array<int, 3>& p) {
-  return p[0] >= 8 && p[1] <= 2 + p[0] / 20 && std::abs(double(p[2]) / p[0] - 1.2) < 0.15;
-}
-
 TEST(ViewerRender, DisplacementIsZeroAtRestAndGrowsWithABreath) {
   TempDir dir;
   const std::string out = dir.path().string();

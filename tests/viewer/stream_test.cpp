@@ -1,10 +1,12 @@
 // lungstream-view on a live stream: lungstream-server and the viewer as
 // processes over loopback DDS (deploy/dds/loopback.xml), domains 190-191. The
-// viewer samples the stream through the SDK each frame; a server restarted
-// with another mesh makes it re-create its buffers and go on, drawing the new
-// StreamInfo's fiducials.
+// viewer samples the stream through the SDK each frame straight into its
+// vertex buffers, coloured by the displacement from the lowest volume seen;
+// a server restarted with another mesh makes it re-create its buffers and go
+// on, drawing the new StreamInfo's fiducials.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <fstream>
@@ -86,7 +88,7 @@ TEST(ViewerStream, FollowsAStreamAcrossARestartWithAnotherMesh) {
       {LUNGSTREAM_VIEW_PROGRAM, "--stream-id", "view", "--domain", std::to_string(t->domain), "--offscreen", "--mask",
        "--out", out.string(), "--frames", "30", "--every-s", "0.3", "--width", "128", "--height", "128",
        "--fov-deg=-25,25,25,-25", "--view-matrix=" + matrix_flag(camera.eye_from_world), "--marker-mm", "8",
-       "--wait-s", "30", "--stats-json", (t->out / "stats.json").string()},
+       "--colour", "displacement", "--wait-s", "30", "--stats-json", (t->out / "stats.json").string()},
       (t->out / "viewer.log").string());
   ASSERT_TRUE(wait_for_rows(out / "frames.csv", 3, viewer)) << lungstream::testing::read_file(viewer.log_path());
   server->signal(SIGTERM);
@@ -102,6 +104,12 @@ TEST(ViewerStream, FollowsAStreamAcrossARestartWithAnotherMesh) {
   EXPECT_TRUE(stats["depicts_to_submit_ms"].is_object()) << stats.dump();
   EXPECT_GT(covered(out / "frame-0000-mono-mask.png"), 128u * 128u / 10);
   EXPECT_GT(covered(out / "frame-0029-mono-mask.png"), 128u * 128u / 10);
+  // The first frame sampled is the first rest shape: the lung is at rest
+  // everywhere, among the markers of the mesh's landmarks.
+  const auto first = lung_pixels(out, "frame-0000-mono");
+  const auto at_rest = std::count_if(first.begin(), first.end(), is_viridis_zero);
+  EXPECT_GT(at_rest, std::ptrdiff_t(first.size() / 2));
+  EXPECT_EQ(at_rest + std::count_if(first.begin(), first.end(), is_marker_colour), std::ptrdiff_t(first.size()));
   const Image last = read_png(out / "frame-0029-mono.png", 4);
   for (const auto& f : fiducials) EXPECT_TRUE(is_marker(last, project(camera, f))) << f[0] << "," << f[1] << "," << f[2];
   EXPECT_NE(lungstream::testing::read_file(viewer.log_path()).find("buffers re-created"), std::string::npos);

@@ -145,7 +145,26 @@ std::string camera_flags(const Camera& c, double half_deg) {
 bool is_marker(const Image& rgba, const std::array<double, 3>& at) {
   if (!(at[0] >= 0 && at[0] < rgba.width && at[1] >= 0 && at[1] < rgba.height)) return false;
   const std::uint8_t* p = &rgba.pixels[4 * (std::size_t(at[1]) * std::size_t(rgba.width) + std::size_t(at[0]))];
-  return p[0] > 60 && std::abs(int(p[0]) - int(p[1])) + std::abs(int(p[0]) - int(p[2])) <= 6;
+  return is_marker_colour({p[0], p[1], p[2]});
+}
+
+bool is_marker_colour(const std::array<int, 3>& p) {
+  return p[0] > 60 && std::abs(p[0] - p[1]) + std::abs(p[0] - p[2]) <= 6;
+}
+
+std::vector<std::array<int, 3>> lung_pixels(const std::filesystem::path& dir, const std::string& stem) {
+  const Image rgba = read_png(dir / (stem + ".png"), 4);
+  const Image mask = read_png(dir / (stem + "-mask.png"), 1);
+  std::vector<std::array<int, 3>> out;
+  for (std::size_t i = 0; i < mask.pixels.size(); ++i)
+    if (mask.pixels[i] > 127) out.push_back({rgba.pixels[4 * i], rgba.pixels[4 * i + 1], rgba.pixels[4 * i + 2]});
+  return out;
+}
+
+// viridis(0) is dark purple, (0.278, 0.005, 0.334): shading scales it, so green
+// stays near zero and blue near 1.2 times red.
+bool is_viridis_zero(const std::array<int, 3>& p) {
+  return p[0] >= 8 && p[1] <= 2 + p[0] / 20 && std::abs(double(p[2]) / p[0] - 1.2) < 0.15;
 }
 
 }  // namespace lungstream::viewer::testing

@@ -61,5 +61,10 @@ std::string camera_flags(const Camera& camera, double half_deg);
 // True where the RGBA image shows a fiducial marker's lit white (grey: the
 // lung's colours are never) at a projected point (project()).
 bool is_marker(const Image& rgba, const std::array<double, 3>& at);
+bool is_marker_colour(const std::array<int, 3>& rgb);
+// The RGB of every pixel DIR/STEM-mask.png covers, from DIR/STEM.png.
+std::vector<std::array<int, 3>> lung_pixels(const std::filesystem::path& dir, const std::string& stem);
+// viridis(0), the displacement colour at rest, as the head light shades it.
+bool is_viridis_zero(const std::array<int, 3>& rgb);
 
 }  // namespace lungstream::viewer::testing
