@@ -6,8 +6,6 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Dense>
-
 #include "c_api_support.h"
 #include "lungstream/sdk/lungstream_sdk.h"
 #include "lungstream/sdk/registration.h"
@@ -42,13 +40,6 @@ lungstream_rigid_transform to_c(const RigidTransform& t) {
   return c;
 }
 
-// Finite, a proper rotation and a positive scale: what sample() accepts.
-bool placeable(const RigidTransform& t) {
-  const Eigen::Matrix3d r = lungstream::sdk::registration::rotation_of(t);
-  return r.allFinite() && lungstream::sdk::registration::to_eigen(t.translation_mm).allFinite() &&
-         std::isfinite(t.scale) && t.scale > 0.0 &&
-         (r * r.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-6 && r.determinant() > 0.0;
-}
 
 // A caller's array of lungstream_fiducial: its stride is the caller's
 // struct_size, which every element carries.
@@ -269,7 +260,7 @@ lungstream_result lungstream_registration_tracker_set_registration(lungstream_re
     if (tracker == nullptr) return null_argument("tracker");
     if (model_to_world == nullptr) return null_argument("model_to_world");
     const RigidTransform t = from_c(*model_to_world);
-    if (!placeable(t))
+    if (!lungstream::sdk::registration::is_similarity(t))
       return refuse("registration not set: model_to_world is not a finite proper rotation with a positive scale");
     const lungstream::sdk::Result<bool> set = tracker->tracker.set_registration(t, time_ns);
     return set ? LUNGSTREAM_OK : fail(set.error());

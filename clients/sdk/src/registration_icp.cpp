@@ -36,10 +36,7 @@ std::optional<Error> check_inputs(const SurfaceModel& model, const std::vector<d
     return refuse(fmt::format("the cloud needs at least {} points of 3 coordinates", kMinCloudPoints));
   for (const double c : cloud)
     if (!std::isfinite(c)) return refuse("the cloud has a non-finite coordinate");
-  const Eigen::Matrix3d r = registration::rotation_of(initial);
-  if (!r.allFinite() || !(initial.scale > 0.0) || !std::isfinite(initial.scale) ||
-      !registration::to_eigen(initial.translation_mm).allFinite() ||
-      (r * r.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-6 || r.determinant() < 0.0)
+  if (!registration::is_similarity(initial))
     return refuse("the initial transform is not a finite proper rotation with a positive scale");
   if (o.max_iterations == 0 || !(o.trim_fraction > 0.0 && o.trim_fraction <= 1.0) ||
       !(o.tolerance_mm > 0.0) || !(o.tolerance_deg > 0.0) || !(o.robust_scale_factor > 0.0) ||

@@ -14,6 +14,9 @@ using Points = Eigen::Matrix3Xd;  // one point per column
 Eigen::Vector3d to_eigen(const Point3& p);
 Point3 to_point(const Eigen::Vector3d& p);
 Eigen::Matrix3d rotation_of(const RigidTransform& t);
+// Finite, with an orthonormal rotation of determinant +1 and a positive
+// scale: a transform that places the model without distorting it.
+bool is_similarity(const RigidTransform& t);
 RigidTransform make_transform(const Eigen::Matrix3d& rotation, const Eigen::Vector3d& translation,
                               double scale);
 

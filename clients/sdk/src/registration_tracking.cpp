@@ -14,11 +14,7 @@ namespace {
 
 Error refuse(std::string message) { return {ErrorCode::invalid_argument, std::move(message)}; }
 
-bool rigid(const RigidTransform& t) {
-  const Eigen::Matrix3d r = registration::rotation_of(t);
-  return r.allFinite() && registration::to_eigen(t.translation_mm).allFinite() && t.scale == 1.0 &&
-         (r * r.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-6 && r.determinant() > 0.0;
-}
+bool rigid(const RigidTransform& t) { return registration::is_similarity(t) && t.scale == 1.0; }
 
 }  // namespace
 

@@ -45,6 +45,12 @@ Eigen::Matrix3d rotation_of(const RigidTransform& t) {
   return r;
 }
 
+bool is_similarity(const RigidTransform& t) {
+  const Eigen::Matrix3d r = rotation_of(t);
+  return r.allFinite() && to_eigen(t.translation_mm).allFinite() && std::isfinite(t.scale) && t.scale > 0.0 &&
+         (r * r.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-6 && r.determinant() > 0.0;
+}
+
 RigidTransform make_transform(const Eigen::Matrix3d& rotation, const Eigen::Vector3d& translation,
                               double scale) {
   RigidTransform t;
