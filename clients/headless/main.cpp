@@ -44,6 +44,8 @@ struct Options {
   double clock_offset_ms = 0;  // the client's clock runs this far ahead of the system clock
   DisplayOptions display;  // --present-hz, --display-latency-ms, --present-trace
   double target_delay_ms = 0;  // 0: adaptive
+  std::string frame_delivery = "reliable";
+  std::uint32_t frame_history = sdk::kDefaultFrameHistory;
 };
 
 // What the frame callback gathers on the SDK's worker thread.
@@ -120,6 +122,11 @@ nlohmann::ordered_json summary(const sdk::Stats& s, Observed& seen, double secon
   return j;
 }
 
+// The frame topic's QoS this client asked for (ClientOptions).
+nlohmann::ordered_json frame_qos_summary(const sdk::ClientOptions& o) {
+  return {{"delivery", sdk::to_string(o.frame_delivery)}, {"history", o.frame_history}};
+}
+
 // What sample() did for the display loop (--present-hz).
 nlohmann::ordered_json presentation_summary(const sdk::PresentationStats& p) {
   return {{"delay_ms", p.delay_ms},         {"samples", p.samples},
@@ -189,6 +196,9 @@ int run(const Options& o) {
              shift;
     };
   co.presentation.target_delay_ms = o.target_delay_ms;
+  co.frame_delivery = o.frame_delivery == "best-effort" ? sdk::FrameDelivery::best_effort
+                                                        : sdk::FrameDelivery::reliable;
+  co.frame_history = o.frame_history;
   // The display loop samples on the client's clock, the one the SDK maps.
   const sdk::ClientClock display_clock = co.clock ? co.clock : [] {
     return std::chrono::duration_cast<std::chrono::nanoseconds>(
@@ -323,6 +333,7 @@ int run(const Options& o) {
     nlohmann::ordered_json stats = j;
     if (world) stats["registration"] = world->summary();
     stats["clock"] = clock_summary(clock);
+    stats["frame_qos"] = frame_qos_summary(co);
     if (o.display.hz > 0) stats["presentation"] = presentation_summary(shown);
     out << stats.dump(2) << '\n';
     if (!out) return program::report(io_error("cannot write " + o.stats_json));
@@ -389,6 +400,16 @@ int main(int argc, char** argv) {
         app.add_option("--target-delay-ms", options->target_delay_ms,
                        "Fixed playout delay: the stream time shown is the display time on the "
                        "server's clock minus this (default 0: adaptive, from the frames' arrival)")
+            ->capture_default_str();
+        app.add_option("--frame-delivery", options->frame_delivery,
+                       "Predicted frames: reliable (a lost one is resent from the server's "
+                       "--frame-history) or best-effort (never resent; a gap lasts until a frame "
+                       "that needs no earlier one arrives)")
+            ->check(CLI::IsMember({"reliable", "best-effort"}))
+            ->capture_default_str();
+        app.add_option("--frame-history", options->frame_history,
+                       "Predicted frames this client's DDS reader holds until they are decoded")
+            ->check(CLI::Range(std::uint32_t{1}, sdk::kMaxFrameHistory))
             ->capture_default_str();
         return std::vector<program::Command>{{&app, [options] { return client::run(*options); }}};
       });

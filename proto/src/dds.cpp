@@ -277,8 +277,10 @@ Result<Reader> Reader::create(const Participant& participant, const proto::Topic
                               const ReaderOptions& options) {
   Reader r;
   r.envelope_ = spec.envelope;
-  const QosPtr qos(make_qos(spec));
-  if (options.history_depth > 0) dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, options.history_depth);
+  proto::TopicSpec qos_spec = spec;
+  if (options.history_depth > 0) qos_spec.history_depth = options.history_depth;
+  if (options.reliability) qos_spec.reliability = *options.reliability;
+  const QosPtr qos(make_qos(qos_spec));
   if (options.max_instances > 0)
     dds_qset_resource_limits(qos.get(), DDS_LENGTH_UNLIMITED, options.max_instances,
                              DDS_LENGTH_UNLIMITED);

@@ -123,6 +123,12 @@ void add_options(CLI::App& app, RawOptions& raw) {
                  "Seconds between scheduled keyframes (clients may ask for more)")
       ->capture_default_str()
       ->group(stream);
+  app.add_option("--frame-history", c.frame_history,
+                 fmt::format("Predicted frames kept per stream for reliable readers' repairs, "
+                             "1 to {}",
+                             kMaxFrameHistory))
+      ->capture_default_str()
+      ->group(stream);
   app.add_option("--domain", raw.domain, "DDS domain id, 0 to 232 (default: Cyclone's default)")
       ->group(stream);
   app.add_option("--dds-config", c.dds_config,
@@ -210,6 +216,8 @@ Status check_values(const ServerConfig& c, const RawOptions& raw) {
   if (!in_range(c.predict_ms, 0, 1000)) return invalid_argument("--predict-ms must be in [0, 1000]");
   if (!valid_stream_id(c.stream_id))
     return invalid_argument("--stream-id must be 1 to 128 printable characters without spaces");
+  if (c.frame_history < 1 || c.frame_history > kMaxFrameHistory)
+    return invalid_argument(fmt::format("--frame-history must be 1 to {}", kMaxFrameHistory));
   if (c.threads > 1024) return invalid_argument("--threads must be 0 to 1024");
   return Ok{};
 }
@@ -359,8 +367,10 @@ std::string describe(const ServerConfig& c) {
   out += fmt::format("\n  deformer: {}, gpu {}, threads {}", deform::backend_name(c.deformer),
                      c.gpu.empty() ? "(best)" : c.gpu,
                      c.threads == 0 ? std::string("(all)") : std::to_string(c.threads));
-  out += fmt::format("\n  stream: id {}, {} Hz, keyframe every {} s ({} frames)", c.stream_id,
-                     c.rate_hz, c.keyframe_interval_s, c.keyframe_interval_frames());
+  out += fmt::format(
+      "\n  stream: id {}, {} Hz, keyframe every {} s ({} frames), predicted frames reliable, "
+      "history {}",
+      c.stream_id, c.rate_hz, c.keyframe_interval_s, c.keyframe_interval_frames(), c.frame_history);
   out += fmt::format("\n  dds: domain {}, config {}, security {}",
                      c.domain ? std::to_string(*c.domain) : std::string("(Cyclone default)"),
                      dds_config,

@@ -28,6 +28,10 @@
 namespace lungstream::server {
 
 inline constexpr const char* kEnvPrefix = "LUNGSTREAM_";
+// --frame-history's bound: two seconds of frames at 60 Hz, past the default
+// keyframe interval (a keyframe replaces what a resend would repair).
+inline constexpr std::int32_t kMaxFrameHistory = 128;
+inline constexpr std::int32_t kDefaultFrameHistory = 4;  // proto::kFrameTopic's
 
 enum class BreathingSourceKind { model, replay, dds };
 
@@ -57,6 +61,9 @@ struct ServerConfig {
   std::string stream_id = "lung";
   double rate_hz = 60.0;
   double keyframe_interval_s = 1.0;
+  // Predicted frames the frame writer keeps per stream for a reliable reader
+  // to have repaired.
+  std::int32_t frame_history = kDefaultFrameHistory;
   bool allow_breathing_changes = false;
   double breathing_change_interval_s = 1.0;  // at most one change applied per interval
   // DDS.

@@ -30,6 +30,9 @@
 namespace lungstream::server {
 namespace {
 
+static_assert(kDefaultFrameHistory == proto::kFrameTopic.history_depth,
+              "--frame-history defaults to the protocol's frame history");
+
 using Clock = std::chrono::steady_clock;
 using program::report;
 
@@ -115,8 +118,8 @@ int Server::setup() {
   if (!pipeline) return report(pipeline.error());
   pipeline_ = std::move(pipeline).value();
 
-  auto publisher = StreamPublisher::create(
-      {config_.stream_id, config_.domain, config_.dds_config, config_.security_dir});
+  auto publisher = StreamPublisher::create({config_.stream_id, config_.domain, config_.dds_config,
+                                            config_.security_dir, config_.frame_history});
   if (!publisher) return report(publisher.error());
   publisher_.emplace(std::move(publisher).value());
 

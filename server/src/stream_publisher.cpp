@@ -23,12 +23,14 @@ Result<StreamPublisher> StreamPublisher::create(const PublisherOptions& options)
   if (!stream) return stream.error();
   auto keyframes = dds::Writer::create(*participant, proto::kKeyframeTopic);
   if (!keyframes) return keyframes.error();
-  auto frames = dds::Writer::create(*participant, proto::kFrameTopic);
+  proto::TopicSpec frame_topic = proto::kFrameTopic;
+  frame_topic.history_depth = options.frame_history;
+  auto frames = dds::Writer::create(*participant, frame_topic);
   if (!frames) return frames.error();
-  spdlog::info("DDS domain {}: stream {} on {}, {}, {}",
+  spdlog::info("DDS domain {}: stream {} on {}, {}, {} (reliable, history {})",
                options.domain ? std::to_string(*options.domain) : std::string("(default)"),
                options.stream_id, proto::kStreamTopic.name, proto::kKeyframeTopic.name,
-               proto::kFrameTopic.name);
+               proto::kFrameTopic.name, options.frame_history);
   return StreamPublisher(std::move(participant).value(), std::move(stream).value(),
                          std::move(keyframes).value(), std::move(frames).value(),
                          options.stream_id);

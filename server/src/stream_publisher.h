@@ -24,6 +24,9 @@ struct PublisherOptions {
   std::optional<std::uint32_t> domain;  // empty: Cyclone's default
   std::string dds_config;               // empty: CYCLONEDDS_URI
   std::string security_dir;             // empty: unsecured
+  // The frame writer's history per stream: what a reliable reader may still
+  // get repaired.
+  std::int32_t frame_history = proto::kFrameTopic.history_depth;
 };
 
 struct MatchedReaders {

@@ -288,6 +288,14 @@ TEST_F(CApi, EveryFailingCallSaysWhyWithACodeAndAMessage) {
   EXPECT_EQ(lungstream_client_create(&o, &client), LUNGSTREAM_ERROR_INVALID_ARGUMENT);
   EXPECT_NE(std::strstr(lungstream_last_error(), "max_triangles"), nullptr);
   lungstream_client_options_init(&o);
+  o.frame_delivery = 7;
+  EXPECT_EQ(lungstream_client_create(&o, &client), LUNGSTREAM_ERROR_INVALID_ARGUMENT);
+  EXPECT_NE(std::strstr(lungstream_last_error(), "frame_delivery"), nullptr);
+  lungstream_client_options_init(&o);
+  o.frame_history = 129;
+  EXPECT_EQ(lungstream_client_create(&o, &client), LUNGSTREAM_ERROR_INVALID_ARGUMENT);
+  EXPECT_STREQ(lungstream_last_error(), "frame_history must be in [1, 128]");
+  lungstream_client_options_init(&o);
   o.domain = 210;
   o.dds_config = "<CycloneDDS><Domain><Oops/></Domain></CycloneDDS>";
   EXPECT_EQ(lungstream_client_create(&o, &client), LUNGSTREAM_ERROR_IO);

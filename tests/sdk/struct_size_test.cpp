@@ -35,6 +35,20 @@ TEST(StructSize, AnOlderCallersOptionsLeaveTheLaterFieldsAtTheirDefaults) {
   EXPECT_EQ(out.security_dir, nullptr);  // not the bytes past its struct
 }
 
+TEST(StructSize, A05CallersOptionsKeepTheReliableFrameDefaults) {
+  // Its struct ends at target_delay_ms, before the frame QoS of 0.6.
+  std::vector<unsigned char> bytes(sizeof(lungstream_client_options), 0xEE);
+  auto* in = reinterpret_cast<lungstream_client_options*>(bytes.data());
+  const std::size_t size = offsetof(lungstream_client_options, frame_delivery);
+  std::fill(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(size), 0);
+  in->struct_size = static_cast<std::uint32_t>(size);
+  lungstream_client_options out{};
+  lungstream_client_options_init(&out);
+  ASSERT_TRUE(copy_in(in, &out));
+  EXPECT_EQ(out.frame_delivery, static_cast<std::uint32_t>(LUNGSTREAM_FRAME_DELIVERY_RELIABLE));
+  EXPECT_EQ(out.frame_history, 0u);  // 0: the default depth
+}
+
 TEST(StructSize, AnInputSmallerThanTheFirstVersionIsRefused) {
   lungstream_client_options in{};
   in.struct_size = 8;

@@ -62,6 +62,21 @@ TEST(ServerConfig, DefaultsAreTheDocumentedOnes) {
   EXPECT_DOUBLE_EQ(c.breathing_change_interval_s, 1.0);
   EXPECT_EQ(c.preset, "normal");
   EXPECT_DOUBLE_EQ(c.patient.pattern.breaths_per_min, 15.0);
+  EXPECT_EQ(c.frame_history, 4);
+}
+
+TEST(ServerConfig, FrameHistoryComesFromEverySourceAndIsDescribed) {
+  const std::string config =
+      write_file(scratch_dir() / "history.toml", "frame-history = 8\n").string();
+  const ScopedEnv unset("LUNGSTREAM_FRAME_HISTORY", std::nullopt);
+  EXPECT_EQ(parse_ok({"--config", config}).frame_history, 8);
+  const ScopedEnv history("LUNGSTREAM_FRAME_HISTORY", "2");
+  EXPECT_EQ(parse_ok({"--config", config}).frame_history, 2);  // environment over file
+  EXPECT_EQ(parse_ok({"--frame-history", "1"}).frame_history, 1);
+  const ServerConfig c = parse_ok({"--config", config, "--frame-history", "128"});
+  EXPECT_EQ(c.frame_history, kMaxFrameHistory);
+  EXPECT_NE(describe(c).find("predicted frames reliable, history 128"), std::string::npos)
+      << describe(c);
 }
 
 TEST(ServerConfig, FlagBeatsEnvironmentBeatsFileBeatsDefault) {
@@ -233,6 +248,10 @@ TEST(ServerConfig, BadValuesAreOneLineErrorsNamingTheFlag) {
       {{"--breathing-change-interval-s", "0"}, "--breathing-change-interval-s must be in [0.1,"},
       {{"--breathing-change-interval-s", "0.05"}, "--breathing-change-interval-s"},
       {{"--domain", "233"}, "--domain"},
+      {{"--frame-history", "0"}, "--frame-history must be 1 to 128"},
+      {{"--frame-history", "129"}, "--frame-history must be 1 to 128"},
+      {{"--frame-history", "-4"}, "--frame-history"},
+      {{"--frame-history", "deep"}, "--frame-history"},
       {{"--breathing", "sensor"}, "--breathing: 'sensor'"},
       {{"--breathing", "replay:"}, "--breathing"},
       {{"--dropout-s", "0"}, "--dropout-s"},

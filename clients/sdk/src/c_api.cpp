@@ -242,6 +242,12 @@ lungstream_result lungstream_client_create(const lungstream_client_options* opti
     if (c.target_delay_ms < 0 || !(c.target_delay_ms <= 10'000))
       return fail(LUNGSTREAM_ERROR_INVALID_ARGUMENT, "target_delay_ms must be in [0, 10000] (0: adaptive)");
     o.presentation.target_delay_ms = c.target_delay_ms;
+    if (c.frame_delivery != LUNGSTREAM_FRAME_DELIVERY_RELIABLE &&
+        c.frame_delivery != LUNGSTREAM_FRAME_DELIVERY_BEST_EFFORT)
+      return fail(LUNGSTREAM_ERROR_INVALID_ARGUMENT,
+                  "frame_delivery must be LUNGSTREAM_FRAME_DELIVERY_RELIABLE or _BEST_EFFORT");
+    o.frame_delivery = static_cast<lungstream::sdk::FrameDelivery>(c.frame_delivery);
+    if (c.frame_history != 0) o.frame_history = c.frame_history;
     auto client = Client::create(o);
     if (!client) return fail(client.error());
     auto handle = std::make_unique<lungstream_client>();

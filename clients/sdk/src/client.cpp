@@ -89,7 +89,13 @@ lungstream::Result<Readers> create_readers(const dds::Participant& participant,
   lungstream::Result<dds::Reader> keyframe =
       dds::Reader::create(participant, proto::kKeyframeTopic, bounded);
   if (!keyframe) return keyframe.error();
-  lungstream::Result<dds::Reader> frame = dds::Reader::create(participant, proto::kFrameTopic, bounded);
+  dds::ReaderOptions frames = bounded;
+  frames.reliability = o.frame_delivery == FrameDelivery::best_effort
+                           ? proto::Reliability::best_effort
+                           : proto::Reliability::reliable;
+  frames.history_depth = static_cast<std::int32_t>(o.frame_history);
+  lungstream::Result<dds::Reader> frame =
+      dds::Reader::create(participant, proto::kFrameTopic, frames);
   if (!frame) return frame.error();
   return Readers{std::move(stream).value(), std::move(keyframe).value(), std::move(frame).value()};
 }
@@ -662,6 +668,13 @@ const char* to_string(ConnectionState state) {
   return "unknown";
 }
 
+static_assert(kDefaultFrameHistory == proto::kFrameTopic.history_depth,
+              "the reader holds what the protocol's writer keeps by default");
+
+const char* to_string(FrameDelivery delivery) {
+  return delivery == FrameDelivery::best_effort ? "best-effort" : "reliable";
+}
+
 Client::~Client() {
   impl_->stop = true;
   // Destroyed from one of its own callbacks: the worker cannot wait for
@@ -688,6 +701,12 @@ Result<std::unique_ptr<Client>> Client::create(const ClientOptions& options) {
                                                   std::to_string(codec::kMaxTriangleCount) + "]"};
   if (options.max_stream_ids == 0)
     return Error{ErrorCode::invalid_argument, "max_stream_ids must be at least 1"};
+  if (options.frame_delivery != FrameDelivery::reliable &&
+      options.frame_delivery != FrameDelivery::best_effort)
+    return Error{ErrorCode::invalid_argument, "frame_delivery must be reliable or best_effort"};
+  if (options.frame_history == 0 || options.frame_history > kMaxFrameHistory)
+    return Error{ErrorCode::invalid_argument,
+                 "frame_history must be in [1, " + std::to_string(kMaxFrameHistory) + "]"};
   if (options.stale_after.count() <= 0 || options.lost_after < options.stale_after)
     return Error{ErrorCode::invalid_argument,
                  "stale_after must be positive and lost_after at least stale_after"};
@@ -708,10 +727,11 @@ Result<std::unique_ptr<Client>> Client::create(const ClientOptions& options) {
   } catch (const std::system_error& e) {
     return Error{ErrorCode::internal, std::string("cannot start the worker thread: ") + e.what()};
   }
-  log::info("client '{}' joined domain {}{}", impl->options.client_id,
-            options.domain == kDefaultDomain ? std::string("(default)")
-                                             : std::to_string(options.domain),
-            options.stream_id.empty() ? "" : ", stream '" + options.stream_id + "'");
+  log::info(
+      "client '{}' joined domain {}{}, predicted frames {}, history {}", impl->options.client_id,
+      options.domain == kDefaultDomain ? std::string("(default)") : std::to_string(options.domain),
+      options.stream_id.empty() ? "" : ", stream '" + options.stream_id + "'",
+      to_string(options.frame_delivery), options.frame_history);
   return client;
 }
 

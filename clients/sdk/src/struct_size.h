@@ -48,7 +48,7 @@ LUNGSTREAM_FIRST_SIZE(lungstream_registration_tracker_options, max_hold_ns);
 // field.
 #define LUNGSTREAM_ENDS_AT(T, last) \
   static_assert(sizeof(T) == offsetof(T, last) + sizeof(T::last), #T " has tail padding")
-LUNGSTREAM_ENDS_AT(lungstream_client_options, target_delay_ms);
+LUNGSTREAM_ENDS_AT(lungstream_client_options, frame_history);
 LUNGSTREAM_ENDS_AT(lungstream_discovery_options, security_dir);
 LUNGSTREAM_ENDS_AT(lungstream_frame_info, reserved);
 LUNGSTREAM_ENDS_AT(lungstream_stream_info, generation);

@@ -4,7 +4,7 @@
 cmake_minimum_required(VERSION 3.16)
 project(lungstream_sdk_consumers LANGUAGES C CXX)
 
-find_package(lungstream_sdk 0.5 REQUIRED)
+find_package(lungstream_sdk 0.6 REQUIRED)
 
 add_executable(c_consumer c_consumer.c)
 set_target_properties(c_consumer PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)

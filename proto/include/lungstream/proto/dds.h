@@ -24,6 +24,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -149,6 +150,10 @@ struct ReaderOptions {
   // Reader history per instance; 0: the spec's depth. History is not matched
   // between writer and reader, so a reader may keep more than writers do.
   std::int32_t history_depth = 0;
+  // Reliability; empty: the spec's. A best-effort reader matches a reliable
+  // writer (and gets no repairs); a reliable one does not match a
+  // best-effort writer, so the reader is where the choice is made.
+  std::optional<proto::Reliability> reliability;
   // Cyclone's resource limit on instances (-1: none). A sample of a further
   // key is rejected (Reader::refused counts it). Only for readers whose
   // writers are few and trusted to stop: a reliable writer retries a

@@ -69,6 +69,22 @@ struct ClockEstimate {
   std::uint64_t replies_refused = 0;
 };
 
+// How predicted frames reach the client (docs/deployment.md, "QoS under
+// loss"). reliable: a lost frame is resent from the server's history while
+// it is still there; best_effort: never resent, a gap lasts until a frame
+// that needs no earlier one (a keyframe, or one predicted from the basis).
+// Only the client chooses: a best-effort reader matches the server's
+// reliable writer.
+enum class FrameDelivery {
+  reliable = LUNGSTREAM_FRAME_DELIVERY_RELIABLE,
+  best_effort = LUNGSTREAM_FRAME_DELIVERY_BEST_EFFORT,
+};
+LUNGSTREAM_SDK_API const char* to_string(FrameDelivery delivery);  // "reliable", "best-effort"
+
+// ClientOptions::frame_history's bounds.
+inline constexpr std::uint32_t kDefaultFrameHistory = 4;
+inline constexpr std::uint32_t kMaxFrameHistory = 128;
+
 struct ClientOptions {
   // The stream to follow; empty follows the first stream that appears.
   std::string stream_id;
@@ -113,6 +129,10 @@ struct ClientOptions {
   ClientClock clock{};
   // The playout delay sample() uses (presentation.h).
   PresentationOptions presentation{};
+  FrameDelivery frame_delivery = FrameDelivery::reliable;
+  // Predicted frames the reader holds per stream until the worker takes
+  // them (1 to kMaxFrameHistory).
+  std::uint32_t frame_history = kDefaultFrameHistory;
 };
 
 enum class ConnectionState {

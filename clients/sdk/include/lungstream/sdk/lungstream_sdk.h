@@ -28,7 +28,7 @@
 #include <stdint.h>
 
 #define LUNGSTREAM_SDK_VERSION_MAJOR 0
-#define LUNGSTREAM_SDK_VERSION_MINOR 5
+#define LUNGSTREAM_SDK_VERSION_MINOR 6
 #define LUNGSTREAM_SDK_VERSION_PATCH 0
 /* MAJOR * 10000 + MINOR * 100 + PATCH, as lungstream_version() returns it. */
 #define LUNGSTREAM_SDK_VERSION                                                 \
@@ -174,6 +174,16 @@ typedef enum lungstream_connection_state {
  * that converts a time: cheap, thread-safe, never decreasing unless set. */
 typedef int64_t (*lungstream_clock_callback)(void* user);
 
+/* How predicted frames reach the client (lungstream_client_options,
+ * frame_delivery). RELIABLE: a lost frame is resent from the server's
+ * history while it is still there. BEST_EFFORT: never resent; a gap lasts
+ * until a frame that needs no earlier one (a keyframe, or one predicted from
+ * the basis). Only the client chooses: either matches the server. */
+typedef enum lungstream_frame_delivery {
+  LUNGSTREAM_FRAME_DELIVERY_RELIABLE = 0,
+  LUNGSTREAM_FRAME_DELIVERY_BEST_EFFORT = 1
+} lungstream_frame_delivery;
+
 typedef struct lungstream_client_options {
   uint32_t struct_size;
   uint32_t domain;        /* LUNGSTREAM_DEFAULT_DOMAIN: Cyclone's default */
@@ -197,6 +207,11 @@ typedef struct lungstream_client_options {
   /* Added in 0.4: the playout delay of lungstream_client_sample, ms; 0:
    * adaptive (docs/client-sdk.md, "Presentation"). */
   double target_delay_ms;
+  /* Added in 0.6: a lungstream_frame_delivery (0: reliable), and the
+   * predicted frames the client's reader holds per stream (0: 4; at most
+   * 128). */
+  uint32_t frame_delivery;
+  uint32_t frame_history;
 } lungstream_client_options;
 
 LUNGSTREAM_SDK_API void lungstream_client_options_init(lungstream_client_options* options);
