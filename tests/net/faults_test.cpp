@@ -5,7 +5,10 @@
 // Each test its own domain (180-189) and its own subnets, so tests may run in
 // parallel. LUNGSTREAM_NET_DDS_CONFIG, when set, is a Cyclone XML fragment
 // every process adds to the profile (how docs/deployment.md compares the
-// heartbeat period under loss); LUNGSTREAM_NET_MESH another mesh.
+// heartbeat period under loss); LUNGSTREAM_NET_MESH another mesh;
+// LUNGSTREAM_NET_SERVER_ARGS and LUNGSTREAM_NET_CLIENT_ARGS, flags separated
+// by spaces, are appended to the server's and to every client's command line
+// (how it compares the frame topic's QoS: --frame-history, --frame-delivery).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -17,6 +20,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -87,11 +91,22 @@ class NetworkFaults : public ::testing::Test {
     return chosen != nullptr ? chosen : "builtin:20000";
   }
 
+  // command followed by the flags in the environment variable `name`,
+  // split at spaces.
+  static std::vector<std::string> with_extra_args(std::vector<std::string> command,
+                                                  const char* name) {
+    const char* extra = std::getenv(name);
+    std::istringstream words(extra != nullptr ? extra : "");
+    for (std::string word; words >> word;) command.push_back(word);
+    return command;
+  }
+
   void start_server() {
-    const std::vector<std::string> command{
-        LUNGSTREAM_SERVER_BIN, "--domain", std::to_string(domain_), "--stream-id", "ward",
-        "--mesh", mesh(), "--rate-hz", std::to_string(kRateHz), "--keyframe-interval-s",
-        std::to_string(kKeyframeIntervalS), "--metrics-interval-s", "5"};
+    const std::vector<std::string> command = with_extra_args(
+        {LUNGSTREAM_SERVER_BIN, "--domain", std::to_string(domain_), "--stream-id", "ward",
+         "--mesh", mesh(), "--rate-hz", std::to_string(kRateHz), "--keyframe-interval-s",
+         std::to_string(kKeyframeIntervalS), "--metrics-interval-s", "5"},
+        "LUNGSTREAM_NET_SERVER_ARGS");
     const std::string log = out_ + "/server-" + std::to_string(++server_runs_) + ".log";
     server_ = Process::spawn(lab_->in_host("server", dds_env("127.0.0.1"), command), log);
   }
@@ -102,10 +117,10 @@ class NetworkFaults : public ::testing::Test {
     run_ = run;
     clients_started_ = Clock::now();
     for (const std::string& c : kClients) {
-      const std::vector<std::string> command{LUNGSTREAM_CLIENT_BIN, "--domain", std::to_string(domain_),
-                                             "--stream-id", "ward", "--stats-json",
-                                             client_file(c, ".json"), "--trace-csv",
-                                             client_file(c, ".csv")};
+      const std::vector<std::string> command = with_extra_args(
+          {LUNGSTREAM_CLIENT_BIN, "--domain", std::to_string(domain_), "--stream-id", "ward",
+           "--stats-json", client_file(c, ".json"), "--trace-csv", client_file(c, ".csv")},
+          "LUNGSTREAM_NET_CLIENT_ARGS");
       clients_.push_back(Process::spawn(
           lab_->in_host(c, dds_env(lab_->address("server")), command), client_file(c, ".log")));
     }
