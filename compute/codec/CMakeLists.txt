@@ -4,6 +4,7 @@
 add_library(lungstream_codec
   src/grid.cpp
   src/checksum.cpp
+  src/cpu_paths.cpp
   src/section.cpp
   src/positions.cpp
   src/residual.cpp

@@ -2,6 +2,7 @@
 //   none:     positions section
 //   basis:    field_count u8 | field_count x coefficient i32 | residual block
 //   previous: residual block (against the reference frame)
+#include <algorithm>
 #include <cstring>
 #include <optional>
 #include <stdexcept>
@@ -11,6 +12,7 @@
 #include "positions.h"
 #include "prediction.h"
 #include "residual.h"
+#include "xxh64_stream.h"
 
 namespace lungstream::codec {
 
@@ -69,12 +71,13 @@ struct FrameEncoder::State {
   const Basis* basis;
   std::optional<detail::CoefficientFit> fit;
   detail::CCtxPtr cctx = detail::make_cctx();
-  std::vector<std::int32_t> prediction;
+  std::vector<std::int32_t> block_prediction =
+      std::vector<std::int32_t>(detail::kBlockValues);
   std::vector<std::int32_t> coefficients;
   std::vector<std::uint8_t> scratch;      // pair stream or vertex stream
   std::vector<std::uint8_t> alternative;  // a second candidate
   std::uint32_t nonzero = 0;
-  std::size_t basis_candidate(std::span<const std::int32_t> q);
+  std::size_t basis_candidate(std::span<const std::int32_t> q, detail::Xxh64Stream* hash);
 };
 
 FrameEncoder::FrameEncoder(std::uint32_t vertex_count, const Basis* basis) {
@@ -101,18 +104,43 @@ void write_basis_header(ByteWriter& w, std::uint32_t vertex_count,
   for (std::int32_t v : c) w.put_i32(v);
 }
 
+// The pair stream of q against reference, hashing q on the way when asked.
+std::size_t residual_against(std::span<const std::int32_t> q,
+                             std::span<const std::int32_t> reference,
+                             std::vector<std::uint8_t>& stream, std::uint32_t& nonzero,
+                             detail::Xxh64Stream* hash) {
+  detail::ResidualStreamWriter writer(stream, q.size());
+  for (std::size_t first = 0; first < q.size(); first += detail::kBlockValues) {
+    const std::size_t count = std::min(detail::kBlockValues, q.size() - first);
+    writer.add(first, q.subspan(first, count), reference.subspan(first, count));
+    if (hash) hash->update(q.subspan(first, count));
+  }
+  nonzero = writer.nonzero();
+  return writer.bytes();
+}
+
 }  // namespace
 
-// The basis candidate: coefficients, prediction, pair stream in s.scratch.
-std::size_t FrameEncoder::State::basis_candidate(std::span<const std::int32_t> q) {
-  coefficients = fit->fit(q);
-  prediction.resize(q.size());
-  detail::predict_from_basis(*basis, coefficients, prediction);
-  return detail::build_residual_stream(q, prediction, scratch, nonzero);
+// The basis candidate: coefficients (q hashed in the fit's pass), then the
+// pair stream in s.scratch, each block predicted into a cache-sized buffer
+// just before its residual is taken.
+std::size_t FrameEncoder::State::basis_candidate(std::span<const std::int32_t> q,
+                                                 detail::Xxh64Stream* hash) {
+  coefficients = fit->fit(q, hash);
+  detail::ResidualStreamWriter writer(scratch, q.size());
+  for (std::size_t first = 0; first < q.size(); first += detail::kBlockValues) {
+    const std::size_t count = std::min(detail::kBlockValues, q.size() - first);
+    const std::span<std::int32_t> predicted(block_prediction.data(), count);
+    detail::predict_from_basis(*basis, coefficients, first, predicted);
+    writer.add(first, q.subspan(first, count), predicted);
+  }
+  nonzero = writer.nonzero();
+  return writer.bytes();
 }
 
 Result<std::size_t> FrameEncoder::encode_keyframe(std::span<const std::int32_t> q,
-                                                  std::span<std::uint8_t> out) {
+                                                  std::span<std::uint8_t> out,
+                                                  std::uint64_t* checksum) {
   State& s = *state_;
   const std::size_t k_count = s.basis ? s.basis->field_count() : 0;
   if (q.size() != std::size_t{s.vertex_count} * 3)
@@ -126,7 +154,9 @@ Result<std::size_t> FrameEncoder::encode_keyframe(std::span<const std::int32_t> 
   if (s.basis) {
     // From the basis, a keyframe is usually far smaller than intra; when its
     // residual is already tiny, skip the (costly) intra candidate.
-    const std::size_t stream_bytes = s.basis_candidate(q);
+    detail::Xxh64Stream hash;
+    const std::size_t stream_bytes = s.basis_candidate(q, &hash);
+    if (checksum) *checksum = hash.digest();
     const bool good_enough = static_cast<double>(stream_bytes) <=
                              kGoodEnoughStreamBytesPerValue * static_cast<double>(n);
     if (!good_enough) s.alternative.resize(out.size());
@@ -136,6 +166,8 @@ Result<std::size_t> FrameEncoder::encode_keyframe(std::span<const std::int32_t> 
       throw std::logic_error("frame encoder: frame_bound() too small");
     if (good_enough) return b.size();
     basis_size = b.size();
+  } else if (checksum) {
+    *checksum = codec::checksum(q);
   }
   ByteWriter w(out);
   put_header(w, Prediction::none, s.vertex_count);
@@ -148,7 +180,8 @@ Result<std::size_t> FrameEncoder::encode_keyframe(std::span<const std::int32_t> 
 
 Result<std::size_t> FrameEncoder::encode_predicted(std::span<const std::int32_t> q,
                                                    std::span<const std::int32_t> reference,
-                                                   std::span<std::uint8_t> out) {
+                                                   std::span<std::uint8_t> out,
+                                                   std::uint64_t* checksum) {
   State& s = *state_;
   const std::size_t n = std::size_t{s.vertex_count} * 3;
   const std::size_t k_count = s.basis ? s.basis->field_count() : 0;
@@ -158,8 +191,11 @@ Result<std::size_t> FrameEncoder::encode_predicted(std::span<const std::int32_t>
   if (out.size() < frame_bound(s.vertex_count, static_cast<std::uint32_t>(k_count)))
     return invalid_argument("encode_predicted: output smaller than frame_bound()");
   ByteWriter w(out);
+  detail::Xxh64Stream hash;
+  detail::Xxh64Stream* const hashing = checksum ? &hash : nullptr;
   if (s.basis) {
-    const std::size_t basis_bytes = s.basis_candidate(q);
+    const std::size_t basis_bytes = s.basis_candidate(q, hashing);
+    if (checksum) *checksum = hash.digest();
     bool use_basis =
         static_cast<double>(basis_bytes) <= kGoodEnoughStreamBytesPerValue * static_cast<double>(n);
     if (!use_basis) {
@@ -167,7 +203,7 @@ Result<std::size_t> FrameEncoder::encode_predicted(std::span<const std::int32_t>
       // changes which of two pair streams is smaller).
       std::uint32_t previous_nonzero = 0;
       const std::size_t previous_bytes =
-          detail::build_residual_stream(q, reference, s.alternative, previous_nonzero);
+          residual_against(q, reference, s.alternative, previous_nonzero, nullptr);
       use_basis = basis_bytes + 4 * k_count <= previous_bytes;
       if (!use_basis) {
         put_header(w, Prediction::previous, s.vertex_count);
@@ -183,7 +219,8 @@ Result<std::size_t> FrameEncoder::encode_predicted(std::span<const std::int32_t>
     return w.size();
   }
   std::uint32_t nonzero = 0;
-  const std::size_t bytes = detail::build_residual_stream(q, reference, s.scratch, nonzero);
+  const std::size_t bytes = residual_against(q, reference, s.scratch, nonzero, hashing);
+  if (checksum) *checksum = hash.digest();
   put_header(w, Prediction::previous, s.vertex_count);
   if (!detail::write_residual_block(w, nonzero, {s.scratch.data(), bytes}, s.cctx.get()))
     throw std::logic_error("frame encoder: frame_bound() too small");
@@ -209,8 +246,35 @@ FrameDecoder::~FrameDecoder() = default;
 FrameDecoder::FrameDecoder(FrameDecoder&&) noexcept = default;
 FrameDecoder& FrameDecoder::operator=(FrameDecoder&&) noexcept = default;
 
+namespace {
+
+// A residual block added to out block by block: fill(first, block) puts the
+// prediction of the values first.. into block, then the block's residuals
+// are added and, when asked, the block is hashed while it is in cache.
+template <class Fill>
+Status decode_by_blocks(ByteReader& r, std::span<std::int32_t> out, std::vector<std::uint8_t>& scratch,
+                        ZSTD_DCtx* dctx, detail::Xxh64Stream* hash, Fill fill) {
+  detail::ResidualReader reader;
+  if (Status st = reader.start(r, out.size(), scratch, dctx); !st) return st;
+  for (std::size_t first = 0; first < out.size(); first += detail::kBlockValues) {
+    const std::size_t count = std::min(detail::kBlockValues, out.size() - first);
+    const std::span<std::int32_t> block = out.subspan(first, count);
+    fill(first, block);
+    if (Status st = reader.apply_until(out, first + count); !st) return st;
+    if (hash) hash->update(std::span<const std::int32_t>(block));
+  }
+  return reader.finish();
+}
+
+bool overlap(std::span<const std::int32_t> a, std::span<const std::int32_t> b) {
+  return a.data() < b.data() + b.size() && b.data() < a.data() + a.size();
+}
+
+}  // namespace
+
 Status FrameDecoder::decode(std::span<const std::uint8_t> payload,
-                            std::span<const std::int32_t> reference, std::span<std::int32_t> out) {
+                            std::span<const std::int32_t> reference, std::span<std::int32_t> out,
+                            std::uint64_t* checksum) {
   State& s = *state_;
   const std::size_t n = std::size_t{s.vertex_count} * 3;
   if (out.size() != n)
@@ -222,11 +286,14 @@ Status FrameDecoder::decode(std::span<const std::uint8_t> payload,
     return parse_error("frame: vertex count " + std::to_string(info->vertex_count) +
                        " is not the stream's " + std::to_string(s.vertex_count));
   ByteReader r(payload.subspan(kFrameHeaderBytes));
+  detail::Xxh64Stream hash;
+  detail::Xxh64Stream* const hashing = checksum ? &hash : nullptr;
   switch (info->prediction) {
     case Prediction::none:
       if (Status st = detail::read_positions(r, out, s.scratch, s.dctx.get(), "frame positions");
           !st)
         return st;
+      if (hashing) hashing->update(std::span<const std::int32_t>(out));
       break;
     case Prediction::basis: {
       if (!s.basis) return parse_error("frame: predicted from a basis, but the stream has none");
@@ -238,8 +305,12 @@ Status FrameDecoder::decode(std::span<const std::uint8_t> payload,
       std::int32_t c[kMaxBasisFields] = {};
       for (std::size_t k = 0; k < k_count; ++k)
         if (!r.get_i32(c[k])) return parse_error("frame: truncated coefficients");
-      detail::predict_from_basis(*s.basis, std::span<const std::int32_t>(c, k_count), out);
-      if (Status st = detail::apply_residual(r, out, s.scratch, s.dctx.get()); !st) return st;
+      const std::span<const std::int32_t> coefficients(c, k_count);
+      const auto predict = [&](std::size_t first, std::span<std::int32_t> block) {
+        detail::predict_from_basis(*s.basis, coefficients, first, block);
+      };
+      if (Status st = decode_by_blocks(r, out, s.scratch, s.dctx.get(), hashing, predict); !st)
+        return st;
       break;
     }
     case Prediction::previous:
@@ -247,13 +318,21 @@ Status FrameDecoder::decode(std::span<const std::uint8_t> payload,
         return invalid_argument("frame decoder: the frame needs a reference frame of " +
                                 std::to_string(n) + " values, got " +
                                 std::to_string(reference.size()));
-      if (reference.data() != out.data())
+      // In place when reference is out; a partial overlap is copied first.
+      const bool copy_by_blocks = !overlap(reference, out);
+      if (!copy_by_blocks && reference.data() != out.data())
         std::memmove(out.data(), reference.data(), n * sizeof(std::int32_t));
-      if (Status st = detail::apply_residual(r, out, s.scratch, s.dctx.get()); !st) return st;
+      const auto copy = [&](std::size_t first, std::span<std::int32_t> block) {
+        if (copy_by_blocks)
+          std::memcpy(block.data(), reference.data() + first, block.size_bytes());
+      };
+      if (Status st = decode_by_blocks(r, out, s.scratch, s.dctx.get(), hashing, copy); !st)
+        return st;
       break;
   }
   if (r.remaining() != 0)
     return parse_error("frame: " + std::to_string(r.remaining()) + " trailing bytes");
+  if (checksum) *checksum = hash.digest();
   return Ok{};
 }
 

@@ -6,6 +6,8 @@
 #include <vector>
 
 #include "lungstream/codec/codec.h"
+#include "residual.h"
+#include "xxh64_stream.h"
 
 namespace lungstream::codec::detail {
 
@@ -16,12 +18,16 @@ inline constexpr std::uint32_t kMaxFractionBits = 24;
 // coefficients.size() == basis.field_count(); out.size() == 3 * vertex_count.
 void predict_from_basis(const Basis& basis, std::span<const std::int32_t> coefficients,
                         std::span<std::int32_t> out);
+// The same for the values first .. first + out.size() - 1 only.
+void predict_from_basis(const Basis& basis, std::span<const std::int32_t> coefficients,
+                        std::size_t first, std::span<std::int32_t> out);
 
-// Least-squares coefficients that make predict_from_basis closest to q.
+// Least-squares coefficients that make predict_from_basis closest to q;
+// hash, when given, is fed q's bytes in the same pass.
 class CoefficientFit {
  public:
   explicit CoefficientFit(const Basis& basis);
-  std::vector<std::int32_t> fit(std::span<const std::int32_t> q) const;
+  std::vector<std::int32_t> fit(std::span<const std::int32_t> q, Xxh64Stream* hash = nullptr) const;
 
  private:
   const Basis* basis_;

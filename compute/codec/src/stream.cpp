@@ -71,9 +71,8 @@ Result<StreamDecoder::Decoded> StreamDecoder::decode(const FrameHeader& header,
     return parse_error(name + ": needs no reference but names frame " +
                        std::to_string(header.predicted_from));
   }
-  if (Status s = decoder_->decode(payload, reference, out); !s) return s.error();
   Decoded d;
-  d.checksum = checksum(out);
+  if (Status s = decoder_->decode(payload, reference, out, &d.checksum); !s) return s.error();
   d.checksum_matches = d.checksum == header.checksum;
   return d;
 }
@@ -90,8 +89,9 @@ Result<StreamEncoder::Encoded> StreamEncoder::encode(std::uint64_t seq,
   if (!keyframe && reference_seq >= seq)
     return invalid_argument("StreamEncoder: reference frame " + std::to_string(reference_seq) +
                             " is not before frame " + std::to_string(seq));
-  const Result<std::size_t> n =
-      keyframe ? encoder_.encode_keyframe(q, out) : encoder_.encode_predicted(q, reference, out);
+  std::uint64_t sum = 0;
+  const Result<std::size_t> n = keyframe ? encoder_.encode_keyframe(q, out, &sum)
+                                         : encoder_.encode_predicted(q, reference, out, &sum);
   if (!n) return n.error();
   const Result<FrameInfo> info = read_frame_info(out.first(*n));
   if (!info) throw std::logic_error("StreamEncoder: the encoder wrote an unreadable header");
@@ -99,7 +99,7 @@ Result<StreamEncoder::Encoded> StreamEncoder::encode(std::uint64_t seq,
   e.header.seq = seq;
   e.header.kind = keyframe ? FrameKind::keyframe : FrameKind::predicted;
   e.header.predicted_from = info->needs_reference() ? reference_seq : seq;
-  e.header.checksum = checksum(q);
+  e.header.checksum = sum;
   e.payload_size = *n;
   return e;
 }

@@ -49,8 +49,8 @@ double ms_since(Clock::time_point start) {
 struct Totals {
   std::size_t frames = 0, keyframes = 0;
   double bytes = 0, keyframe_bytes = 0;
-  double encode_ms = 0, keyframe_encode_ms = 0, decode_ms = 0, keyframe_decode_ms = 0,
-         checksum_ms = 0;
+  // Encode and decode each take the frame's checksum in their pass.
+  double encode_ms = 0, keyframe_encode_ms = 0, decode_ms = 0, keyframe_decode_ms = 0;
   double decode_ms_max = 0;
   long double max_error_mm = 0;
   std::size_t basis_frames = 0, previous_frames = 0, intra_frames = 0;
@@ -141,8 +141,9 @@ int run_codec(const CodecOptions& o) {
 
     const bool key = f % key_every == 0;
     t0 = Clock::now();
-    const Result<std::size_t> bytes =
-        key ? encoder.encode_keyframe(q, payload) : encoder.encode_predicted(q, previous, payload);
+    std::uint64_t encoded_sum = 0, decoded_sum = 0;
+    const Result<std::size_t> bytes = key ? encoder.encode_keyframe(q, payload, &encoded_sum)
+                                          : encoder.encode_predicted(q, previous, payload, &encoded_sum);
     const double encode_ms = ms_since(t0);
     t.encode_ms += encode_ms;
     if (!bytes) return report(bytes.error());
@@ -153,13 +154,10 @@ int run_codec(const CodecOptions& o) {
     t.previous_frames += prediction == codec::Prediction::previous;
 
     t0 = Clock::now();
-    const Status st = decoder.decode(coded, decoded_previous, decoded);
+    const Status st = decoder.decode(coded, decoded_previous, decoded, &decoded_sum);
     const double decode_ms = ms_since(t0);
     if (!st) throw std::runtime_error("frame " + std::to_string(f) + ": " + st.error().message);
-    t0 = Clock::now();
-    const std::uint64_t sum = codec::checksum(decoded);
-    t.checksum_ms += ms_since(t0);
-    if (decoded != q || sum != codec::checksum(q))
+    if (decoded != q || decoded_sum != codec::checksum(q) || encoded_sum != decoded_sum)
       throw std::runtime_error("frame " + std::to_string(f) + " is not reconstructed bit for bit");
     t.decode_ms += decode_ms;
     t.decode_ms_max = std::max(t.decode_ms_max, decode_ms);
@@ -228,9 +226,8 @@ int run_codec(const CodecOptions& o) {
   j["keyframe_decode_ms"] = t.keyframe_decode_ms / static_cast<double>(t.keyframes);
   j["predicted_decode_ms"] = predicted > 0 ? (t.decode_ms - t.keyframe_decode_ms) / predicted : 0.0;
   j["decode_ms_max"] = t.decode_ms_max;
-  j["checksum_ms_per_frame"] = t.checksum_ms / nf;
   j["frame_floor_ms"] = frame_floor_ms;
-  j["decode_checksum_ratio_to_floor"] = (t.decode_ms + t.checksum_ms) / nf / frame_floor_ms;
+  j["decode_checksum_ratio_to_floor"] = t.decode_ms / nf / frame_floor_ms;
   j["join_decode_ms"] = join.decode_ms;
   j["join_floor_ms"] = join.floor_ms;
   j["join_ratio_to_floor"] = join.decode_ms / join.floor_ms;
@@ -266,10 +263,10 @@ int run_codec(const CodecOptions& o) {
       "  frames from basis %zu, from previous %zu, intra %zu; basis %zu B, topology %zu B once\n",
       t.basis_frames, t.previous_frames, t.intra_frames, basis_bytes, *topology_bytes);
   std::printf(
-      "  encode %.3f ms/frame; decode %.3f ms/frame (keyframes %.3f, predicted %.3f, max %.3f); "
-      "checksum %.3f ms\n",
+      "  encode %.3f ms/frame; decode with its checksum %.3f ms/frame (keyframes %.3f, predicted "
+      "%.3f, max %.3f)\n",
       t.encode_ms / nf, t.decode_ms / nf, j["keyframe_decode_ms"].get<double>(),
-      j["predicted_decode_ms"].get<double>(), t.decode_ms_max, t.checksum_ms / nf);
+      j["predicted_decode_ms"].get<double>(), t.decode_ms_max);
   std::printf("  decode + checksum %.2fx their floor (%.3f ms); join %.1f ms, %.2fx its floor (%.1f ms)\n",
               j["decode_checksum_ratio_to_floor"].get<double>(), frame_floor_ms, join.decode_ms,
               join.decode_ms / join.floor_ms, join.floor_ms);

@@ -219,15 +219,19 @@ class FrameEncoder {
   // A frame that needs no reference: intra coded, or from the basis when that
   // is smaller. q holds 3 * vertex_count grid coordinates; out needs
   // frame_bound() bytes. Returns the bytes written, or invalid_argument for
-  // wrong sizes. Allocates scratch on first use and keeps it.
-  Result<std::size_t> encode_keyframe(std::span<const std::int32_t> q, std::span<std::uint8_t> out);
+  // wrong sizes. Allocates scratch on first use and keeps it. checksum, when
+  // not null, receives checksum(q), taken in the encoder's own pass over q
+  // where it makes one (from a basis, or against a reference).
+  Result<std::size_t> encode_keyframe(std::span<const std::int32_t> q, std::span<std::uint8_t> out,
+                                      std::uint64_t* checksum = nullptr);
 
   // A frame that may use reference (the reconstructed frame it is predicted
   // from, 3 * vertex_count values; for this codec that is the reference's q)
   // or the basis, whichever codes smaller. Same contract as encode_keyframe.
   Result<std::size_t> encode_predicted(std::span<const std::int32_t> q,
                                        std::span<const std::int32_t> reference,
-                                       std::span<std::uint8_t> out);
+                                       std::span<std::uint8_t> out,
+                                       std::uint64_t* checksum = nullptr);
 
  private:
   struct State;
@@ -251,8 +255,10 @@ class FrameDecoder {
   // has trailing bytes, another version or vertex count, needs a basis the
   // stream lacks, or reconstructs a coordinate outside int32; out is then
   // unspecified. Allocates scratch bounded by the vertex count, kept for reuse.
+  // checksum, when not null, receives checksum(out) on success, taken block
+  // by block as the values are reconstructed (no pass of its own).
   Status decode(std::span<const std::uint8_t> payload, std::span<const std::int32_t> reference,
-                std::span<std::int32_t> out);
+                std::span<std::int32_t> out, std::uint64_t* checksum = nullptr);
 
  private:
   struct State;
