@@ -1,6 +1,8 @@
 # lungstream-server (and lungstream-client) as a container image.
-#   Full build from source (deploy/container/full-build.sh):
-#     docker build --network host -f deploy/container/Dockerfile -t lungstream .
+#   Full build from source (tests/container/full-build.sh does this from
+#   HEAD's files): the context needs a prebuilt/ folder, empty will do,
+#   because the classic builder builds the prebuilt stage too:
+#     mkdir -p prebuilt && docker build --network host -f deploy/container/Dockerfile -t lungstream .
 #   From binaries built already (CI; the context is a folder holding
 #   prebuilt/bin and prebuilt/lib, see tests/container/container-test.sh):
 #     docker build --network host --target prebuilt -f deploy/container/Dockerfile -t lungstream CONTEXT
