@@ -16,6 +16,8 @@ option(LUNGSTREAM_WERROR "Treat compiler warnings as errors" OFF)
 # A headset developer's build: the client SDK, its C library and the headless
 # client, with the codec and the wire only (no Vulkan, glslang, assimp or Draco).
 option(LUNGSTREAM_SDK_ONLY "Build only the client SDK and the headless client" OFF)
+# The renderer needs GLFW, the OpenXR loader and libpng; a server image does not.
+option(LUNGSTREAM_BUILD_VIEWER "Build lungstream-view and its tests" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(LungstreamWarnings)

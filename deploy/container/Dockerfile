@@ -10,28 +10,24 @@
 # Configuration: LUNGSTREAM_<FLAG> variables, or a TOML file mounted at
 # /etc/lungstream/lungstream-server.toml (LUNGSTREAM_CONFIG names it).
 
-# Runtime libraries only; Mesa's lavapipe lets --deformer auto run on a node
-# without a GPU (with the NVIDIA container runtime its driver is used). Mesa's
-# AMD and Intel drivers go (28 MB), and so does the Python it depends on only
-# for its scripts (25 MB): nothing here runs them. apt-get clean: the
-# downloaded packages (138 MB) must not stay in the layer (Debian's own image
-# has an apt hook for that, the base make-base.sh makes has not).
+# Runtime libraries only. The Vulkan loader, and no Vulkan driver of the
+# image's own: on a GPU node the NVIDIA container runtime mounts its driver
+# in; on a node without one --deformer auto runs the CPU deformer, which it
+# would also choose over Mesa's lavapipe (a CPU implementation; see
+# compute/vulkan/src/vulkan_deformer.cpp), so lavapipe and the LLVM, ICU and
+# Z3 it links (171 MB) are left out. apt-get clean: the downloaded packages
+# must not stay in the layer (Debian's own image has an apt hook for that,
+# the base make-base.sh makes has not).
 FROM debian:bookworm-slim AS runtime-base
 RUN apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
       libddsc0debian libprotobuf32 libspdlog1.10 libfmt9 libzstd1 libssl3 libassimp5 libdraco7 \
-      libmeshoptimizer2d libvulkan1 mesa-vulkan-drivers \
+      libmeshoptimizer2d libvulkan1 \
     && apt-get clean && rm -rf /var/lib/apt/lists/* /usr/share/doc /usr/share/man \
-    && rm -f /usr/lib/x86_64-linux-gnu/libvulkan_radeon.so /usr/lib/x86_64-linux-gnu/libvulkan_intel*.so \
-             /usr/share/vulkan/icd.d/radeon_icd.* /usr/share/vulkan/icd.d/intel*_icd.* \
-    && dpkg --purge --force-depends python3 python3-minimal python3.11 python3.11-minimal \
-             libpython3-stdlib libpython3.11-minimal libpython3.11-stdlib \
     && useradd --system --uid 10001 --no-create-home --home-dir /nonexistent lungstream
 COPY deploy/lungstream-server.toml /etc/lungstream/lungstream-server.toml
 COPY deploy/dds/ /etc/lungstream/dds/
-# Nothing is written at run time: the root filesystem may be read-only
-# (Mesa's shader cache is off for that reason).
-ENV LUNGSTREAM_CONFIG=/etc/lungstream/lungstream-server.toml \
-    MESA_SHADER_CACHE_DISABLE=true
+# Nothing is written at run time: the root filesystem may be read-only.
+ENV LUNGSTREAM_CONFIG=/etc/lungstream/lungstream-server.toml
 EXPOSE 9464
 # Ready: mesh loaded, writers created, a frame within the last second. Bash's
 # /dev/tcp needs no HTTP client in the image.
@@ -57,6 +53,7 @@ RUN apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq 
     && rm -rf /var/lib/apt/lists/*
 COPY . /src
 RUN cmake -S /src -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release -DLUNGSTREAM_BUILD_TESTS=OFF \
+      -DLUNGSTREAM_BUILD_VIEWER=OFF \
     && cmake --build /build --target lungstream-server lungstream-client \
     && mkdir -p /prebuilt/bin /prebuilt/lib \
     && cp /build/server/lungstream-server /build/clients/headless/lungstream-client /prebuilt/bin/ \
