@@ -8,6 +8,7 @@
 #include <cmath>
 #include <random>
 
+#include "frame_normals.h"
 #include "normals.h"
 #include "playout_delay.h"
 #include "presenter.h"
@@ -508,6 +509,37 @@ TEST(Presenter, NormalsOfEachFrameBlendedMatchTheSampledMesh) {
       }
     }
   }
+}
+
+// Frames' normals are computed as they arrive only while samples ask for
+// them: not before the first ask, and no longer once kKept frames came with
+// none.
+TEST(FrameNormals, AreComputedAheadOnlyWhileSamplesAskForThem) {
+  auto stream = std::make_shared<StreamDescription>(octahedron());
+  FrameNormals normals;
+  std::uint64_t seq = 0;
+  const auto arrive = [&] {
+    auto f = std::make_shared<Frame>();
+    f->seq = ++seq;
+    f->positions_mm = octahedron_positions();
+    f->stream = stream;
+    normals.added(f);
+    return std::shared_ptr<const Frame>(f);
+  };
+  for (int k = 0; k < 3; ++k) arrive();
+  EXPECT_EQ(normals.computed(), 0u) << "nothing asked yet";
+  const std::shared_ptr<const Frame> first = arrive();
+  ASSERT_NE(normals.of(first), nullptr);
+  EXPECT_EQ(normals.computed(), 1u);
+  for (std::size_t k = 0; k < FrameNormals::kKept; ++k) arrive();
+  EXPECT_EQ(normals.computed(), 1 + FrameNormals::kKept) << "computed as they arrive";
+  for (int k = 0; k < 5; ++k) arrive();
+  EXPECT_EQ(normals.computed(), 1 + FrameNormals::kKept) << "no sample asked for kKept frames";
+  const std::shared_ptr<const Frame> later = arrive();
+  ASSERT_NE(normals.of(later), nullptr);
+  EXPECT_EQ(normals.computed(), 2 + FrameNormals::kKept) << "a sample computes what it finds missing";
+  arrive();
+  EXPECT_EQ(normals.computed(), 3 + FrameNormals::kKept) << "and asking again computes ahead again";
 }
 
 }  // namespace

@@ -5,13 +5,13 @@
 namespace lungstream::sdk {
 
 FrameNormals::Normals FrameNormals::of(const std::shared_ptr<const Frame>& frame) {
-  wanted_.store(true, std::memory_order_relaxed);
+  added_since_asked_.store(0, std::memory_order_relaxed);
   if (Normals n = cached(frame.get())) return n;
   return compute(frame);
 }
 
 void FrameNormals::added(const std::shared_ptr<const Frame>& frame) {
-  if (wanted_.load(std::memory_order_relaxed)) compute(frame);
+  if (added_since_asked_.fetch_add(1, std::memory_order_relaxed) < kKept) compute(frame);
 }
 
 FrameNormals::Normals FrameNormals::cached(const Frame* frame) {
@@ -40,6 +40,7 @@ FrameNormals::Normals FrameNormals::compute(const std::shared_ptr<const Frame>& 
   thread_local std::vector<float> scratch;  // face normals, reused by this thread
   std::shared_ptr<std::vector<float>> normals = buffer(frame->positions_mm.size());
   topology->compute(frame->positions_mm.data(), false, normals->data(), scratch);
+  computed_.fetch_add(1, std::memory_order_relaxed);
   const std::lock_guard lock(mutex_);
   const bool known = std::any_of(kept_.begin(), kept_.end(), [&](const Entry& e) { return e.frame == frame; });
   if (stream_ == frame->stream && !known) {

@@ -1,9 +1,11 @@
 // The unit vertex normals of the frames sample() blends, each computed once
 // per frame in the stream's frame (LPS, its own winding), so a sample with
 // normals only blends and rotates them as it does the positions. Until a
-// sample first asks for normals nothing is computed; from then on each frame
-// added gets its normals on the thread that adds it (the client's worker),
-// and a sample computes only those it finds missing.
+// sample asks for normals nothing is computed; from then on each frame added
+// gets its normals on the thread that adds it (the client's worker), until
+// kKept frames arrive with no sample asking (the app stopped wanting them:
+// 7 ms a frame at 1M vertices is not spent for nothing); a sample computes
+// only those it finds missing.
 #pragma once
 
 #include <atomic>
@@ -27,8 +29,10 @@ class FrameNormals {
   // The frame's normals, computed now when missing. Null for a frame without
   // a stream (no topology). Safe from any thread.
   Normals of(const std::shared_ptr<const Frame>& frame);
-  // A new frame: its normals are computed once a sample has asked for any.
+  // A new frame: its normals are computed while samples ask for them.
   void added(const std::shared_ptr<const Frame>& frame);
+  // Frames whose normals were computed so far (for tests and stats).
+  std::size_t computed() const { return computed_.load(std::memory_order_relaxed); }
 
  private:
   struct Entry {
@@ -44,7 +48,9 @@ class FrameNormals {
   // there is one (a fresh one costs a page fault a page), else a new one.
   std::shared_ptr<std::vector<float>> buffer(std::size_t floats);
 
-  std::atomic<bool> wanted_{false};
+  // Frames added since a sample last asked; eager while at most kKept.
+  std::atomic<std::size_t> added_since_asked_{kKept + 1};
+  std::atomic<std::size_t> computed_{0};
   std::mutex mutex_;  // guards what follows; never held while computing
   std::shared_ptr<const StreamDescription> stream_;
   std::shared_ptr<const VertexNormals> topology_;
