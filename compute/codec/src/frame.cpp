@@ -104,19 +104,31 @@ void write_basis_header(ByteWriter& w, std::uint32_t vertex_count,
   for (std::int32_t v : c) w.put_i32(v);
 }
 
-// The pair stream of q against reference, hashing q on the way when asked.
+// The pair stream of q against a prediction made block by block:
+// predict(first, count) returns the prediction of the values first.., and q
+// is hashed on the way when asked.
+template <class Predict>
+std::size_t residual_by_blocks(std::span<const std::int32_t> q, std::vector<std::uint8_t>& stream,
+                               std::uint32_t& nonzero, detail::Xxh64Stream* hash, Predict predict) {
+  detail::ResidualStreamWriter writer(stream, q.size());
+  for (std::size_t first = 0; first < q.size(); first += detail::kBlockValues) {
+    const std::size_t count = std::min(detail::kBlockValues, q.size() - first);
+    const std::span<const std::int32_t> block = q.subspan(first, count);
+    writer.add(first, block, predict(first, count));
+    if (hash) hash->update(block);
+  }
+  nonzero = writer.nonzero();
+  return writer.bytes();
+}
+
+// The pair stream of q against the reference frame.
 std::size_t residual_against(std::span<const std::int32_t> q,
                              std::span<const std::int32_t> reference,
                              std::vector<std::uint8_t>& stream, std::uint32_t& nonzero,
                              detail::Xxh64Stream* hash) {
-  detail::ResidualStreamWriter writer(stream, q.size());
-  for (std::size_t first = 0; first < q.size(); first += detail::kBlockValues) {
-    const std::size_t count = std::min(detail::kBlockValues, q.size() - first);
-    writer.add(first, q.subspan(first, count), reference.subspan(first, count));
-    if (hash) hash->update(q.subspan(first, count));
-  }
-  nonzero = writer.nonzero();
-  return writer.bytes();
+  return residual_by_blocks(q, stream, nonzero, hash, [&](std::size_t first, std::size_t count) {
+    return reference.subspan(first, count);
+  });
 }
 
 }  // namespace
@@ -127,15 +139,11 @@ std::size_t residual_against(std::span<const std::int32_t> q,
 std::size_t FrameEncoder::State::basis_candidate(std::span<const std::int32_t> q,
                                                  detail::Xxh64Stream* hash) {
   coefficients = fit->fit(q, hash);
-  detail::ResidualStreamWriter writer(scratch, q.size());
-  for (std::size_t first = 0; first < q.size(); first += detail::kBlockValues) {
-    const std::size_t count = std::min(detail::kBlockValues, q.size() - first);
+  return residual_by_blocks(q, scratch, nonzero, nullptr, [&](std::size_t first, std::size_t count) {
     const std::span<std::int32_t> predicted(block_prediction.data(), count);
     detail::predict_from_basis(*basis, coefficients, first, predicted);
-    writer.add(first, q.subspan(first, count), predicted);
-  }
-  nonzero = writer.nonzero();
-  return writer.bytes();
+    return std::span<const std::int32_t>(predicted);
+  });
 }
 
 Result<std::size_t> FrameEncoder::encode_keyframe(std::span<const std::int32_t> q,

@@ -160,11 +160,6 @@ void predict_from_basis(const Basis& basis, std::span<const std::int32_t> coeffi
   }
 }
 
-void predict_from_basis(const Basis& basis, std::span<const std::int32_t> coefficients,
-                        std::span<std::int32_t> out) {
-  predict_from_basis(basis, coefficients, 0, out);
-}
-
 namespace {
 
 // One field's four partial sums of f * (q * q_scale - a * a_scale) over the

@@ -16,9 +16,7 @@ inline constexpr std::uint32_t kMaxFractionBits = 24;
 
 // out[i] = clamp_int32((a[i] * 2^16 + sum_k c_k f_k[i] + 2^(F+15)) >> (F+16)).
 // coefficients.size() == basis.field_count(); out.size() == 3 * vertex_count.
-void predict_from_basis(const Basis& basis, std::span<const std::int32_t> coefficients,
-                        std::span<std::int32_t> out);
-// The same for the values first .. first + out.size() - 1 only.
+// For the values first .. first + out.size() - 1 of the frame.
 void predict_from_basis(const Basis& basis, std::span<const std::int32_t> coefficients,
                         std::size_t first, std::span<std::int32_t> out);
 

@@ -90,15 +90,6 @@ void ResidualStreamWriter::add(std::size_t first, std::span<const std::int32_t> 
 
 std::size_t ResidualStreamWriter::bytes() const { return static_cast<std::size_t>(p_ - begin_); }
 
-std::size_t build_residual_stream(std::span<const std::int32_t> q,
-                                  std::span<const std::int32_t> prediction,
-                                  std::vector<std::uint8_t>& stream, std::uint32_t& nonzero) {
-  ResidualStreamWriter writer(stream, q.size());
-  writer.add(0, q, prediction);
-  nonzero = writer.nonzero();
-  return writer.bytes();
-}
-
 bool write_residual_block(ByteWriter& out, std::uint32_t nonzero,
                           std::span<const std::uint8_t> stream, ZSTD_CCtx* cctx) {
   return out.put_u32(nonzero) && write_section(out, stream, cctx);
@@ -160,14 +151,6 @@ Status ResidualReader::finish() const {
     return parse_error("frame residual: " + std::to_string(end_ - p_) +
                        " trailing bytes in the pair stream");
   return Ok{};
-}
-
-Status apply_residual(ByteReader& in, std::span<std::int32_t> values,
-                      std::vector<std::uint8_t>& scratch, ZSTD_DCtx* dctx) {
-  ResidualReader reader;
-  if (Status s = reader.start(in, values.size(), scratch, dctx); !s) return s;
-  if (Status s = reader.apply_until(values, values.size()); !s) return s;
-  return reader.finish();
 }
 
 }  // namespace lungstream::codec::detail

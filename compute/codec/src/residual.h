@@ -46,13 +46,7 @@ class ResidualStreamWriter {
   std::size_t last_ = 0;  // index after the previous nonzero value
 };
 
-// The whole frame at once: returns the stream's size in bytes; nonzero
-// receives the number of pairs.
-std::size_t build_residual_stream(std::span<const std::int32_t> q,
-                                  std::span<const std::int32_t> prediction,
-                                  std::vector<std::uint8_t>& stream, std::uint32_t& nonzero);
-
-// Writes a residual block around a pair stream from build_residual_stream.
+// Writes a residual block around a pair stream from ResidualStreamWriter.
 // Returns false when out lacks space.
 bool write_residual_block(ByteWriter& out, std::uint32_t nonzero,
                           std::span<const std::uint8_t> stream, ZSTD_CCtx* cctx);
@@ -80,9 +74,5 @@ class ResidualReader {
   std::int64_t pending_value_ = 0;
   Status read_pair();
 };
-
-// Adds a residual block to values (which hold the prediction on entry).
-Status apply_residual(ByteReader& in, std::span<std::int32_t> values,
-                      std::vector<std::uint8_t>& scratch, ZSTD_DCtx* dctx);
 
 }  // namespace lungstream::codec::detail
