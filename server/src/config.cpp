@@ -126,7 +126,7 @@ void add_options(CLI::App& app, RawOptions& raw) {
   app.add_option("--frame-history", c.frame_history,
                  fmt::format("Predicted frames kept per stream for reliable readers' repairs, "
                              "1 to {}",
-                             kMaxFrameHistory))
+                             proto::kMaxFrameHistory))
       ->capture_default_str()
       ->group(stream);
   app.add_option("--domain", raw.domain, "DDS domain id, 0 to 232 (default: Cyclone's default)")
@@ -216,8 +216,8 @@ Status check_values(const ServerConfig& c, const RawOptions& raw) {
   if (!in_range(c.predict_ms, 0, 1000)) return invalid_argument("--predict-ms must be in [0, 1000]");
   if (!valid_stream_id(c.stream_id))
     return invalid_argument("--stream-id must be 1 to 128 printable characters without spaces");
-  if (c.frame_history < 1 || c.frame_history > kMaxFrameHistory)
-    return invalid_argument(fmt::format("--frame-history must be 1 to {}", kMaxFrameHistory));
+  if (c.frame_history < 1 || c.frame_history > proto::kMaxFrameHistory)
+    return invalid_argument(fmt::format("--frame-history must be 1 to {}", proto::kMaxFrameHistory));
   if (c.threads > 1024) return invalid_argument("--threads must be 0 to 1024");
   return Ok{};
 }

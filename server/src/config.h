@@ -22,16 +22,13 @@
 
 #include "lungstream/codec/codec.h"
 #include "lungstream/deform/deform.h"
+#include "lungstream/proto/proto.h"
 #include "lungstream/pv/pv.h"
 #include "lungstream/result.h"
 
 namespace lungstream::server {
 
 inline constexpr const char* kEnvPrefix = "LUNGSTREAM_";
-// --frame-history's bound: two seconds of frames at 60 Hz, past the default
-// keyframe interval (a keyframe replaces what a resend would repair).
-inline constexpr std::int32_t kMaxFrameHistory = 128;
-inline constexpr std::int32_t kDefaultFrameHistory = 4;  // proto::kFrameTopic's
 
 enum class BreathingSourceKind { model, replay, dds };
 
@@ -63,7 +60,7 @@ struct ServerConfig {
   double keyframe_interval_s = 1.0;
   // Predicted frames the frame writer keeps per stream for a reliable reader
   // to have repaired.
-  std::int32_t frame_history = kDefaultFrameHistory;
+  std::int32_t frame_history = proto::kFrameTopic.history_depth;
   bool allow_breathing_changes = false;
   double breathing_change_interval_s = 1.0;  // at most one change applied per interval
   // DDS.

@@ -30,9 +30,6 @@
 namespace lungstream::server {
 namespace {
 
-static_assert(kDefaultFrameHistory == proto::kFrameTopic.history_depth,
-              "--frame-history defaults to the protocol's frame history");
-
 using Clock = std::chrono::steady_clock;
 using program::report;
 

@@ -74,7 +74,7 @@ TEST(ServerConfig, FrameHistoryComesFromEverySourceAndIsDescribed) {
   EXPECT_EQ(parse_ok({"--config", config}).frame_history, 2);  // environment over file
   EXPECT_EQ(parse_ok({"--frame-history", "1"}).frame_history, 1);
   const ServerConfig c = parse_ok({"--config", config, "--frame-history", "128"});
-  EXPECT_EQ(c.frame_history, kMaxFrameHistory);
+  EXPECT_EQ(c.frame_history, proto::kMaxFrameHistory);
   EXPECT_NE(describe(c).find("predicted frames reliable, history 128"), std::string::npos)
       << describe(c);
 }

@@ -670,6 +670,7 @@ const char* to_string(ConnectionState state) {
 
 static_assert(kDefaultFrameHistory == proto::kFrameTopic.history_depth,
               "the reader holds what the protocol's writer keeps by default");
+static_assert(kMaxFrameHistory == proto::kMaxFrameHistory, "the protocol's bound");
 
 const char* to_string(FrameDelivery delivery) {
   return delivery == FrameDelivery::best_effort ? "best-effort" : "reliable";

@@ -61,6 +61,11 @@ inline constexpr TopicSpec kKeyframeTopic{"lungstream/v1/keyframe", Reliability:
 // Frames of kind PREDICTED: each names the frame it is predicted from.
 inline constexpr TopicSpec kFrameTopic{"lungstream/v1/frame", Reliability::reliable,
                                        Durability::volatile_, 4};
+// The most frames of kFrameTopic either end may keep instead (server
+// --frame-history, the SDK's ClientOptions::frame_history): two seconds at
+// 60 Hz, past the default keyframe interval (a keyframe replaces what a
+// resend would repair).
+inline constexpr std::int32_t kMaxFrameHistory = 128;
 // Control, client to server: keyframe requests (a BreathingChange here is
 // refused).
 inline constexpr TopicSpec kControlTopic{"lungstream/v1/control", Reliability::reliable,
